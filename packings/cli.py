@@ -1,0 +1,172 @@
+"""The ``transmissibility`` command line."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shlex
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from .compatibility import compatibility_matrix
+from .contacts import ContactDetectionError
+from .generate import CONVENTIONS, PROTOCOLS, MaxwellCountError, generate_packing
+from .geometry import near_pairs
+from .lp import LPError
+from .packing import PackingFileError, read_packing, write_packing
+from .rigidity import SingularNetworkError, rigidity_report
+
+_EXPECTED = (
+    PackingFileError,
+    MaxwellCountError,
+    LPError,
+    ContactDetectionError,
+    SingularNetworkError,
+    ValueError,
+    RuntimeError,
+)
+
+
+def _summary(p) -> str:
+    return (
+        f"N={p.n_particles} M={p.n_backbone} Nc={p.n_contacts} "
+        f"({p.attrs.get('convention')}) phi={p.packing_fraction:.6f} "
+        f"LPs={p.attrs.get('n_lp')} time={getattr(p, 'wall_seconds', float('nan')):.2f}s"
+    )
+
+
+def _cmd_generate(args) -> int:
+    packing = generate_packing(
+        n=args.n,
+        aspect=args.aspect,
+        rng=args.seed,
+        protocol=args.protocol,
+        convention=args.convention,
+        strict=args.strict,
+        solver=args.solver,
+        call=shlex.join(["transmissibility", *sys.argv[1:]]),
+    )
+    write_packing(packing, args.out)
+    print(f"wrote {args.out}: {_summary(packing)}")
+    return 0
+
+
+def inspect_packing(packing) -> dict:
+    """The quantities ``transmissibility inspect`` prints, as a dict."""
+    geo = near_pairs(packing.position, packing.radius, packing.box_length, 1.0)
+    listed = set(zip(packing.contact_i.tolist(), packing.contact_j.tolist(), strict=True))
+    open_mask = np.array(
+        [(i, j) not in listed for i, j in zip(geo.i.tolist(), geo.j.tolist(), strict=True)],
+        dtype=bool,
+    )
+    info = {
+        "N": packing.n_particles,
+        "M": packing.n_backbone,
+        "contacts": packing.n_contacts,
+        "2M-1": 2 * packing.n_backbone - 1,
+        "convention": packing.attrs.get("convention"),
+        "packing_fraction": packing.packing_fraction,
+        "smallest_gap": float(geo.gap[open_mask].min()) if open_mask.any() else None,
+        "largest_overlap": float(max(0.0, -geo.gap.min())) if len(geo.gap) else 0.0,
+        "rattlers": int(packing.rattler.sum()),
+    }
+    C = compatibility_matrix(
+        packing.position,
+        packing.box_length,
+        packing.contact_i,
+        packing.contact_j,
+        particles=packing.backbone,
+    )
+    rep = rigidity_report(C)  # rank only where a dense SVD is cheap (DENSE_LIMIT)
+    info.update(
+        rank_C=rep.rank,
+        self_stress_states=rep.n_self_stress,
+        condition_number=rep.condition_number,
+        min_self_stress=rep.min_stress,
+    )
+    info["provenance"] = {
+        k: v for k, v in packing.attrs.items() if k.startswith(("version_", "call", "seed", "protocol"))
+    }
+    return info
+
+
+def _cmd_inspect(args) -> int:
+    info = inspect_packing(read_packing(args.file))
+    if args.json:
+        print(json.dumps(info, indent=2, default=str))
+        return 0
+    prov = info.pop("provenance")
+    for key, value in info.items():
+        print(f"{key:>20}: {value}")
+    for key, value in prov.items():
+        print(f"{key:>20}: {value}")
+    return 0
+
+
+def _write_text(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text + "\n")
+    os.replace(tmp, path)
+
+
+def _cmd_demo(args) -> int:
+    from .plot import plot_packing
+
+    out = Path(args.out)
+    packing = generate_packing(
+        n=args.n, aspect=1.0, rng=args.seed, protocol="slp", convention="jammed",
+        call=shlex.join(["transmissibility", *sys.argv[1:]]),
+    )
+    write_packing(packing, out / "packing.nc")
+    plot_packing(packing, out / "packing.png")
+    _write_text(out / "summary.json", json.dumps(inspect_packing(packing), indent=2, default=str))
+    print(f"packing: {_summary(packing)}")
+    print(f"wrote {out / 'packing.nc'}, {out / 'packing.png'}, {out / 'summary.json'}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="transmissibility",
+        description="Signal transmissibility in marginally jammed disk packings.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    g = sub.add_parser("generate", help="generate a marginally jammed packing")
+    g.add_argument("--n", type=int, required=True, help="number of disks")
+    g.add_argument("--aspect", type=float, default=1.0, help="box aspect Lx/Ly")
+    g.add_argument("--seed", type=int, default=0)
+    g.add_argument("--protocol", choices=PROTOCOLS, default="slp")
+    g.add_argument("--convention", choices=CONVENTIONS, default="jammed")
+    g.add_argument("--strict", action="store_true", help="retry with the next seed on a bad count")
+    g.add_argument("--solver", choices=("ipm", "simplex"), default="ipm", help="HiGHS solver")
+    g.add_argument("--out", required=True, help="output netCDF file")
+    g.set_defaults(func=_cmd_generate)
+
+    i = sub.add_parser("inspect", help="summarise a packing file")
+    i.add_argument("file")
+    i.add_argument("--json", action="store_true")
+    i.set_defaults(func=_cmd_inspect)
+
+    d = sub.add_parser("demo", help="the end-to-end demo: packing, file and figure")
+    d.add_argument("--out", default="results")
+    d.add_argument("--n", type=int, default=256)
+    d.add_argument("--seed", type=int, default=0)
+    d.set_defaults(func=_cmd_demo)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except _EXPECTED as exc:
+        print(f"transmissibility {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,162 @@
+"""Contacts, rattlers and Maxwell counting of a disk packing."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .geometry import near_pairs
+
+__all__ = [
+    "ContactNetwork",
+    "ContactDetectionError",
+    "backbone",
+    "find_contacts",
+    "maxwell_count",
+]
+
+# Contact gaps are searched below this (in units of the largest radius). The
+# protocols converge the contact gaps to ~1e-13, while a packing that is truly
+# jammed has no reason for a pair to sit within 1e-6 of touching.
+_GAP_SEARCH = 1e-6
+# The split between contacts and open pairs must be at least this wide (ratio of
+# the smallest open gap to the largest contact gap); below it the contact set is
+# not determined by the data and a clear error is better than a guess.
+MIN_GAP_RATIO = 1e3
+# Gaps below this are treated as exact contacts whatever the split (roundoff on
+# distances of order 1).
+_ROUNDOFF_GAP = 1e-14
+
+
+class ContactDetectionError(ValueError):
+    """The gaps do not separate into contacts and open pairs."""
+
+
+@dataclass(frozen=True)
+class ContactNetwork:
+    """Contacts of a packing, backbone and rattlers.
+
+    Attributes
+    ----------
+    contact_i, contact_j : ndarray of int64, shape (Nc,)
+        Backbone contacts, ``i < j``, sorted.
+    rattler : ndarray of bool, shape (N,)
+        Particles removed iteratively for having fewer than 3 contacts.
+    gap_tolerance : float
+        Gaps (absolute value) up to this count as contacts.
+    largest_contact_gap : float
+        Largest |gap| among contacts.
+    smallest_open_gap : float
+        Smallest gap among pairs that are not contacts.
+    """
+
+    contact_i: np.ndarray
+    contact_j: np.ndarray
+    rattler: np.ndarray
+    gap_tolerance: float
+    largest_contact_gap: float
+    smallest_open_gap: float
+
+    @property
+    def n_backbone(self) -> int:
+        """Number M of particles in the rigid backbone."""
+        return int(np.count_nonzero(~self.rattler))
+
+    @property
+    def n_contacts(self) -> int:
+        return len(self.contact_i)
+
+    @property
+    def gap_ratio(self) -> float:
+        """Smallest open gap over largest contact gap: how clearly contacts are defined."""
+        return self.smallest_open_gap / max(self.largest_contact_gap, np.finfo(float).tiny)
+
+
+def backbone(
+    n_particles: int, i: np.ndarray, j: np.ndarray, *, min_contacts: int = 3
+) -> tuple[np.ndarray, np.ndarray]:
+    """Remove rattlers iteratively (the ``min_contacts``-core of the contact graph).
+
+    Returns
+    -------
+    rattler : ndarray of bool, shape (N,)
+    kept : ndarray of bool, shape (Nc,)
+        Which of the given contacts join two backbone particles.
+    """
+    alive = np.ones(n_particles, dtype=bool)
+    while True:
+        kept = alive[i] & alive[j]
+        z = np.bincount(i[kept], minlength=n_particles) + np.bincount(
+            j[kept], minlength=n_particles
+        )
+        new = alive & (z >= min_contacts)
+        if np.array_equal(new, alive):
+            return ~alive, kept
+        alive = new
+
+
+def find_contacts(position: np.ndarray, radius: np.ndarray, box: np.ndarray) -> ContactNetwork:
+    """Contacts from the final gaps, with a tolerance read off the data.
+
+    The gaps of near pairs are sorted by absolute value; the tolerance sits at
+    the widest gap (largest ratio of consecutive values) below ``1e-6``. That
+    split is accepted only if the smallest open gap exceeds the largest contact
+    gap by ``MIN_GAP_RATIO``.
+
+    Raises
+    ------
+    ContactDetectionError
+        If no such split exists.
+    """
+    reach = _GAP_SEARCH * 10
+    geo = near_pairs(position, radius, box, reach)
+    if len(geo.gap) and geo.gap.min() < -_GAP_SEARCH:
+        raise ContactDetectionError(
+            f"disks overlap by up to {-geo.gap.min():.3g}: not a packing of hard disks"
+        )
+    absgap = np.abs(geo.gap)
+    order = np.argsort(absgap)
+    g = np.append(absgap[order], reach)  # the search reach bounds the next open gap
+    n_small = int(np.count_nonzero(g < _GAP_SEARCH))
+    if n_small == 0:
+        raise ContactDetectionError("no pair is within 1e-6 of touching: not a packing")
+    floor = np.maximum(g, _ROUNDOFF_GAP)
+    # split after the k-th smallest gap, k = 1 .. n_small, where the jump is widest
+    k = int(np.argmax(floor[1 : n_small + 1] / floor[:n_small])) + 1
+    largest_contact, smallest_open = float(g[k - 1]), float(g[k])
+    if floor[k] / floor[k - 1] < MIN_GAP_RATIO:
+        raise ContactDetectionError(
+            f"contacts are not separated from open pairs: largest contact gap "
+            f"{largest_contact:.3g} vs smallest open gap {smallest_open:.3g} "
+            f"(ratio below {MIN_GAP_RATIO:g})"
+        )
+    tol = float(np.sqrt(max(largest_contact, _ROUNDOFF_GAP) * smallest_open))
+    is_contact = np.zeros(len(geo.i), dtype=bool)
+    is_contact[order[:k]] = True
+    ci, cj = geo.i[is_contact], geo.j[is_contact]
+    rattler, kept = backbone(len(position), ci, cj)
+    return ContactNetwork(
+        contact_i=ci[kept],
+        contact_j=cj[kept],
+        rattler=rattler,
+        gap_tolerance=tol,
+        largest_contact_gap=largest_contact,
+        smallest_open_gap=smallest_open,
+    )
+
+
+def maxwell_count(n_contacts: int, n_backbone: int) -> str:
+    """Name the Maxwell count of a periodic 2D packing.
+
+    Returns ``"jammed"`` for ``Nc = 2M - 1`` (isostatic at the jamming point: one
+    state of self-stress), ``"paper"`` for ``Nc = 2M - 2`` (C plus the two
+    centre-of-mass rows square), and otherwise a description such as
+    ``"hyperstatic (+2)"`` or ``"hypostatic (-3)"`` relative to ``2M - 1``.
+    """
+    excess = n_contacts - (2 * n_backbone - 1)
+    if excess == 0:
+        return "jammed"
+    if excess == -1:
+        return "paper"
+    return f"hyperstatic (+{excess})" if excess > 0 else f"hypostatic ({excess})"

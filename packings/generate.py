@@ -1,0 +1,270 @@
+"""Generate marginally jammed disk packings: protocols, conventions, strict retries."""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse.linalg as spla
+
+from .compatibility import compatibility_matrix
+from .contacts import ContactNetwork, find_contacts, maxwell_count
+from .geometry import near_pairs, pair_geometry
+from .harmonic import minimize_harmonic
+from .lp import LPSolver
+from .packing import Packing
+from .paper import jam_paper
+from .provenance import provenance
+from .rigidity import _square, self_stress
+from .slp import JammingResult, jam_slp
+
+__all__ = ["MaxwellCountError", "generate_packing", "random_start", "PROTOCOLS", "CONVENTIONS"]
+
+PROTOCOLS = ("slp", "paper")
+CONVENTIONS = ("jammed", "paper")
+PHI_START = 0.82
+# The slp protocol relaxes its random start as soft disks at this density, just
+# above jamming (~0.84), so that the first LP starts from a nearly rigid network.
+PHI_SOFT = 0.85
+# Opening the weakest contact for the paper convention: the gap it is given.
+OPEN_GAP = 1e-9
+
+
+class MaxwellCountError(RuntimeError):
+    """The packing's contact count does not match the requested convention."""
+
+
+@dataclass(frozen=True)
+class _Start:
+    position: np.ndarray
+    radius: np.ndarray
+    box: np.ndarray
+
+
+def random_start(n: int, aspect: float, rng: np.random.Generator, phi: float = PHI_START) -> _Start:
+    """N disks with radii uniform in [0.5, 1] placed uniformly in a box of aspect Lx/Ly at ``phi``."""
+    radius = rng.uniform(0.5, 1.0, n)
+    area = np.pi * np.sum(radius**2) / phi
+    ly = np.sqrt(area / aspect)
+    box = np.array([aspect * ly, ly])
+    return _Start(position=rng.uniform(0.0, 1.0, (n, 2)) * box, radius=radius, box=box)
+
+
+def _dilate_away_overlaps(position, radius, box):
+    """Remove the solver-tolerance overlaps (~1e-11) by a uniform dilation."""
+    geo = near_pairs(position, radius, box, 0.0)
+    if len(geo.gap) == 0:
+        return position, box
+    worst = float(np.max(-geo.gap / (radius[geo.i] + radius[geo.j])))
+    if worst <= 0:
+        return position, box
+    scale = 1.0 + 2.0 * worst
+    return position * scale, box * scale
+
+
+def _open_weakest_contact(position, radius, box, net: ContactNetwork):
+    """Paper convention from a jammed packing: open the weakest contact by ``OPEN_GAP``.
+
+    A jammed network is rigid at fixed box, so the box is dilated by a strain
+    ``eps`` (every gap opens by ``eps l_a``) and every contact but the weakest is
+    closed again by the unique ``dr`` with ``C_-k dr = -eps l_-k`` and no
+    centre-of-mass motion (C without row k plus the two COM rows is square and
+    invertible). Contracting with the self-stress gives the opened gap,
+    ``eps sum_a sigma_a l_a / sigma_k`` > 0, and ``eps`` is chosen to make it
+    ``OPEN_GAP``: the configuration just short of that contact forming. The
+    weakest contact is the one with the smallest self-stress force whose
+    removal leaves both particles at 3 or more contacts.
+    """
+    bb = np.flatnonzero(~net.rattler)
+    C = compatibility_matrix(position, box, net.contact_i, net.contact_j, particles=bb)
+    sigma = self_stress(C)
+    z = np.bincount(net.contact_i, minlength=len(radius)) + np.bincount(
+        net.contact_j, minlength=len(radius)
+    )
+    eligible = (z[net.contact_i] > 3) & (z[net.contact_j] > 3)
+    k = int(np.flatnonzero(eligible)[np.argmin(sigma[eligible])])
+    length = pair_geometry(position, radius, box, net.contact_i, net.contact_j).distance
+    eps = OPEN_GAP * sigma[k] / float(sigma @ length)
+    rhs = np.concatenate([-eps * np.delete(length, k), [0.0, 0.0]])
+    lu = spla.splu(_square(C, k))
+    dr = np.zeros_like(position)
+    dr[bb] = lu.solve(rhs).reshape(-1, 2)
+    box = box * (1.0 + eps)
+    return np.mod(position * (1.0 + eps) + dr, box), box, k
+
+
+def _jam(start: _Start, protocol: str, solver: str, callback, max_lps: int) -> JammingResult:
+    if protocol == "slp":
+        scale = np.sqrt(PHI_START / PHI_SOFT)
+        soft = minimize_harmonic(
+            start.position * scale, start.radius, start.box * scale, force_tol=1e-6, step_tol=0.0
+        )
+        return jam_slp(
+            soft.position,
+            start.radius,
+            start.box * scale,
+            solver=LPSolver(solver=solver),
+            callback=callback,
+            max_lps=max_lps,
+        )
+    init = minimize_harmonic(
+        start.position, start.radius, start.box, method="gradient", step_tol=1e-5
+    )
+    return jam_paper(init.position, start.radius, start.box, callback=callback)
+
+
+def generate_packing(
+    *,
+    n: int,
+    aspect: float = 1.0,
+    rng: np.random.Generator | int | None = None,
+    protocol: str = "slp",
+    convention: str = "jammed",
+    strict: bool = False,
+    max_tries: int = 10,
+    solver: str = "ipm",
+    max_lps: int = 2000,
+    progress: bool | None = None,
+    call: str | None = None,
+) -> Packing:
+    """Generate a marginally jammed packing of N bidisperse-continuous disks.
+
+    Parameters
+    ----------
+    n : int
+        Number of disks (radii uniform in [0.5, 1]).
+    aspect : float
+        Box aspect ratio Lx / Ly.
+    rng : numpy.random.Generator or int or None
+        Randomness; an int is the seed recorded in the file (and, with
+        ``strict``, the first of the seeds tried).
+    protocol : {"slp", "paper"}
+        ``"slp"``: soft pre-jamming then sequential growth LPs to the jamming
+        point. ``"paper"``: the paper's gradient-descent start, feasibility LPs
+        and step-halving compression.
+    convention : {"jammed", "paper"}
+        ``"jammed"``: Nc = 2M - 1 at the jamming point, one positive state of
+        self-stress. ``"paper"``: Nc = 2M - 2; from the jamming point the weakest
+        contact is opened along its single-bond mode.
+    strict : bool
+        Discard packings whose count does not match and retry with the next seed
+        (at most ``max_tries``), as the paper does. Otherwise such a packing
+        raises :class:`MaxwellCountError` naming its count.
+    solver : {"ipm", "simplex"}
+        HiGHS solver of the growth LPs.
+    max_lps : int
+    progress : bool, optional
+        Show a progress bar (default: when stderr is a terminal).
+    call : str, optional
+        Recorded in the provenance.
+
+    Returns
+    -------
+    Packing
+    """
+    if protocol not in PROTOCOLS:
+        raise ValueError(f"unknown protocol {protocol!r}; choose from {PROTOCOLS}")
+    if convention not in CONVENTIONS:
+        raise ValueError(f"unknown convention {convention!r}; choose from {CONVENTIONS}")
+    if n < 16:
+        raise ValueError(f"n = {n} is too small for a periodic packing; use n >= 16")
+    if not aspect > 0:
+        raise ValueError(f"aspect must be positive, got {aspect}")
+    seed = rng if isinstance(rng, int | np.integer) else None
+    gen = np.random.default_rng(rng)
+    if progress is None:
+        progress = sys.stderr.isatty()
+    last_error = None
+    for attempt in range(max_tries if strict else 1):
+        if attempt and seed is not None:
+            gen = np.random.default_rng(int(seed) + attempt)
+        try:
+            return _generate_once(
+                n=n,
+                aspect=aspect,
+                gen=gen,
+                seed=None if seed is None else int(seed) + attempt,
+                protocol=protocol,
+                convention=convention,
+                solver=solver,
+                max_lps=max_lps,
+                progress=progress,
+                call=call,
+            )
+        except MaxwellCountError as exc:
+            last_error = exc
+            if progress:
+                print(f"discarded: {exc}", file=sys.stderr)
+    raise MaxwellCountError(f"no packing in {max_tries} tries: {last_error}")
+
+
+def _generate_once(*, n, aspect, gen, seed, protocol, convention, solver, max_lps, progress, call):
+    from tqdm.auto import tqdm
+
+    t0 = time.perf_counter()
+    start = random_start(n, aspect, gen)
+    bar = tqdm(desc=f"jamming ({protocol})", unit="LP", disable=not progress, leave=False)
+
+    def callback(entry):
+        bar.update(max(entry["lp"] - bar.n, 0))
+        bar.set_postfix(phi=f"{entry['phi']:.6f}", overlap=f"{entry['max_overlap']:.1e}")
+
+    try:
+        result = _jam(start, protocol, solver, callback, max_lps)
+    finally:
+        bar.close()
+    if not result.converged:
+        raise RuntimeError(
+            f"the {protocol} protocol did not converge in {result.n_lp} LPs; "
+            "raise max_lps or report this seed"
+        )
+    position, box = _dilate_away_overlaps(result.position, start.radius, result.box)
+    net = find_contacts(position, start.radius, box)
+    count = maxwell_count(net.n_contacts, net.n_backbone)
+    n_lp = result.n_lp
+    if convention == "jammed" and count == "paper":
+        # the paper protocol stops a hair before the last contact: finish it
+        polish = jam_slp(position, start.radius, box, delta0=1e-6, solver=LPSolver(solver=solver))
+        n_lp += polish.n_lp
+        position, box = _dilate_away_overlaps(polish.position, start.radius, polish.box)
+        net = find_contacts(position, start.radius, box)
+        count = maxwell_count(net.n_contacts, net.n_backbone)
+    opened = -1
+    if convention == "paper" and count == "jammed":
+        position, box, opened = _open_weakest_contact(position, start.radius, box, net)
+        net = find_contacts(position, start.radius, box)
+        count = maxwell_count(net.n_contacts, net.n_backbone)
+    if count != convention:
+        raise MaxwellCountError(
+            f"seed {seed}: Nc = {net.n_contacts} with M = {net.n_backbone} is {count}, "
+            f"not the {convention} convention"
+        )
+    attrs = {
+        "protocol": protocol,
+        "convention": convention,
+        "seed": -1 if seed is None else int(seed),
+        "aspect": float(aspect),
+        "phi_start": PHI_START,
+        "n_lp": int(n_lp),
+        "lp_solver": solver,
+        "contact_gap_tolerance": net.gap_tolerance,
+        "largest_contact_gap": net.largest_contact_gap,
+        "smallest_open_gap": net.smallest_open_gap,
+        "opened_contact_gap": OPEN_GAP if opened >= 0 else 0.0,
+        **provenance(call),
+    }
+    packing = Packing(
+        position=np.mod(position, box),
+        radius=start.radius,
+        box_length=box,
+        rattler=net.rattler,
+        contact_i=net.contact_i,
+        contact_j=net.contact_j,
+        attrs=attrs,
+    )
+    # timing is a measurement, not provenance: kept off the file so that the
+    # same seed gives a bit-identical file
+    packing.wall_seconds = time.perf_counter() - t0
+    return packing

@@ -1,0 +1,157 @@
+"""Energy minimisation of harmonic soft disks, E = 1/2 sum (a_i + a_j - l_ij)^2 over overlaps."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .geometry import minimum_image, near_pairs
+
+__all__ = ["MinimizeResult", "harmonic_forces", "minimize_harmonic"]
+
+
+@dataclass(frozen=True)
+class MinimizeResult:
+    """Outcome of :func:`minimize_harmonic`.
+
+    Attributes
+    ----------
+    position : ndarray, shape (N, 2)
+        Final positions wrapped into the box.
+    energy_per_particle : float
+    max_force : float
+        Largest force component.
+    last_step : float
+        Largest displacement component of the last step.
+    n_steps : int
+    converged : bool
+        Whether the stopping criterion was met within ``max_steps``.
+    """
+
+    position: np.ndarray
+    energy_per_particle: float
+    max_force: float
+    last_step: float
+    n_steps: int
+    converged: bool
+
+
+class _NeighbourList:
+    """Verlet list with a skin, rebuilt when any particle has moved by half the skin."""
+
+    def __init__(self, radius: np.ndarray, box: np.ndarray, skin: float):
+        self.radius = radius
+        self.box = box
+        self.skin = skin
+        self.reference: np.ndarray | None = None
+
+    def pairs(self, position: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        if self.reference is None or np.max(
+            np.sum((position - self.reference) ** 2, axis=1)
+        ) > (0.5 * self.skin) ** 2:
+            geo = near_pairs(position, self.radius, self.box, self.skin)
+            self.i, self.j = geo.i, geo.j
+            self.sigma = self.radius[self.i] + self.radius[self.j]
+            self.reference = position.copy()
+        return self.i, self.j, self.sigma
+
+
+def harmonic_forces(
+    position: np.ndarray, box: np.ndarray, i: np.ndarray, j: np.ndarray, sigma: np.ndarray
+) -> tuple[np.ndarray, float]:
+    """Forces (shape (N, 2)) and total energy of harmonic repulsion over candidate pairs."""
+    n = len(position)
+    d = minimum_image(position[j] - position[i], box)
+    dist = np.sqrt(np.einsum("ij,ij->i", d, d))
+    overlap = np.maximum(sigma - dist, 0.0)
+    f = (overlap / dist)[:, None] * d
+    force = np.empty_like(position)
+    for k in range(2):
+        force[:, k] = np.bincount(j, f[:, k], n) - np.bincount(i, f[:, k], n)
+    return force, 0.5 * float(np.sum(overlap**2))
+
+
+def minimize_harmonic(
+    position: np.ndarray,
+    radius: np.ndarray,
+    box: np.ndarray,
+    *,
+    method: str = "fire",
+    step_tol: float = 1e-5,
+    force_tol: float = 0.0,
+    dt: float = 0.05,
+    max_steps: int = 200_000,
+    skin: float = 0.3,
+) -> MinimizeResult:
+    """Minimise the harmonic soft-disk energy.
+
+    Parameters
+    ----------
+    position : ndarray, shape (N, 2)
+    radius : ndarray, shape (N,)
+    box : ndarray, shape (2,)
+    method : {"fire", "gradient"}
+        ``"gradient"`` is plain gradient descent with a fixed step ``dt`` (the
+        paper's initialisation); ``"fire"`` is the FIRE algorithm of Bitzek et al.
+        (PRL 97, 170201, 2006), much faster on the same energy.
+    step_tol : float
+        Stop when the largest displacement component of a step falls below this.
+    force_tol : float
+        Also stop when the largest force component falls below this.
+    dt : float
+        Step (gradient) or initial time step (FIRE). The harmonic stiffness is 1,
+        so the Hessian's largest eigenvalue is below ``2 z`` ~ 10 and 0.1 is stable.
+    max_steps : int
+    skin : float
+        Verlet-list skin.
+
+    Returns
+    -------
+    MinimizeResult
+    """
+    if method not in ("fire", "gradient"):
+        raise ValueError(f"unknown minimisation method {method!r}; use 'fire' or 'gradient'")
+    box = np.asarray(box, dtype=float)
+    pos = np.array(position, dtype=float)
+    n = len(pos)
+    nl = _NeighbourList(radius, box, skin)
+    v = np.zeros_like(pos)
+    dt_max, alpha, n_pos = 10.0 * dt, 0.1, 0
+    step = np.inf
+    converged = False
+    for k in range(1, max_steps + 1):
+        force, energy = harmonic_forces(pos, box, *nl.pairs(pos))
+        fmax = float(np.abs(force).max()) if n else 0.0
+        if fmax <= force_tol or step < step_tol:
+            converged = True
+            break
+        if method == "gradient":
+            dx = dt * force
+        else:
+            power = float(np.sum(force * v))
+            if power > 0:
+                fnorm = np.linalg.norm(force)
+                v = (1 - alpha) * v + alpha * force * (np.linalg.norm(v) / fnorm)
+                n_pos += 1
+                if n_pos > 5:
+                    dt = min(1.1 * dt, dt_max)
+                    alpha *= 0.99
+            else:
+                n_pos, alpha = 0, 0.1
+                dt *= 0.5
+                v[:] = 0.0
+            v += dt * force
+            dx = dt * v
+        pos += dx
+        step = float(np.abs(dx).max())
+    else:
+        k = max_steps
+    return MinimizeResult(
+        position=np.mod(pos, box),
+        energy_per_particle=energy / n,
+        max_force=fmax,
+        last_step=step,
+        n_steps=k,
+        converged=converged,
+    )

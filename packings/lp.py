@@ -1,0 +1,155 @@
+"""Linear programs of the jamming protocols, solved with HiGHS through ``highspy``.
+
+Both protocols pose LPs whose rows are the linearised non-overlap conditions of
+near pairs, ``u_ij . (dr_j - dr_i) [- sigma_ij eps] >= sigma_ij - l_ij``: the
+rows of the compatibility matrix (:func:`packings.compatibility.bond_rows`).
+
+Solver choice, measured on this project's 2-core machine (``tests/benchmarks``):
+for a growth LP at N = 1024 (about 2000 columns and 2500 rows) HiGHS's
+interior-point solver with crossover takes about 0.15 s, its dual simplex about
+1.4 s from scratch and 0.1 to 0.3 s warm-started from the previous basis. The
+interior-point solver is therefore the default; crossover is kept on because
+the protocols read the active set (contacts) and the row duals (contact forces)
+off a vertex solution.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import highspy
+import numpy as np
+import scipy.sparse as sp
+
+__all__ = ["LPError", "LPSolution", "LPSolver", "INF"]
+
+INF = highspy.kHighsInf
+
+
+class LPError(RuntimeError):
+    """HiGHS did not return an optimal solution; the message names its model status."""
+
+    def __init__(self, status: str, context: str = ""):
+        self.status = status
+        where = f" ({context})" if context else ""
+        super().__init__(f"HiGHS could not solve the LP{where}: model status '{status}'")
+
+
+@dataclass(frozen=True)
+class LPSolution:
+    """An optimal LP solution.
+
+    Attributes
+    ----------
+    x : ndarray, shape (n_col,)
+        Primal values.
+    row_value : ndarray, shape (n_row,)
+        ``A x``.
+    row_dual : ndarray, shape (n_row,)
+        Row duals; for the growth LP these are the contact forces.
+    objective : float
+    seconds : float
+        Wall time of ``Highs.run``.
+    iterations : int
+        Simplex plus interior-point iterations.
+    """
+
+    x: np.ndarray
+    row_value: np.ndarray
+    row_dual: np.ndarray
+    objective: float
+    seconds: float
+    iterations: int
+
+
+class LPSolver:
+    """A reusable HiGHS instance with the options every LP of a protocol shares.
+
+    Parameters
+    ----------
+    solver : {"ipm", "simplex"}
+        HiGHS solver; see the module docstring for the measurement behind the default.
+    threads : int
+        HiGHS thread count, set explicitly so that runs are reproducible and do
+        not oversubscribe the machine.
+    feasibility_tol : float
+        Primal and dual feasibility tolerance. The growth LPs converge to steps
+        of 1e-12, so HiGHS's default of 1e-7 would be far too loose.
+    """
+
+    def __init__(self, *, solver: str = "ipm", threads: int = 1, feasibility_tol: float = 1e-10):
+        if solver not in ("ipm", "simplex"):
+            raise ValueError(f"unknown LP solver {solver!r}; use 'ipm' or 'simplex'")
+        self.solver = solver
+        self._h = highspy.Highs()
+        h = self._h
+        h.setOptionValue("output_flag", False)
+        h.setOptionValue("threads", int(threads))
+        h.setOptionValue("solver", solver)
+        h.setOptionValue("run_crossover", "on")
+        h.setOptionValue("primal_feasibility_tolerance", feasibility_tol)
+        h.setOptionValue("dual_feasibility_tolerance", feasibility_tol)
+        self.n_solved = 0
+        self.seconds = 0.0
+
+    def solve(
+        self,
+        A: sp.spmatrix,
+        *,
+        cost: np.ndarray,
+        col_lower: np.ndarray,
+        col_upper: np.ndarray,
+        row_lower: np.ndarray,
+        row_upper: np.ndarray,
+        maximize: bool = False,
+        context: str = "",
+    ) -> LPSolution:
+        """Solve ``opt cost.x`` subject to ``row_lower <= A x <= row_upper`` and column bounds.
+
+        Raises
+        ------
+        LPError
+            If HiGHS reports any model status other than optimal (infeasible,
+            unbounded, time or iteration limit, solver error).
+        """
+        A = sp.csc_matrix(A)
+        n_row, n_col = A.shape
+        lp = highspy.HighsLp()
+        lp.num_col_ = n_col
+        lp.num_row_ = n_row
+        lp.sense_ = highspy.ObjSense.kMaximize if maximize else highspy.ObjSense.kMinimize
+        lp.col_cost_ = np.asarray(cost, dtype=float)
+        lp.col_lower_ = np.asarray(col_lower, dtype=float)
+        lp.col_upper_ = np.asarray(col_upper, dtype=float)
+        lp.row_lower_ = np.asarray(row_lower, dtype=float)
+        lp.row_upper_ = np.asarray(row_upper, dtype=float)
+        lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+        lp.a_matrix_.num_col_ = n_col
+        lp.a_matrix_.num_row_ = n_row
+        lp.a_matrix_.start_ = A.indptr.astype(np.int32)
+        lp.a_matrix_.index_ = A.indices.astype(np.int32)
+        lp.a_matrix_.value_ = A.data.astype(float)
+        h = self._h
+        h.clearModel()
+        status = h.passModel(lp)
+        if status == highspy.HighsStatus.kError:
+            raise LPError("model rejected by passModel", context)
+        t0 = time.perf_counter()
+        h.run()
+        seconds = time.perf_counter() - t0
+        self.n_solved += 1
+        self.seconds += seconds
+        model_status = h.getModelStatus()
+        if model_status != highspy.HighsModelStatus.kOptimal:
+            raise LPError(h.modelStatusToString(model_status), context)
+        sol = h.getSolution()
+        info = h.getInfo()
+        return LPSolution(
+            x=np.asarray(sol.col_value),
+            row_value=np.asarray(sol.row_value),
+            row_dual=np.asarray(sol.row_dual),
+            objective=float(info.objective_function_value),
+            seconds=seconds,
+            iterations=int(info.simplex_iteration_count) + int(info.ipm_iteration_count),
+        )

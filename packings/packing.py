@@ -1,0 +1,210 @@
+"""The packing file: a netCDF-4 schema every stage reads, with validation and atomic writes."""
+
+from __future__ import annotations
+
+import os
+import uuid
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from .geometry import pair_geometry, packing_fraction
+
+__all__ = ["Packing", "PackingFileError", "read_packing", "write_dataset", "write_packing"]
+
+# A listed contact whose |gap| exceeds this contradicts the positions (the
+# protocols converge contact gaps to ~1e-12; the paper convention's opened
+# contact has gap ~1e-9 and is not listed).
+CONTACT_GAP_LIMIT = 1e-8
+# Overlaps beyond this make a file "overlapping disks", not a packing.
+OVERLAP_LIMIT = 1e-8
+
+_REQUIRED = {
+    "position": ("particle", "dim"),
+    "radius": ("particle",),
+    "box_length": ("dim",),
+    "rattler": ("particle",),
+    "contact_i": ("contact",),
+    "contact_j": ("contact",),
+}
+
+
+class PackingFileError(ValueError):
+    """A file is not a valid packing; the message names the problem."""
+
+
+@dataclass
+class Packing:
+    """A disk packing with its backbone contact network.
+
+    Attributes
+    ----------
+    position : ndarray, shape (N, 2)
+        Centres, wrapped into ``[0, box_length)``.
+    radius : ndarray, shape (N,)
+    box_length : ndarray, shape (2,)
+    rattler : ndarray of bool, shape (N,)
+    contact_i, contact_j : ndarray of int64, shape (Nc,)
+        Backbone contacts, ``i < j``.
+    attrs : dict
+        ``protocol``, ``convention``, ``seed``, provenance and diagnostics.
+    """
+
+    position: np.ndarray
+    radius: np.ndarray
+    box_length: np.ndarray
+    rattler: np.ndarray
+    contact_i: np.ndarray
+    contact_j: np.ndarray
+    attrs: dict = field(default_factory=dict)
+
+    @property
+    def n_particles(self) -> int:
+        return len(self.radius)
+
+    @property
+    def n_backbone(self) -> int:
+        """M, the number of non-rattler particles."""
+        return int(np.count_nonzero(~self.rattler))
+
+    @property
+    def n_contacts(self) -> int:
+        return len(self.contact_i)
+
+    @property
+    def packing_fraction(self) -> float:
+        return packing_fraction(self.radius, self.box_length)
+
+    @property
+    def backbone(self) -> np.ndarray:
+        """Indices of the M backbone particles, shape (M,)."""
+        return np.flatnonzero(~self.rattler)
+
+    def to_dataset(self) -> xr.Dataset:
+        """The packing as an ``xarray.Dataset`` in the file schema."""
+        ds = xr.Dataset(
+            {
+                "position": (("particle", "dim"), self.position.astype(np.float64)),
+                "radius": (("particle",), self.radius.astype(np.float64)),
+                "box_length": (("dim",), self.box_length.astype(np.float64)),
+                "rattler": (("particle",), self.rattler.astype(np.int8)),
+                "contact_i": (("contact",), self.contact_i.astype(np.int64)),
+                "contact_j": (("contact",), self.contact_j.astype(np.int64)),
+            },
+            coords={"dim": ["x", "y"]},
+        )
+        ds["position"].attrs = {"units": "largest radius", "long_name": "disk centre"}
+        ds["radius"].attrs = {"units": "largest radius", "long_name": "disk radius"}
+        ds["box_length"].attrs = {"units": "largest radius", "long_name": "periodic box side"}
+        ds["rattler"].attrs = {"long_name": "1 for a rattler (fewer than 3 contacts, iterated)"}
+        ds["contact_i"].attrs = {"long_name": "first particle of a backbone contact (i < j)"}
+        ds["contact_j"].attrs = {"long_name": "second particle of a backbone contact"}
+        attrs = {k: (int(v) if isinstance(v, bool | np.bool_) else v) for k, v in self.attrs.items()}
+        attrs["packing_fraction"] = float(self.packing_fraction)
+        attrs["n_backbone"] = self.n_backbone
+        ds.attrs = attrs
+        return ds
+
+    @classmethod
+    def from_dataset(cls, ds: xr.Dataset, *, source: str = "dataset") -> Packing:
+        """Validate a dataset in the file schema and build a Packing from it."""
+        _validate(ds, source)
+        return cls(
+            position=ds["position"].values.astype(float),
+            radius=ds["radius"].values.astype(float),
+            box_length=ds["box_length"].values.astype(float),
+            rattler=ds["rattler"].values.astype(bool),
+            contact_i=ds["contact_i"].values.astype(np.int64),
+            contact_j=ds["contact_j"].values.astype(np.int64),
+            attrs=dict(ds.attrs),
+        )
+
+
+def _fail(source: str, message: str):
+    raise PackingFileError(f"{source}: {message}")
+
+
+def _validate(ds: xr.Dataset, source: str) -> None:
+    for name, dims in _REQUIRED.items():
+        if name not in ds:
+            _fail(source, f"missing variable '{name}'")
+        if ds[name].dims != dims:
+            _fail(source, f"variable '{name}' has dims {ds[name].dims}, expected {dims}")
+    if ds.sizes["dim"] != 2:
+        _fail(source, f"dimension 'dim' has size {ds.sizes['dim']}, expected 2")
+    pos = ds["position"].values
+    rad = ds["radius"].values
+    box = ds["box_length"].values
+    for name, arr in (("position", pos), ("radius", rad), ("box_length", box)):
+        if not np.all(np.isfinite(arr)):
+            _fail(source, f"variable '{name}' has non-finite values")
+    if np.any(rad <= 0):
+        _fail(source, "radii must be positive")
+    if np.any(box <= 0):
+        _fail(source, "box lengths must be positive")
+    if np.any(pos < 0) or np.any(pos >= box):
+        _fail(source, "positions lie outside the box [0, box_length)")
+    n = len(rad)
+    ci, cj = ds["contact_i"].values, ds["contact_j"].values
+    if not (np.issubdtype(ci.dtype, np.integer) and np.issubdtype(cj.dtype, np.integer)):
+        _fail(source, "contact indices must be integers")
+    if len(ci) and (ci.min() < 0 or cj.min() < 0 or ci.max() >= n or cj.max() >= n):
+        _fail(source, f"contact indices out of range for {n} particles")
+    if np.any(ci >= cj):
+        _fail(source, "contact indices must satisfy contact_i < contact_j")
+    rattler = ds["rattler"].values.astype(bool)
+    if np.any(rattler[ci]) or np.any(rattler[cj]):
+        _fail(source, "a contact involves a particle marked as a rattler")
+    if len(ci):
+        geo = pair_geometry(pos, rad, box, ci, cj)
+        worst = int(np.argmax(np.abs(geo.gap)))
+        if abs(geo.gap[worst]) > CONTACT_GAP_LIMIT:
+            _fail(
+                source,
+                f"contact ({ci[worst]}, {cj[worst]}) contradicts the positions: "
+                f"gap {geo.gap[worst]:.3g}",
+            )
+
+
+def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> Path:
+    """Write a dataset to netCDF-4 (h5netcdf engine) atomically.
+
+    The file is written to a temporary name in the target directory and renamed
+    into place, so a failed write leaves any earlier file untouched.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
+    try:
+        ds.to_netcdf(tmp, engine="h5netcdf")
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return path
+
+
+def write_packing(packing: Packing, path: str | os.PathLike) -> Path:
+    """Write a packing file atomically."""
+    return write_dataset(packing.to_dataset(), path)
+
+
+def read_packing(path: str | os.PathLike) -> Packing:
+    """Read and validate a packing file.
+
+    Raises
+    ------
+    PackingFileError
+        With a one-line message naming the problem.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise PackingFileError(f"{path}: no such file")
+    try:
+        with xr.open_dataset(path, engine="h5netcdf") as ds:
+            ds = ds.load()
+    except Exception as exc:
+        raise PackingFileError(f"{path}: not a netCDF-4 file ({type(exc).__name__})") from exc
+    return Packing.from_dataset(ds, source=str(path))

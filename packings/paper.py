@@ -1,0 +1,192 @@
+"""The paper's jamming procedure (Pinson & Witten, section 2.1; PHYSICS.md section 1).
+
+From a harmonic gradient-descent start, overlaps are removed by feasibility LPs
+and contact-preserving smallest-step projections:
+
+1. Find any ``dr`` with ``u_a . (dr_j - dr_i) >= sigma_a - l_a`` on all near
+   pairs, rows in the contact set ``S`` held as equalities (HiGHS; a vertex, so
+   many rows are active). Active rows join ``S``.
+2. Project to the smallest ``dr`` keeping ``S``: the minimum-norm solution of
+   ``C_S dr = sigma_S - l_S``. Rows this step violates join ``S``; go to 1.
+   When the projection violates nothing, it is the step; when the LP with the
+   enlarged ``S`` has no solution, the last LP solution is.
+3. Apply the step and repeat until no overlap remains.
+
+Then the box is compressed uniformly; when the overlaps cannot be removed (the
+LP is infeasible) the compression is undone and its step halved, down to a
+relative compression of 1e-9.
+
+Where the paper asks for energy per particle below 1e-13, this implementation
+asks for no overlap larger than ``overlap_tol`` (1e-12 by default), a stricter
+criterion (energy per particle below 1e-24) that the toolkit's contact
+detection needs.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .compatibility import bond_rows
+from .geometry import near_pairs, packing_fraction
+from .lp import INF, LPError, LPSolver
+from .slp import JammingResult
+
+__all__ = ["jam_paper"]
+
+
+class _Jammed(Exception):
+    """The linearised non-overlap conditions have no solution."""
+
+
+def _smallest_step(
+    position: np.ndarray,
+    radius: np.ndarray,
+    box: np.ndarray,
+    *,
+    delta: float,
+    solver: LPSolver,
+    row_tol: float,
+    max_rounds: int = 50,
+) -> np.ndarray:
+    """Steps 1 and 2 of the module docstring: one overlap-removing displacement."""
+    n = len(position)
+    geo = near_pairs(position, radius, box, 2.0 * np.sqrt(2.0) * delta)
+    A = bond_rows(geo.unit, geo.i, geo.j, n).tocsr()
+    b = -geo.gap
+    in_S = np.zeros(len(b), dtype=bool)
+    col_lo = np.full(2 * n, -delta)
+    col_hi = np.full(2 * n, delta)
+    col_lo[:2] = col_hi[:2] = 0.0  # particle 0 holds the translations
+    last = None
+    for _ in range(max_rounds):
+        try:
+            sol = solver.solve(
+                A,
+                cost=np.zeros(2 * n),
+                col_lower=col_lo,
+                col_upper=col_hi,
+                row_lower=b,
+                row_upper=np.where(in_S, b, INF),
+                context="feasibility LP",
+            )
+        except LPError as exc:
+            if exc.status != "Infeasible":
+                raise
+            if last is None:  # infeasible without contact equalities: truly jammed
+                raise _Jammed from exc
+            # the contact equalities cannot all hold: the last LP solution is the
+            # (non-minimal) candidate, as in the paper
+            return last.reshape(n, 2)
+        last = sol.x
+        in_S |= np.abs(sol.row_value - b) <= row_tol
+        CS = A[in_S]
+        # minimum-norm solution of C_S dr = b_S (lsqr converges to it from zero)
+        dr = spla.lsqr(CS, b[in_S], atol=1e-15, btol=1e-15, iter_lim=20 * n)[0]
+        dr[:2] = 0.0
+        violated = (A @ dr) < b - row_tol
+        if not violated.any() and np.abs(dr).max() <= delta:
+            return dr.reshape(n, 2)
+        in_S |= violated
+    return last.reshape(n, 2)
+
+
+def _remove_overlaps(position, radius, box, *, solver, overlap_tol, delta, max_steps, row_tol):
+    pos = position.copy()
+    for _ in range(max_steps):
+        geo = near_pairs(pos, radius, box, 0.0)
+        if len(geo.gap) == 0 or -geo.gap.min() <= overlap_tol:
+            return pos
+        pos = pos + _smallest_step(pos, radius, box, delta=delta, solver=solver, row_tol=row_tol)
+    raise _Jammed
+
+
+def jam_paper(
+    position: np.ndarray,
+    radius: np.ndarray,
+    box: np.ndarray,
+    *,
+    compression0: float = 2e-3,
+    compression_min: float = 1e-9,
+    overlap_tol: float = 1e-12,
+    delta: float = 0.2,
+    max_lps: int = 20_000,
+    solver: LPSolver | None = None,
+    callback: Callable[[dict], None] | None = None,
+) -> JammingResult:
+    """Compress with overlap-removing LPs until the compression step falls below ``compression_min``.
+
+    Parameters
+    ----------
+    position : ndarray, shape (N, 2)
+        Start (the paper's harmonic gradient-descent configuration).
+    radius : ndarray, shape (N,)
+    box : ndarray, shape (2,)
+    compression0 : float
+        First relative (linear) compression step.
+    compression_min : float
+        Stop when the step has been halved below this.
+    overlap_tol : float
+        Largest overlap accepted as "no overlap".
+    delta : float
+        Bound on each displacement component in one LP; it fixes which pairs are
+        near (gap below ``2 sqrt(2) delta``).
+    max_lps : int
+    solver : LPSolver, optional
+        Defaults to HiGHS dual simplex: these LPs have no objective, so simplex
+        stops after its feasibility phase.
+    callback : callable, optional
+        Called after each accepted or rejected compression.
+
+    Returns
+    -------
+    JammingResult
+        ``converged`` is True when the step fell below ``compression_min``.
+    """
+    solver = solver or LPSolver(solver="simplex")
+    box = np.array(box, dtype=float)
+    opts = dict(solver=solver, overlap_tol=overlap_tol, delta=delta, max_steps=100, row_tol=1e-13)
+    try:
+        pos = _remove_overlaps(np.mod(position, box), radius, box, **opts)
+    except _Jammed as exc:
+        raise RuntimeError(
+            "the paper protocol could not remove the initial overlaps; start less dense"
+        ) from exc
+    step = compression0
+    history: list[dict] = []
+    converged = False
+    while solver.n_solved < max_lps:
+        trial_box = box * (1.0 - step)
+        trial = pos * (1.0 - step)
+        try:
+            trial = _remove_overlaps(trial, radius, trial_box, **opts)
+            pos, box, accepted = np.mod(trial, trial_box), trial_box, True
+        except _Jammed:
+            accepted = False
+            step *= 0.5
+        entry = {
+            "lp": solver.n_solved,
+            "step": step,
+            "accepted": accepted,
+            "phi": packing_fraction(radius, box),
+            "max_overlap": 0.0,
+        }
+        history.append(entry)
+        if callback is not None:
+            callback(entry)
+        if step < compression_min:
+            converged = True
+            break
+    return JammingResult(
+        position=pos,
+        box=box,
+        converged=converged,
+        n_lp=solver.n_solved,
+        lp_seconds=solver.seconds,
+        pairs=(np.zeros(0, np.int64), np.zeros(0, np.int64)),
+        row_dual=np.zeros(0),
+        history=history,
+    )

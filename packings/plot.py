@@ -1,0 +1,57 @@
+"""Figures of a packing: disks, contact network, rattlers."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from .geometry import minimum_image
+from .packing import Packing
+
+__all__ = ["plot_packing"]
+
+
+def plot_packing(packing: Packing, path: str | os.PathLike, *, dpi: int = 150) -> Path:
+    """Draw the disks (rattlers in grey), the backbone contacts and write a PNG atomically."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import EllipseCollection, LineCollection
+
+    lx, ly = packing.box_length
+    fig, ax = plt.subplots(figsize=(6 * lx / max(lx, ly) + 1, 6 * ly / max(lx, ly)))
+    pos, rad = packing.position, packing.radius
+    colors = np.where(packing.rattler, "0.8", "tab:blue")
+    # periodic images near the edges so disks crossing the box are drawn whole
+    shifts = [(sx * lx, sy * ly) for sx in (-1, 0, 1) for sy in (-1, 0, 1)]
+    for sx, sy in shifts:
+        ax.add_collection(
+            EllipseCollection(
+                2 * rad, 2 * rad, 0, units="xy", offsets=pos + (sx, sy),
+                offset_transform=ax.transData, facecolors=colors, edgecolors="k",
+                linewidths=0.3, alpha=0.6,
+            )
+        )
+    d = minimum_image(pos[packing.contact_j] - pos[packing.contact_i], packing.box_length)
+    seg = np.stack([pos[packing.contact_i], pos[packing.contact_i] + d], axis=1)
+    ax.add_collection(LineCollection(seg, colors="tab:red", linewidths=0.8))
+    ax.scatter(*pos[packing.rattler].T, marker="x", color="k", s=12, label="rattler")
+    ax.set_xlim(0, lx)
+    ax.set_ylim(0, ly)
+    ax.set_aspect("equal")
+    ax.set_title(
+        f"N = {packing.n_particles}, M = {packing.n_backbone}, Nc = {packing.n_contacts}, "
+        f"phi = {packing.packing_fraction:.4f} ({packing.attrs.get('convention', '?')})",
+        fontsize=9,
+    )
+    ax.legend(loc="upper right", fontsize=7)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp.png")
+    fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
+    plt.close(fig)
+    os.replace(tmp, path)
+    return path

@@ -1,0 +1,159 @@
+"""Rigidity of a contact network: rank of C, the state of self-stress, single-bond modes."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as la
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+__all__ = ["RigidityReport", "rigidity_report", "self_stress", "single_bond_mode", "SingularNetworkError"]
+
+# Dense SVDs are used up to this many degrees of freedom (a few seconds here).
+DENSE_LIMIT = 2500
+
+
+class SingularNetworkError(ValueError):
+    """The network's square compatibility matrix is singular: it has a floppy mode."""
+
+
+def _square(C: sp.spmatrix, drop: int) -> sp.csc_matrix:
+    """C without row ``drop`` plus the two centre-of-mass rows: square when Nc = 2M - 1."""
+    m2 = C.shape[1]
+    keep = np.ones(C.shape[0], dtype=bool)
+    keep[drop] = False
+    com = sp.csr_matrix((np.ones(m2), (np.tile([0, 1], m2 // 2), np.arange(m2))), shape=(2, m2))
+    return sp.vstack([C[keep], com], format="csc")
+
+
+def _splu(A: sp.spmatrix, what: str):
+    try:
+        return spla.splu(sp.csc_matrix(A))
+    except RuntimeError as exc:  # "Factor is exactly singular"
+        raise SingularNetworkError(f"{what} is singular: the network has a floppy mode") from exc
+
+
+def self_stress(C: sp.spmatrix) -> np.ndarray:
+    """The state of self-stress of a network with ``Nc = 2M - 1`` contacts.
+
+    Solves ``C^T sigma = 0`` with one sparse LU: fixing ``sigma_0 = 1``, the
+    other components solve the square system of C without row 0 plus the two
+    centre-of-mass rows. The result is normalised to unit Euclidean norm with a
+    positive sum.
+
+    Parameters
+    ----------
+    C : sparse matrix, shape (2M - 1, 2M)
+
+    Returns
+    -------
+    sigma : ndarray, shape (2M - 1,)
+    """
+    C = sp.csr_matrix(C)
+    nc, m2 = C.shape
+    if nc != m2 - 1:
+        raise ValueError(f"self_stress needs Nc = 2M - 1 contacts; got Nc = {nc}, 2M = {m2}")
+    lu = _splu(_square(C, 0).T, "C without its first contact")
+    rhs = -C[0].toarray().ravel()
+    sol = lu.solve(rhs)
+    sigma = np.concatenate([[1.0], sol[: nc - 1]])
+    sigma /= np.linalg.norm(sigma)
+    return sigma if sigma.sum() >= 0 else -sigma
+
+
+def single_bond_mode(C_square: sp.spmatrix, bond: int) -> np.ndarray:
+    """Column ``bond`` of ``C^-1`` for a square (invertible) C: the mode that stretches
+    bond ``bond`` by one and leaves every other bond (and the centre of mass) unchanged."""
+    lu = _splu(C_square, "the square compatibility matrix")
+    e = np.zeros(C_square.shape[0])
+    e[bond] = 1.0
+    return lu.solve(e)
+
+
+@dataclass(frozen=True)
+class RigidityReport:
+    """Linear rigidity of a contact network.
+
+    Attributes
+    ----------
+    n_dof : int
+        2M.
+    n_contacts : int
+    rank : int or None
+        Rank of C (dense SVD; None above ``DENSE_LIMIT`` degrees of freedom).
+    n_self_stress : int or None
+        ``Nc - rank``.
+    n_zero_modes : int or None
+        ``2M - rank``, including the two uniform translations.
+    singular_value_gap : tuple of float or None
+        The singular values of C on either side of the rank cut.
+    condition_number : float or None
+        2-norm condition number of C plus the centre-of-mass rows when that is
+        square (paper convention), else of C without its weakest contact plus
+        those rows (jammed convention).
+    min_stress, max_stress : float or None
+        Extreme components of the normalised self-stress (jammed convention).
+    """
+
+    n_dof: int
+    n_contacts: int
+    rank: int | None
+    n_self_stress: int | None
+    n_zero_modes: int | None
+    singular_value_gap: tuple[float, float] | None
+    condition_number: float | None
+    min_stress: float | None
+    max_stress: float | None
+
+
+def rigidity_report(C: sp.spmatrix) -> RigidityReport:
+    """Rank, self-stress and conditioning of a compatibility matrix (no COM rows).
+
+    The rank is decided by the largest ratio between consecutive singular values
+    among the smallest ones; both sides of that gap are reported.
+    """
+    C = sp.csr_matrix(C)
+    nc, m2 = C.shape
+    rank = n_ss = n_zero = gap = None
+    if m2 <= DENSE_LIMIT:
+        s = la.svdvals(C.toarray())  # descending, min(nc, m2) values
+        full = np.zeros(max(nc, m2))
+        full[: len(s)] = s
+        floor = np.finfo(float).eps * max(nc, m2) * s[0]
+        # the rank is where the singular values drop below roundoff
+        rank = int(np.count_nonzero(s > floor))
+        lo = float(full[rank]) if rank < len(full) else 0.0
+        gap = (float(s[rank - 1]), lo)
+        n_ss = nc - rank
+        n_zero = m2 - rank
+    cond = min_s = max_s = None
+    square = None
+    if nc == m2 - 2:
+        square = _square(sp.vstack([C, sp.csr_matrix((1, m2))]), nc)
+    elif nc == m2 - 1:
+        sigma = self_stress(C)
+        min_s, max_s = float(sigma.min()), float(sigma.max())
+        square = _square(C, int(np.argmin(sigma)))
+    if square is not None:
+        if m2 <= DENSE_LIMIT:
+            sv = la.svdvals(square.toarray())
+            cond = float(sv[0] / sv[-1]) if sv[-1] > 0 else float("inf")
+        else:
+            lu = _splu(square, "C plus the centre-of-mass rows")
+            inv = spla.LinearOperator(
+                square.shape, matvec=lu.solve, rmatvec=lambda b: lu.solve(b, trans="T")
+            )
+            cond = float(spla.onenormest(square) * spla.onenormest(inv))
+    return RigidityReport(
+        n_dof=m2,
+        n_contacts=nc,
+        rank=rank,
+        n_self_stress=n_ss,
+        n_zero_modes=n_zero,
+        singular_value_gap=gap,
+        condition_number=cond,
+        min_stress=min_s,
+        max_stress=max_s,
+    )
