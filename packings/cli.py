@@ -88,7 +88,9 @@ def inspect_packing(packing) -> dict:
         min_self_stress=rep.min_stress,
     )
     info["provenance"] = {
-        k: v for k, v in packing.attrs.items() if k.startswith(("version_", "call", "seed", "protocol"))
+        k: v
+        for k, v in packing.attrs.items()
+        if k.startswith(("version_", "call", "seed", "protocol"))
     }
     return info
 
@@ -117,7 +119,11 @@ def _cmd_demo(args) -> int:
 
     out = Path(args.out)
     packing = generate_packing(
-        n=args.n, aspect=1.0, rng=args.seed, protocol="slp", convention="jammed",
+        n=args.n,
+        aspect=1.0,
+        rng=args.seed,
+        protocol="slp",
+        convention="jammed",
         call=shlex.join(["transmissibility", *sys.argv[1:]]),
     )
     write_packing(packing, out / "packing.nc")

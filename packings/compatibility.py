@@ -7,12 +7,10 @@ import scipy.sparse as sp
 
 from .geometry import minimum_image
 
-__all__ = ["compatibility_matrix", "bond_rows"]
+__all__ = ["bond_rows", "compatibility_matrix"]
 
 
-def bond_rows(
-    unit: np.ndarray, i: np.ndarray, j: np.ndarray, n_particles: int
-) -> sp.csr_matrix:
+def bond_rows(unit: np.ndarray, i: np.ndarray, j: np.ndarray, n_particles: int) -> sp.csr_matrix:
     """Sparse rows ``u_ij . (dr_j - dr_i)`` for bonds with unit vectors ``unit``.
 
     Columns are ordered ``(x_0, y_0, x_1, y_1, ...)``: ``2 * particle + dim``.

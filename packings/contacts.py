@@ -9,8 +9,8 @@ import numpy as np
 from .geometry import near_pairs
 
 __all__ = [
-    "ContactNetwork",
     "ContactDetectionError",
+    "ContactNetwork",
     "backbone",
     "find_contacts",
     "maxwell_count",

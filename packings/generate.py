@@ -20,7 +20,7 @@ from .provenance import provenance
 from .rigidity import _square, self_stress
 from .slp import JammingResult, jam_slp
 
-__all__ = ["MaxwellCountError", "generate_packing", "random_start", "PROTOCOLS", "CONVENTIONS"]
+__all__ = ["CONVENTIONS", "PROTOCOLS", "MaxwellCountError", "generate_packing", "random_start"]
 
 PROTOCOLS = ("slp", "paper")
 CONVENTIONS = ("jammed", "paper")
@@ -43,8 +43,10 @@ class _Start:
     box: np.ndarray
 
 
-def random_start(n: int, aspect: float, rng: np.random.Generator, phi: float = PHI_START) -> _Start:
-    """N disks with radii uniform in [0.5, 1] placed uniformly in a box of aspect Lx/Ly at ``phi``."""
+def random_start(
+    n: int, aspect: float, rng: np.random.Generator, phi: float = PHI_START
+) -> _Start:
+    """N disks, radii uniform in [0.5, 1], placed uniformly in a box of aspect Lx/Ly at ``phi``."""
     radius = rng.uniform(0.5, 1.0, n)
     area = np.pi * np.sum(radius**2) / phi
     ly = np.sqrt(area / aspect)
@@ -197,6 +199,8 @@ def generate_packing(
             last_error = exc
             if progress:
                 print(f"discarded: {exc}", file=sys.stderr)
+    if not strict:
+        raise last_error
     raise MaxwellCountError(f"no packing in {max_tries} tries: {last_error}")
 
 

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-__all__ = ["PairGeometry", "minimum_image", "near_pairs", "pair_geometry", "packing_fraction"]
+__all__ = ["PairGeometry", "minimum_image", "near_pairs", "packing_fraction", "pair_geometry"]
 
 
 @dataclass(frozen=True)

@@ -47,9 +47,10 @@ class _NeighbourList:
         self.reference: np.ndarray | None = None
 
     def pairs(self, position: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        if self.reference is None or np.max(
-            np.sum((position - self.reference) ** 2, axis=1)
-        ) > (0.5 * self.skin) ** 2:
+        if (
+            self.reference is None
+            or np.max(np.sum((position - self.reference) ** 2, axis=1)) > (0.5 * self.skin) ** 2
+        ):
             geo = near_pairs(position, self.radius, self.box, self.skin)
             self.i, self.j = geo.i, geo.j
             self.sigma = self.radius[self.i] + self.radius[self.j]
@@ -120,7 +121,7 @@ def minimize_harmonic(
     dt_max, alpha, n_pos = 10.0 * dt, 0.1, 0
     step = np.inf
     converged = False
-    for k in range(1, max_steps + 1):
+    for k in range(1, max_steps + 1):  # noqa: B007 - k is the step count reported
         force, energy = harmonic_forces(pos, box, *nl.pairs(pos))
         fmax = float(np.abs(force).max()) if n else 0.0
         if fmax <= force_tol or step < step_tol:

@@ -22,7 +22,7 @@ import highspy
 import numpy as np
 import scipy.sparse as sp
 
-__all__ = ["LPError", "LPSolution", "LPSolver", "INF"]
+__all__ = ["INF", "LPError", "LPSolution", "LPSolver"]
 
 INF = highspy.kHighsInf
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from .geometry import pair_geometry, packing_fraction
+from .geometry import packing_fraction, pair_geometry
 
 __all__ = ["Packing", "PackingFileError", "read_packing", "write_dataset", "write_packing"]
 
@@ -101,7 +101,9 @@ class Packing:
         ds["rattler"].attrs = {"long_name": "1 for a rattler (fewer than 3 contacts, iterated)"}
         ds["contact_i"].attrs = {"long_name": "first particle of a backbone contact (i < j)"}
         ds["contact_j"].attrs = {"long_name": "second particle of a backbone contact"}
-        attrs = {k: (int(v) if isinstance(v, bool | np.bool_) else v) for k, v in self.attrs.items()}
+        attrs = {
+            k: (int(v) if isinstance(v, bool | np.bool_) else v) for k, v in self.attrs.items()
+        }
         attrs["packing_fraction"] = float(self.packing_fraction)
         attrs["n_backbone"] = self.n_backbone
         ds.attrs = attrs

@@ -27,7 +27,6 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from .compatibility import bond_rows
@@ -117,7 +116,7 @@ def jam_paper(
     solver: LPSolver | None = None,
     callback: Callable[[dict], None] | None = None,
 ) -> JammingResult:
-    """Compress with overlap-removing LPs until the compression step falls below ``compression_min``.
+    """Compress with overlap-removing LPs until the step falls below ``compression_min``.
 
     Parameters
     ----------

@@ -30,9 +30,16 @@ def plot_packing(packing: Packing, path: str | os.PathLike, *, dpi: int = 150) -
     for sx, sy in shifts:
         ax.add_collection(
             EllipseCollection(
-                2 * rad, 2 * rad, 0, units="xy", offsets=pos + (sx, sy),
-                offset_transform=ax.transData, facecolors=colors, edgecolors="k",
-                linewidths=0.3, alpha=0.6,
+                2 * rad,
+                2 * rad,
+                0,
+                units="xy",
+                offsets=(*pos, sx, sy),
+                offset_transform=ax.transData,
+                facecolors=colors,
+                edgecolors="k",
+                linewidths=0.3,
+                alpha=0.6,
             )
         )
     d = minimum_image(pos[packing.contact_j] - pos[packing.contact_i], packing.box_length)

@@ -9,7 +9,13 @@ import scipy.linalg as la
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-__all__ = ["RigidityReport", "rigidity_report", "self_stress", "single_bond_mode", "SingularNetworkError"]
+__all__ = [
+    "RigidityReport",
+    "SingularNetworkError",
+    "rigidity_report",
+    "self_stress",
+    "single_bond_mode",
+]
 
 # Dense SVDs are used up to this many degrees of freedom (a few seconds here).
 DENSE_LIMIT = 2500

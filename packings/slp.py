@@ -29,7 +29,7 @@ import scipy.sparse as sp
 
 from .compatibility import bond_rows
 from .contacts import backbone
-from .geometry import PairGeometry, near_pairs, pair_geometry, packing_fraction
+from .geometry import PairGeometry, near_pairs, packing_fraction, pair_geometry
 from .lp import INF, LPSolver
 
 __all__ = ["JammingResult", "growth_lp_step", "jam_slp"]
@@ -167,7 +167,9 @@ def jam_slp(
     radius : ndarray, shape (N,)
     box : ndarray, shape (2,)
     delta0, delta_max, delta_min : float
-        Initial, largest and smallest trust region.
+        Initial, largest and smallest trust region. A packing that ends with one
+        contact short (Nc = 2M - 2) at ``|eps| <= eps_tol`` is reported by the
+        caller's Maxwell check, not hidden here.
     eps_tol, step_tol : float
         Converged when ``|eps| <= eps_tol`` and the backbone's largest step is
         ``<= step_tol``: no LP step compresses further, within tolerance.

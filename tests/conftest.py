@@ -1,0 +1,25 @@
+"""Shared packings, generated once per test session."""
+
+import pytest
+
+from packings import generate_packing
+
+
+@pytest.fixture(scope="session")
+def packings_by_kind():
+    """Packings of both protocols and conventions at the sizes the issue names.
+
+    The paper protocol is run at N = 64 (it needs ~1000 LPs there); slp at N = 128.
+    """
+    cache = {}
+
+    def get(protocol, convention, n=None, seed=0):
+        n = n or (64 if protocol == "paper" else 128)
+        key = (protocol, convention, n, seed)
+        if key not in cache:
+            cache[key] = generate_packing(
+                n=n, rng=seed, protocol=protocol, convention=convention, call="pytest"
+            )
+        return cache[key]
+
+    return get

@@ -1,0 +1,104 @@
+"""The packing file: determinism, round trip, and one-line errors for bad files."""
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from packings import PackingFileError, generate_packing, read_packing, write_packing
+from packings.lp import LPError, LPSolver
+
+
+def test_same_seed_bit_identical_and_seeds_differ(tmp_path):
+    a = generate_packing(n=64, rng=5, call="t")
+    b = generate_packing(n=64, rng=5, call="t")
+    c = generate_packing(n=64, rng=6, call="t")
+    write_packing(a, tmp_path / "a.nc")
+    write_packing(b, tmp_path / "b.nc")
+    write_packing(c, tmp_path / "c.nc")
+    assert (tmp_path / "a.nc").read_bytes() == (tmp_path / "b.nc").read_bytes()
+    assert not np.array_equal(a.position, c.position)
+
+
+def test_round_trip_identical(tmp_path, packings_by_kind):
+    p = packings_by_kind("slp", "jammed")
+    write_packing(p, tmp_path / "p.nc")
+    q = read_packing(tmp_path / "p.nc")
+    xr.testing.assert_identical(p.to_dataset(), q.to_dataset())
+    for key in ("protocol", "convention", "seed", "n_backbone", "version_highspy", "call"):
+        assert key in q.attrs
+
+
+def _corrupt(ds, kind):
+    ds = ds.copy(deep=True)
+    if kind == "missing":
+        return ds.drop_vars("radius"), "missing variable 'radius'"
+    if kind == "misshaped":
+        ds["radius"] = (("contact",), np.ones(ds.sizes["contact"]))
+        return ds, "has dims"
+    if kind == "nan":
+        ds["position"][0, 0] = np.nan
+        return ds, "non-finite"
+    if kind == "radius":
+        ds["radius"][3] = -1.0
+        return ds, "radii must be positive"
+    if kind == "outside":
+        ds["position"][2, 1] = ds["box_length"].values[1] + 1
+        return ds, "outside the box"
+    if kind == "index":
+        ds["contact_j"][0] = ds.sizes["particle"] + 5
+        return ds, "out of range"
+    if kind == "contradicts":
+        k = int(ds["contact_i"][0])
+        ds["position"][k, 0] = (ds["position"][k, 0] + 0.3) % ds["box_length"].values[0]
+        return ds, "contradicts the positions"
+    raise AssertionError(kind)
+
+
+@pytest.mark.parametrize(
+    "kind", ["missing", "misshaped", "nan", "radius", "outside", "index", "contradicts"]
+)
+def test_bad_files_are_refused_with_their_message(tmp_path, packings_by_kind, kind):
+    ds, message = _corrupt(packings_by_kind("slp", "jammed").to_dataset(), kind)
+    path = tmp_path / f"{kind}.nc"
+    ds.to_netcdf(path, engine="h5netcdf")
+    with pytest.raises(PackingFileError, match=message) as info:
+        read_packing(path)
+    assert "\n" not in str(info.value)
+
+
+def test_not_a_netcdf_file(tmp_path):
+    path = tmp_path / "notes.nc"
+    path.write_text("this is not a packing\n")
+    with pytest.raises(PackingFileError, match="not a netCDF-4 file"):
+        read_packing(path)
+
+
+def test_failed_write_keeps_the_earlier_file(tmp_path, packings_by_kind):
+    p = packings_by_kind("slp", "jammed")
+    path = tmp_path / "p.nc"
+    write_packing(p, path)
+    before = path.read_bytes()
+    bad = p.to_dataset()
+    bad.attrs["unserialisable"] = object()
+    from packings import write_dataset
+
+    with pytest.raises(Exception):  # noqa: B017 - whatever the backend raises
+        write_dataset(bad, path)
+    assert path.read_bytes() == before
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["p.nc"]
+
+
+def test_lp_failure_names_the_highs_status():
+    import scipy.sparse as sp
+
+    solver = LPSolver()
+    A = sp.csr_matrix(np.array([[1.0], [1.0]]))
+    with pytest.raises(LPError, match="Infeasible"):
+        solver.solve(
+            A,
+            cost=[0.0],
+            col_lower=[-1.0],
+            col_upper=[1.0],
+            row_lower=[0.5, -np.inf],
+            row_upper=[np.inf, 0.0],
+        )

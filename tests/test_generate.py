@@ -1,0 +1,86 @@
+"""Checks every generated packing must pass (issue 2), for both protocols and conventions."""
+
+import itertools
+
+import numpy as np
+import pytest
+import scipy.linalg as la
+
+from packings import compatibility_matrix, maxwell_count, rigidity_report, self_stress
+from packings.contacts import MIN_GAP_RATIO
+from packings.geometry import near_pairs
+
+KINDS = [("slp", "jammed"), ("slp", "paper"), ("paper", "paper"), ("paper", "jammed")]
+
+
+def _C(p):
+    return compatibility_matrix(
+        p.position, p.box_length, p.contact_i, p.contact_j, particles=p.backbone
+    )
+
+
+@pytest.mark.parametrize(("protocol", "convention"), KINDS)
+def test_packing_is_marginally_jammed(packings_by_kind, protocol, convention):
+    p = packings_by_kind(protocol, convention)
+    geo = near_pairs(p.position, p.radius, p.box_length, 0.0)
+    assert len(geo.gap) == 0 or -geo.gap.min() <= 1e-10, "overlap beyond 1e-10"
+    M, Nc = p.n_backbone, p.n_contacts
+    assert maxwell_count(Nc, M) == convention
+    assert Nc == 2 * M - (1 if convention == "jammed" else 2)
+    z = np.bincount(p.contact_i, minlength=p.n_particles) + np.bincount(
+        p.contact_j, minlength=p.n_particles
+    )
+    assert z[p.backbone].min() >= 3
+    assert np.all(z[p.rattler] == 0)
+    # contacts are well separated from open pairs
+    assert p.attrs["smallest_open_gap"] / p.attrs["largest_contact_gap"] >= MIN_GAP_RATIO
+
+    rep = rigidity_report(_C(p))
+    # rank cut at eps * size * s_max (roundoff of a dense SVD); only the two
+    # uniform translations are free
+    assert rep.rank == 2 * M - 2
+    assert rep.n_zero_modes == 2
+    assert rep.condition_number is not None and np.isfinite(rep.condition_number)
+    if convention == "jammed":
+        assert rep.n_self_stress == 1
+        assert rep.min_stress > 0, "the state of self-stress must be all positive"
+    else:
+        assert rep.n_self_stress == 0
+
+
+def test_self_stress_matches_dense_null_space(packings_by_kind):
+    p = packings_by_kind("slp", "jammed")
+    C = _C(p)
+    sigma = self_stress(C)
+    # dense: left null vector of C from the SVD of C^T
+    u = la.null_space(C.toarray().T)
+    assert u.shape[1] == 1
+    cos = abs(float(u[:, 0] @ sigma))
+    # angle between the two unit vectors ~ eps * condition number of C
+    cond = rigidity_report(C).condition_number
+    assert 1 - cos <= 100 * np.finfo(float).eps * cond
+    assert np.linalg.norm(C.T @ sigma) <= 100 * np.finfo(float).eps * cond
+
+
+def test_paper_protocol_halves_its_step_on_lp_failure():
+    from packings.generate import random_start
+    from packings.harmonic import minimize_harmonic
+    from packings.paper import jam_paper
+
+    start = random_start(32, 1.0, np.random.default_rng(3))
+    init = minimize_harmonic(start.position, start.radius, start.box, step_tol=1e-5)
+    res = jam_paper(init.position, start.radius, start.box, compression_min=1e-6)
+    rejected = [h for h in res.history if not h["accepted"]]
+    assert res.converged
+    assert rejected, "an infeasible LP must lead to a halved step"
+    steps = [h["step"] for h in res.history]
+    assert steps[-1] < 1e-6
+    assert all(b in (a, a / 2) for a, b in itertools.pairwise(steps))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_packing_fraction_in_literature_range(packings_by_kind, seed):
+    """Radii uniform in [0.5, 1]: phi_J ~ 0.84, single packings at N = 256 to 1024
+    scatter between ~0.835 and ~0.845 (Meer et al., arXiv 2404.02316)."""
+    p = packings_by_kind("slp", "jammed", n=256, seed=seed)
+    assert 0.835 <= p.packing_fraction <= 0.845
