@@ -34,7 +34,7 @@ def plot_packing(packing: Packing, path: str | os.PathLike, *, dpi: int = 150) -
                 2 * rad,
                 0,
                 units="xy",
-                offsets=(*pos, sx, sy),
+                offsets=pos + np.array([sx, sy]),
                 offset_transform=ax.transData,
                 facecolors=colors,
                 edgecolors="k",

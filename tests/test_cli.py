@@ -20,3 +20,10 @@ def test_bad_file_is_a_one_line_error(tmp_path, capsys):
     assert main(["inspect", str(bad)]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "not a netCDF-4 file" in err
+
+
+def test_demo_writes_packing_figure_and_summary(tmp_path):
+    assert main(["demo", "--out", str(tmp_path), "--n", "64"]) == 0
+    for name in ("packing.nc", "packing.png", "summary.json"):
+        assert (tmp_path / name).stat().st_size > 0
+    assert (tmp_path / "packing.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
