@@ -12,6 +12,7 @@ __all__ = [
     "ContactDetectionError",
     "ContactNetwork",
     "backbone",
+    "coordination",
     "find_contacts",
     "maxwell_count",
 ]
@@ -73,6 +74,11 @@ class ContactNetwork:
         return self.smallest_open_gap / max(self.largest_contact_gap, np.finfo(float).tiny)
 
 
+def coordination(n_particles: int, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """Number of contacts of each particle, shape (N,), for contacts ``(i, j)``."""
+    return np.bincount(i, minlength=n_particles) + np.bincount(j, minlength=n_particles)
+
+
 def backbone(
     n_particles: int, i: np.ndarray, j: np.ndarray, *, min_contacts: int = 3
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -87,9 +93,7 @@ def backbone(
     alive = np.ones(n_particles, dtype=bool)
     while True:
         kept = alive[i] & alive[j]
-        z = np.bincount(i[kept], minlength=n_particles) + np.bincount(
-            j[kept], minlength=n_particles
-        )
+        z = coordination(n_particles, i[kept], j[kept])
         new = alive & (z >= min_contacts)
         if np.array_equal(new, alive):
             return ~alive, kept

@@ -10,7 +10,7 @@ import numpy as np
 import scipy.sparse.linalg as spla
 
 from .compatibility import compatibility_matrix
-from .contacts import ContactNetwork, find_contacts, maxwell_count
+from .contacts import ContactNetwork, coordination, find_contacts, maxwell_count
 from .geometry import near_pairs, pair_geometry
 from .harmonic import minimize_harmonic
 from .lp import LPSolver
@@ -82,9 +82,7 @@ def _open_weakest_contact(position, radius, box, net: ContactNetwork):
     bb = np.flatnonzero(~net.rattler)
     C = compatibility_matrix(position, box, net.contact_i, net.contact_j, particles=bb)
     sigma = self_stress(C)
-    z = np.bincount(net.contact_i, minlength=len(radius)) + np.bincount(
-        net.contact_j, minlength=len(radius)
-    )
+    z = coordination(len(radius), net.contact_i, net.contact_j)
     eligible = (z[net.contact_i] > 3) & (z[net.contact_j] > 3)
     k = int(np.flatnonzero(eligible)[np.argmin(sigma[eligible])])
     length = pair_geometry(position, radius, box, net.contact_i, net.contact_j).distance
