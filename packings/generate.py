@@ -17,6 +17,7 @@ from .lp import LPSolver
 from .packing import Packing
 from .paper import jam_paper
 from .provenance import provenance
+from .refine import separate_rattlers
 from .rigidity import _square, self_stress
 from .slp import JammingResult, jam_slp
 
@@ -64,6 +65,16 @@ def _dilate_away_overlaps(position, radius, box):
         return position, box
     scale = 1.0 + 2.0 * worst
     return position * scale, box * scale
+
+
+def _settle(result: JammingResult, radius: np.ndarray):
+    """Final positions of a protocol: rattlers pushed clear of their cages (an
+    SLP result's contacts are its refined force-bearing rows), then any
+    remaining solver-tolerance overlap dilated away."""
+    position, box = result.position, result.box
+    if result.rattler is not None:
+        position = separate_rattlers(position, radius, box, result.rattler)
+    return _dilate_away_overlaps(position, radius, box)
 
 
 def _open_weakest_contact(position, radius, box, net: ContactNetwork):
@@ -222,7 +233,7 @@ def _generate_once(*, n, aspect, gen, seed, protocol, convention, solver, max_lp
             f"the {protocol} protocol did not converge in {result.n_lp} LPs; "
             "raise max_lps or report this seed"
         )
-    position, box = _dilate_away_overlaps(result.position, start.radius, result.box)
+    position, box = _settle(result, start.radius)
     net = find_contacts(position, start.radius, box)
     count = maxwell_count(net.n_contacts, net.n_backbone)
     n_lp = result.n_lp
@@ -230,7 +241,12 @@ def _generate_once(*, n, aspect, gen, seed, protocol, convention, solver, max_lp
         # the paper protocol stops a hair before the last contact: finish it
         polish = jam_slp(position, start.radius, box, delta0=1e-6, solver=LPSolver(solver=solver))
         n_lp += polish.n_lp
-        position, box = _dilate_away_overlaps(polish.position, start.radius, polish.box)
+        if not polish.converged:
+            raise MaxwellCountError(
+                f"seed {seed}: the paper protocol's packing could not be brought to "
+                f"its jamming point in {polish.n_lp} LPs"
+            )
+        position, box = _settle(polish, start.radius)
         net = find_contacts(position, start.radius, box)
         count = maxwell_count(net.n_contacts, net.n_backbone)
     opened = -1

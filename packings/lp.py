@@ -48,6 +48,8 @@ class LPSolution:
         ``A x``.
     row_dual : ndarray, shape (n_row,)
         Row duals; for the growth LP these are the contact forces.
+    col_dual : ndarray, shape (n_col,)
+        Column duals (reduced costs); non-zero where a bound limits the optimum.
     objective : float
     seconds : float
         Wall time of ``Highs.run``.
@@ -58,6 +60,7 @@ class LPSolution:
     x: np.ndarray
     row_value: np.ndarray
     row_dual: np.ndarray
+    col_dual: np.ndarray
     objective: float
     seconds: float
     iterations: int
@@ -149,6 +152,7 @@ class LPSolver:
             x=np.asarray(sol.col_value),
             row_value=np.asarray(sol.row_value),
             row_dual=np.asarray(sol.row_dual),
+            col_dual=np.asarray(sol.col_dual),
             objective=float(info.objective_function_value),
             seconds=seconds,
             iterations=int(info.simplex_iteration_count) + int(info.ipm_iteration_count),

@@ -12,7 +12,8 @@ and contact-preserving smallest-step projections:
    enlarged ``S`` has no solution, the last LP solution is.
 3. Apply the step and repeat until no overlap remains.
 
-Then the box is compressed uniformly; when the overlaps cannot be removed (the
+A start that is already jammed (possible at small N) is first expanded until
+its overlaps can be removed. Then the box is compressed uniformly; when the overlaps cannot be removed (the
 LP is infeasible) the compression is undone and its step halved, down to a
 relative compression of 1e-9.
 
@@ -27,6 +28,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from .compatibility import bond_rows
@@ -39,6 +41,26 @@ __all__ = ["jam_paper"]
 
 class _Jammed(Exception):
     """The linearised non-overlap conditions have no solution."""
+
+
+def _min_norm_solution(CS, bS, *, row_tol: float, n: int) -> np.ndarray:
+    """Minimum-norm ``dr`` with ``C_S dr = b_S``: ``C_S^T y`` with ``C_S C_S^T y = b_S``.
+
+    One sparse LU of the (contacts x contacts) normal matrix, about 50 times
+    faster here than LSQR to the same precision. When ``S`` holds a state of
+    self-stress the normal matrix is singular (or too ill-conditioned to meet
+    ``row_tol``), and LSQR, which converges from zero to the minimum-norm
+    least-squares solution, is used instead.
+    """
+    CS = sp.csr_matrix(CS)
+    try:
+        lu = spla.splu(sp.csc_matrix(CS @ CS.T))
+        dr = CS.T @ lu.solve(bS)
+        if np.all(np.isfinite(dr)) and np.abs(CS @ dr - bS).max() <= row_tol:
+            return dr
+    except RuntimeError:  # exactly singular
+        pass
+    return spla.lsqr(CS, bS, atol=1e-15, btol=1e-15, iter_lim=20 * n)[0]
 
 
 def _smallest_step(
@@ -83,8 +105,7 @@ def _smallest_step(
         last = sol.x
         in_S |= np.abs(sol.row_value - b) <= row_tol
         CS = A[in_S]
-        # minimum-norm solution of C_S dr = b_S (lsqr converges to it from zero)
-        dr = spla.lsqr(CS, b[in_S], atol=1e-15, btol=1e-15, iter_lim=20 * n)[0]
+        dr = _min_norm_solution(CS, b[in_S], row_tol=row_tol, n=n)
         dr[:2] = 0.0
         violated = (A @ dr) < b - row_tol
         if not violated.any() and np.abs(dr).max() <= delta:
@@ -148,12 +169,23 @@ def jam_paper(
     solver = solver or LPSolver(solver="simplex")
     box = np.array(box, dtype=float)
     opts = dict(solver=solver, overlap_tol=overlap_tol, delta=delta, max_steps=100, row_tol=1e-13)
-    try:
-        pos = _remove_overlaps(np.mod(position, box), radius, box, **opts)
-    except _Jammed as exc:
-        raise RuntimeError(
-            "the paper protocol could not remove the initial overlaps; start less dense"
-        ) from exc
+    pos = np.mod(position, box)
+    # A small system can be jammed already at the start density (phi_J varies
+    # from sample to sample); then no displacement removes its overlaps and the
+    # box is first expanded, by doubling strains, until one does.
+    expansion = 0.0
+    while True:
+        try:
+            pos = _remove_overlaps(pos, radius, box, **opts)
+            break
+        except _Jammed as exc:
+            expansion = compression0 if expansion == 0.0 else 2.0 * expansion
+            if expansion > 0.1:
+                raise RuntimeError(
+                    "the paper protocol could not remove the initial overlaps even after "
+                    "expanding the box by 10%; start less dense"
+                ) from exc
+            pos, box = pos * (1.0 + expansion), box * (1.0 + expansion)
     step = compression0
     history: list[dict] = []
     converged = False

@@ -14,9 +14,18 @@ touch and are left out.
 
 The trust region follows the backbone's last step, ``delta = 2 max|dr|`` over
 particles kept by the LP's active rows (rattlers move freely and are ignored),
-between ``delta_min`` and ``delta_max``. Near jamming the contact network stops
-changing and each LP solves the linearised problem whose error is quadratic in
-the step, so the steps fall quadratically (1e-4, 1e-8, 1e-16, ...).
+between ``delta_min`` and ``delta_max``. A step limited by the trust region
+(a non-zero column dual on some displacement) is not convergence but a floppy
+mode the LP could follow further: there the trust region is doubled instead,
+so that the next contact can form. Shrinking it regardless stalls the LPs at
+a false fixed point whose growth per LP is below any tolerance.
+
+The LPs alone end within HiGHS's feasibility tolerance (~1e-10) of the jamming
+point, where contacts and near-contacts at 1e-9 cannot be told apart. So once
+the force-bearing rows are isostatic (``Nc = 2M - 1``) the packing is handed to
+:func:`packings.refine.refine_jamming_point`, whose Newton iteration puts every
+contact at roundoff; the protocol has converged when that refinement is a
+packing (positive forces, no other overlap). Otherwise the LPs go on.
 """
 
 from __future__ import annotations
@@ -31,8 +40,12 @@ from .compatibility import bond_rows
 from .contacts import backbone
 from .geometry import PairGeometry, near_pairs, packing_fraction, pair_geometry
 from .lp import INF, LPSolver
+from .refine import refine_jamming_point
 
-__all__ = ["JammingResult", "growth_lp_step", "jam_slp"]
+__all__ = ["GrowthStep", "JammingResult", "growth_lp_step", "jam_slp"]
+
+# Rows whose dual is below this fraction of the largest carry no force.
+_DUAL_TOL = 1e-9
 
 
 @dataclass
@@ -54,7 +67,10 @@ class JammingResult:
     row_dual : ndarray
         Their duals (contact forces up to normalisation).
     history : list of dict
-        One entry per LP: ``eps``, ``max_step``, ``phi``, ``rows``.
+        One entry per LP: ``eps``, ``max_step``, ``excess``, ``phi``, ``rows``,
+        ``refined`` (the refinement's outcome, if tried).
+    rattler : ndarray of bool, shape (N,), optional
+        Rattlers of the refined contact network (protocols that refine).
     """
 
     position: np.ndarray
@@ -65,11 +81,37 @@ class JammingResult:
     pairs: tuple[np.ndarray, np.ndarray]
     row_dual: np.ndarray
     history: list[dict] = field(default_factory=list)
+    rattler: np.ndarray | None = None
 
 
 def _trust_cutoff(delta: float, eps_max: float, radius_max: float) -> float:
     """Gap beyond which a pair cannot touch after steps |dr_x|, |dr_y| <= delta."""
     return 2.0 * np.sqrt(2.0) * delta + 2.0 * radius_max * eps_max
+
+
+@dataclass(frozen=True)
+class GrowthStep:
+    """Solution of one growth LP.
+
+    Attributes
+    ----------
+    dr : ndarray, shape (N, 2)
+        Displacements.
+    eps : float
+        Growth strain.
+    pairs : PairGeometry
+        The pairs whose non-overlap rows the LP held.
+    force : ndarray, shape (P,)
+        Row duals: contact forces, normalised so that ``sum sigma_a f_a = 1``.
+    bound_force : ndarray, shape (N, 2)
+        Column duals of ``dr``: non-zero where the trust region limits the step.
+    """
+
+    dr: np.ndarray
+    eps: float
+    pairs: PairGeometry
+    force: np.ndarray
+    bound_force: np.ndarray
 
 
 def growth_lp_step(
@@ -81,7 +123,7 @@ def growth_lp_step(
     solver: LPSolver,
     eps_bounds: tuple[float, float] | None = None,
     fixed: int = 0,
-) -> tuple[np.ndarray, float, PairGeometry, np.ndarray]:
+) -> GrowthStep:
     """Solve one growth LP.
 
     Parameters
@@ -101,11 +143,7 @@ def growth_lp_step(
 
     Returns
     -------
-    dr : ndarray, shape (N, 2)
-    eps : float
-    geo : PairGeometry
-        The rows' pairs.
-    row_dual : ndarray, shape (P,)
+    GrowthStep
     """
     n = len(position)
     lo_eps, hi_eps = eps_bounds if eps_bounds is not None else (-INF, delta)
@@ -131,17 +169,32 @@ def growth_lp_step(
         maximize=True,
         context="growth LP",
     )
-    return sol.x[:-1].reshape(n, 2), float(sol.x[-1]), geo, sol.row_dual
+    bound_force = sol.col_dual[:-1].reshape(n, 2).copy()
+    bound_force[fixed] = 0.0  # the fixed particle's "bound" only removes translations
+    return GrowthStep(
+        dr=sol.x[:-1].reshape(n, 2),
+        eps=float(sol.x[-1]),
+        pairs=geo,
+        force=sol.row_dual,
+        bound_force=bound_force,
+    )
 
 
-def _backbone_step(dr: np.ndarray, geo: PairGeometry, row_dual: np.ndarray) -> float:
-    """Largest displacement component among particles held by the LP's active rows."""
+def _force_rows(geo: PairGeometry, row_dual: np.ndarray) -> np.ndarray:
+    """Rows of the growth LP that carry force (non-zero dual), as a boolean mask."""
     if len(row_dual) == 0:
-        return float(np.abs(dr).max())
-    active = np.abs(row_dual) > 1e-10 * np.abs(row_dual).max()
-    rattler, _ = backbone(len(dr), geo.i[active], geo.j[active])
+        return np.zeros(0, dtype=bool)
+    return np.abs(row_dual) > _DUAL_TOL * np.abs(row_dual).max()
+
+
+def _backbone_step(dr: np.ndarray, geo: PairGeometry, active: np.ndarray) -> tuple[float, int]:
+    """Largest displacement among particles held by the active rows, and their
+    Maxwell excess ``Nc - (2M - 1)`` (negative: a floppy mode remains)."""
+    rattler, kept = backbone(len(dr), geo.i[active], geo.j[active])
     held = ~rattler
-    return float(np.abs(dr[held]).max()) if held.any() else float(np.abs(dr).max())
+    excess = int(np.count_nonzero(kept)) - (2 * int(np.count_nonzero(held)) - 1)
+    step = float(np.abs(dr[held]).max()) if held.any() else float(np.abs(dr).max())
+    return step, excess
 
 
 def jam_slp(
@@ -152,8 +205,7 @@ def jam_slp(
     delta0: float = 0.1,
     delta_max: float = 0.2,
     delta_min: float = 1e-13,
-    eps_tol: float = 1e-13,
-    step_tol: float = 1e-10,
+    refine_below: float = 1e-3,
     max_lps: int = 500,
     solver: LPSolver | None = None,
     callback: Callable[[dict], None] | None = None,
@@ -167,12 +219,10 @@ def jam_slp(
     radius : ndarray, shape (N,)
     box : ndarray, shape (2,)
     delta0, delta_max, delta_min : float
-        Initial, largest and smallest trust region. A packing that ends with one
-        contact short (Nc = 2M - 2) at ``|eps| <= eps_tol`` is reported by the
-        caller's Maxwell check, not hidden here.
-    eps_tol, step_tol : float
-        Converged when ``|eps| <= eps_tol`` and the backbone's largest step is
-        ``<= step_tol``: no LP step compresses further, within tolerance.
+        Initial, largest and smallest trust region.
+    refine_below : float
+        Newton refinement is tried once the backbone's step is below this and
+        the force-bearing rows are isostatic.
     max_lps : int
     solver : LPSolver, optional
     callback : callable, optional
@@ -181,42 +231,64 @@ def jam_slp(
     Returns
     -------
     JammingResult
+        ``converged`` is True when the refinement gave a jammed packing; then
+        ``pairs`` are its contacts and ``row_dual`` their forces.
     """
     solver = solver or LPSolver()
     pos = np.mod(np.array(position, dtype=float), box)
     box = np.array(box, dtype=float)
     delta = delta0
     history: list[dict] = []
-    converged = False
-    geo, dual = None, np.zeros(0)
+    converged, rattler = False, None
+    pairs, dual = (np.zeros(0, np.int64), np.zeros(0, np.int64)), np.zeros(0)
     for k in range(1, max_lps + 1):
-        dr, eps, geo, dual = growth_lp_step(pos, radius, box, delta=delta, solver=solver)
-        step = _backbone_step(dr, geo, dual)
+        lp = growth_lp_step(pos, radius, box, delta=delta, solver=solver)
+        dr, eps, geo, dual = lp.dr, lp.eps, lp.pairs, lp.force
+        active = _force_rows(geo, dual)
+        step, excess = _backbone_step(dr, geo, active)
+        scale = float(np.abs(dual).max()) if len(dual) else 1.0
+        throttled = bool(np.abs(lp.bound_force).max() > _DUAL_TOL * scale)
         pos = np.mod((pos + dr) / (1.0 + eps), box / (1.0 + eps))
         box = box / (1.0 + eps)
+        pairs = (geo.i, geo.j)
         after = pair_geometry(pos, radius, box, geo.i, geo.j)
         entry = {
             "lp": k,
             "eps": eps,
             "max_step": step,
+            "excess": excess,
+            "throttled": throttled,
             "phi": packing_fraction(radius, box),
             "max_overlap": float(max(0.0, -after.gap.min())) if len(after.gap) else 0.0,
             "rows": len(geo.i),
+            "refined": "",
         }
         history.append(entry)
+        if excess == 0 and step <= refine_below:
+            ref = refine_jamming_point(pos, radius, box, geo.i[active], geo.j[active])
+            entry["refined"] = ref.reason or "converged"
+            if ref.converged:
+                pos, box, converged, rattler = ref.position, ref.box, True, ref.rattler
+                pairs, dual = (ref.contact_i, ref.contact_j), ref.force
+                entry["phi"] = packing_fraction(radius, box)
+                entry["max_overlap"] = ref.residual
         if callback is not None:
             callback(entry)
-        if abs(eps) <= eps_tol and step <= step_tol:
-            converged = True
+        if converged:
             break
-        delta = min(delta_max, max(delta_min, 2.0 * step))
+        if throttled:
+            # the trust region, not the contacts, stopped the step: widen it
+            delta = min(delta_max, 2.0 * delta)
+        else:
+            delta = min(delta_max, max(delta_min, 2.0 * step))
     return JammingResult(
         position=pos,
         box=box,
         converged=converged,
         n_lp=len(history),
         lp_seconds=solver.seconds,
-        pairs=(geo.i, geo.j),
+        pairs=pairs,
         row_dual=dual,
         history=history,
+        rattler=rattler,
     )

@@ -1,0 +1,134 @@
+"""Newton refinement onto the jamming point, rattler separation, and the SLP trust region."""
+
+import numpy as np
+
+from packings import compatibility_matrix, generate_packing, self_stress
+from packings.contacts import backbone
+from packings.generate import PHI_START, random_start
+from packings.geometry import near_pairs, pair_geometry
+from packings.lp import LPSolver
+from packings.refine import _roundoff_gap, refine_jamming_point, separate_rattlers
+from packings.slp import _DUAL_TOL, growth_lp_step
+
+
+def _perturbed(p, size, seed):
+    rng = np.random.default_rng(seed)
+    dr = size * rng.standard_normal(p.position.shape)
+    dr[p.rattler] = 0.0
+    return np.mod(p.position + dr, p.box_length)
+
+
+def test_refinement_returns_to_the_jamming_point(packings_by_kind):
+    """A jammed packing nudged by 1e-8 is brought back: the contact set's jamming
+    point is an isolated root, so positions agree up to a uniform translation."""
+    p = packings_by_kind("slp", "jammed")
+    ref = refine_jamming_point(
+        _perturbed(p, 1e-8, 1), p.radius, p.box_length, p.contact_i, p.contact_j
+    )
+    assert ref.converged, ref.reason
+    floor = _roundoff_gap(p.box_length)
+    assert ref.residual <= floor
+    assert ref.iterations <= 6, "Newton should converge quadratically"
+    bb = p.backbone
+    d = ref.position[bb] - p.position[bb]
+    d -= d.mean(axis=0)
+    # positions are known to the roundoff of the gaps times the condition of C,
+    # far below the 1e-8 nudge
+    assert np.abs(d).max() < 1e-10
+    np.testing.assert_allclose(ref.box, p.box_length, rtol=1e-12)
+
+
+def test_refinement_force_is_the_self_stress(packings_by_kind):
+    """The Newton system's dual is the network's (unique, positive) self-stress."""
+    p = packings_by_kind("slp", "jammed")
+    ref = refine_jamming_point(p.position, p.radius, p.box_length, p.contact_i, p.contact_j)
+    assert ref.converged, ref.reason
+    C = compatibility_matrix(
+        p.position, p.box_length, p.contact_i, p.contact_j, particles=p.backbone
+    )
+    s = self_stress(C)
+    f = ref.force / np.linalg.norm(ref.force)
+    # two sparse LUs of the same network: agreement to eps times the condition
+    # number, which is below 1e8 for these networks
+    assert np.all(ref.force > 0)
+    assert abs(f @ s - 1.0) < 1e-8
+    sigma = p.radius[p.contact_i] + p.radius[p.contact_j]
+    assert abs(ref.force @ sigma - 1.0) < 1e-10
+
+
+def test_refinement_refuses_a_wrong_count(packings_by_kind):
+    p = packings_by_kind("slp", "jammed")
+    ref = refine_jamming_point(
+        p.position, p.radius, p.box_length, p.contact_i[1:], p.contact_j[1:]
+    )
+    assert not ref.converged
+    assert "2M - 1" in ref.reason
+
+
+def test_refinement_reports_an_overlap_it_creates(packings_by_kind):
+    """Contacts swapped for the wrong ones: Newton meets the count but the
+    result is not a packing (a dropped contact overlaps, or a force is negative)."""
+    p = packings_by_kind("slp", "jammed")
+    geo = near_pairs(p.position, p.radius, p.box_length, 0.5)
+    key = set(zip(p.contact_i.tolist(), p.contact_j.tolist(), strict=True))
+    bb = ~p.rattler
+    extra = [
+        (i, j)
+        for i, j in zip(geo.i.tolist(), geo.j.tolist(), strict=True)
+        if (i, j) not in key and bb[i] and bb[j]
+    ]
+    i, j = extra[0]
+    ci = np.append(p.contact_i[1:], i)
+    cj = np.append(p.contact_j[1:], j)
+    ref = refine_jamming_point(p.position, p.radius, p.box_length, ci, cj)
+    assert not ref.converged
+    assert ref.reason
+
+
+def test_separate_rattlers_clears_them_and_keeps_the_backbone(packings_by_kind):
+    p = packings_by_kind("slp", "jammed")
+    assert p.rattler.any()
+    pos = p.position.copy()
+    # push every rattler onto its nearest neighbour: overlapping by 1e-8
+    geo = near_pairs(pos, p.radius, p.box_length, 0.5)
+    for r in np.flatnonzero(p.rattler):
+        mine = np.flatnonzero((geo.i == r) | (geo.j == r))
+        k = mine[np.argmin(geo.gap[mine])]
+        other = geo.j[k] if geo.i[k] == r else geo.i[k]
+        g = pair_geometry(pos, p.radius, p.box_length, np.array([other]), np.array([r]))
+        pos[r] -= (g.gap[0] + 1e-8) * g.unit[0]
+    moved = separate_rattlers(pos, p.radius, p.box_length, p.rattler)
+    np.testing.assert_array_equal(moved[~p.rattler], pos[~p.rattler])
+    after = near_pairs(moved, p.radius, p.box_length, 0.0)
+    involved = p.rattler[after.i] | p.rattler[after.j]
+    assert not involved.any(), "a rattler still touches a neighbour"
+
+
+def test_growth_lp_reports_a_throttled_step():
+    """Below jamming the trust region limits the step (non-zero column duals,
+    eps proportional to delta); at the jamming point it does not."""
+    start = random_start(64, 1.0, np.random.default_rng(3))
+    scale = np.sqrt(PHI_START / 0.70)  # dilute: far from jamming
+    solver = LPSolver()
+    lp = growth_lp_step(
+        start.position * scale, start.radius, start.box * scale, delta=1e-3, solver=solver
+    )
+    assert np.abs(lp.bound_force).max() > _DUAL_TOL * np.abs(lp.force).max()
+    jammed = generate_packing(n=64, rng=0, protocol="slp")
+    lp = growth_lp_step(
+        jammed.position, jammed.radius, jammed.box_length, delta=1e-3, solver=solver
+    )
+    rattler, _ = backbone(64, jammed.contact_i, jammed.contact_j)
+    assert np.abs(lp.bound_force[~rattler]).max() <= _DUAL_TOL * np.abs(lp.force).max()
+    # no growth beyond what the open gaps allow to first order: at most roundoff
+    assert lp.eps <= 1e3 * _roundoff_gap(jammed.box_length)
+
+
+def test_slp_regression_false_fixed_point():
+    """N = 1024, seed 0 used to stall one contact short (Nc = 2M - 2) while the
+    trust region shrank; with the throttle test and refinement it is jammed and
+    its contacts sit at roundoff, far below the smallest open gap."""
+    p = generate_packing(n=1024, rng=0, protocol="slp", convention="jammed")
+    assert p.n_contacts == 2 * p.n_backbone - 1
+    assert p.attrs["largest_contact_gap"] <= _roundoff_gap(p.box_length)
+    assert p.attrs["smallest_open_gap"] >= 1e4 * p.attrs["largest_contact_gap"]
