@@ -13,9 +13,9 @@ and contact-preserving smallest-step projections:
 3. Apply the step and repeat until no overlap remains.
 
 A start that is already jammed (possible at small N) is first expanded until
-its overlaps can be removed. Then the box is compressed uniformly; when the overlaps cannot be removed (the
-LP is infeasible) the compression is undone and its step halved, down to a
-relative compression of 1e-9.
+its overlaps can be removed. Then the box is compressed uniformly; when the
+overlaps cannot be removed (the LP is infeasible) the compression is undone and
+its step halved, down to a relative compression of 1e-9.
 
 Where the paper asks for energy per particle below 1e-13, this implementation
 asks for no overlap larger than ``overlap_tol`` (1e-12 by default), a stricter

@@ -113,7 +113,8 @@ def refine_jamming_point(
     bb = np.flatnonzero(~rattler)
     m = len(bb)
 
-    def result(converged, reason, pos, bx, force=np.zeros(0), residual=np.inf, iterations=0):
+    def result(converged, reason, pos, bx, force=None, residual=np.inf, iterations=0):
+        force = np.zeros(0) if force is None else force
         return RefinedPacking(
             converged, reason, pos, bx, ci, cj, rattler, force, float(residual), iterations
         )
@@ -126,7 +127,8 @@ def refine_jamming_point(
     floor = _roundoff_gap(box)
     pos, bx = position.copy(), box.copy()
     best, lu, it = np.inf, None, 0
-    for it in range(1, max_iterations + 1):
+    while it < max_iterations:
+        it += 1
         geo = pair_geometry(pos, radius, bx, ci, cj)
         J = sp.hstack(
             [bond_rows(geo.unit, ci, cj, n)[:, cols], sp.csr_matrix(-sigma[:, None])],
@@ -235,10 +237,9 @@ def separate_rattlers(
         return pos
     i, j, unit = geo.i[near], geo.j[near], geo.unit[near]
     movable = np.flatnonzero(rattler)
-    cols = np.full(n, -1)
-    cols[movable] = np.arange(len(movable))
+    cols = np.sort(np.concatenate([2 * movable, 2 * movable + 1]))
     # rows u . (dr_j - dr_i) - t >= -gap over the rattlers' columns only
-    A = bond_rows(unit, i, j, n).tocsc()[:, np.sort(np.concatenate([2 * movable, 2 * movable + 1]))]
+    A = bond_rows(unit, i, j, n).tocsc()[:, cols]
     A = sp.hstack([A, sp.csr_matrix(-np.ones((len(i), 1)))], format="csc")
     n_col = A.shape[1]
     lo = np.full(n_col, -delta)
