@@ -16,7 +16,7 @@ from .contacts import ContactDetectionError
 from .generate import CONVENTIONS, PROTOCOLS, MaxwellCountError, generate_packing
 from .geometry import near_pairs
 from .lp import LPError
-from .packing import PackingFileError, read_packing, write_packing
+from .packing import PackingFileError, read_packing, write_dataset, write_packing
 from .rigidity import SingularNetworkError, rigidity_report
 
 _EXPECTED = (
@@ -114,6 +114,67 @@ def _write_text(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
+def _modes_summary(ds) -> str:
+    a = ds.attrs
+    W = a["width"]
+    return (
+        f"m={a['n_cut']} free modes={a['n_free_modes']} "
+        f"chi W={a['chi'] * W:.3f}+-{a['chi_stderr'] * W:.3f} "
+        f"kappa_0 W={a['kappa0'] * W:.3f}+-{a['kappa0_stderr'] * W:.3f} "
+        f"f(0) W={a['f_mid'] * W:.3f}"
+    )
+
+
+def _run_modes(packing, *, out: Path, cut_x, method: str, plot_dir, call: str) -> str:
+    from transfer import analyze_modes, modes_dataset
+    from transfer.plot import plot_modes
+
+    res = analyze_modes(packing, cut_x=cut_x, method=method)
+    ds = modes_dataset(res, call=call)
+    write_dataset(ds, out)
+    if plot_dir is not None:
+        plot_modes(res, plot_dir)
+    return _modes_summary(ds)
+
+
+def _cmd_modes(args) -> int:
+    packing = read_packing(args.file)
+    summary = _run_modes(
+        packing,
+        out=Path(args.out),
+        cut_x=args.cut_x,
+        method=args.method,
+        plot_dir=args.plot,
+        call=shlex.join(["transmissibility", *sys.argv[1:]]),
+    )
+    print(f"wrote {args.out}: {summary}")
+    return 0
+
+
+def _cmd_diagnose(args) -> int:
+    from .diagnostics import (
+        compression_scaling,
+        mode_frequencies,
+        plot_diagnostics,
+        single_bond_ipr,
+    )
+
+    packing = read_packing(args.file)
+    omega = mode_frequencies(packing)
+    ipr = single_bond_ipr(packing)
+    comp = compression_scaling(packing)
+    low = float(np.mean(omega < 0.1 * omega.max()))
+    if args.plot is not None:
+        plot_diagnostics(out_dir=args.plot, frequencies=omega, ipr=ipr, compression=comp)
+    print(
+        f"{args.file}: {len(omega)} frequencies ({100 * low:.1f}% below max/10), "
+        f"median IPR*M = {np.median(ipr.scaled):.2f}, "
+        f"z - z_c ~ (phi - phi_c)^{comp.exponent:.3f}+-{comp.exponent_stderr:.3f} "
+        "(O'Hern et al.: 0.5)"
+    )
+    return 0
+
+
 def _cmd_demo(args) -> int:
     from .plot import plot_packing
 
@@ -128,9 +189,15 @@ def _cmd_demo(args) -> int:
     )
     write_packing(packing, out / "packing.nc")
     plot_packing(packing, out / "packing.png")
+    call = shlex.join(["transmissibility", *sys.argv[1:]])
+    modes = _run_modes(
+        packing, out=out / "modes.nc", cut_x=None, method="sparse", plot_dir=out, call=call
+    )
     _write_text(out / "summary.json", json.dumps(inspect_packing(packing), indent=2, default=str))
     print(f"packing: {_summary(packing)}")
-    print(f"wrote {out / 'packing.nc'}, {out / 'packing.png'}, {out / 'summary.json'}")
+    print(f"modes: {modes}")
+    written = sorted(x.name for x in out.iterdir() if not x.name.startswith("."))
+    print(f"wrote {out}/: {', '.join(written)}")
     return 0
 
 
@@ -156,6 +223,19 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument("file")
     i.add_argument("--json", action="store_true")
     i.set_defaults(func=_cmd_inspect)
+
+    md = sub.add_parser("modes", help="free modes of the cut packing (direct method)")
+    md.add_argument("file", help="packing netCDF file")
+    md.add_argument("--out", required=True, help="output modes netCDF file")
+    md.add_argument("--cut-x", type=float, default=None, help="cut line x (default 0)")
+    md.add_argument("--method", choices=("sparse", "dense"), default="sparse")
+    md.add_argument("--plot", default=None, help="directory for figures 4, 5 and 6")
+    md.set_defaults(func=_cmd_modes)
+
+    dg = sub.add_parser("diagnose", help="the uncut packing's checks against the literature")
+    dg.add_argument("file", help="packing netCDF file")
+    dg.add_argument("--plot", default=None, help="directory for figures 2 and 3")
+    dg.set_defaults(func=_cmd_diagnose)
 
     d = sub.add_parser("demo", help="the end-to-end demo: packing, file and figure")
     d.add_argument("--out", default="results")

@@ -10,7 +10,7 @@ import numpy as np
 import scipy.sparse.linalg as spla
 
 from .compatibility import compatibility_matrix
-from .contacts import ContactNetwork, coordination, find_contacts, maxwell_count
+from .contacts import ContactNetwork, find_contacts, maxwell_count
 from .geometry import near_pairs, pair_geometry
 from .harmonic import minimize_harmonic
 from .lp import LPSolver
@@ -18,7 +18,7 @@ from .packing import Packing
 from .paper import jam_paper
 from .provenance import provenance
 from .refine import separate_rattlers
-from .rigidity import _square, self_stress
+from .rigidity import _square, self_stress, weakest_contact
 from .slp import JammingResult, jam_slp
 
 __all__ = ["CONVENTIONS", "PROTOCOLS", "MaxwellCountError", "generate_packing", "random_start"]
@@ -93,9 +93,7 @@ def _open_weakest_contact(position, radius, box, net: ContactNetwork):
     bb = np.flatnonzero(~net.rattler)
     C = compatibility_matrix(position, box, net.contact_i, net.contact_j, particles=bb)
     sigma = self_stress(C)
-    z = coordination(len(radius), net.contact_i, net.contact_j)
-    eligible = (z[net.contact_i] > 3) & (z[net.contact_j] > 3)
-    k = int(np.flatnonzero(eligible)[np.argmin(sigma[eligible])])
+    k = weakest_contact(C, net.contact_i, net.contact_j, len(radius))
     length = pair_geometry(position, radius, box, net.contact_i, net.contact_j).distance
     eps = OPEN_GAP * sigma[k] / float(sigma @ length)
     rhs = np.concatenate([-eps * np.delete(length, k), [0.0, 0.0]])

@@ -10,7 +10,7 @@ import numpy as np
 from .geometry import minimum_image
 from .packing import Packing
 
-__all__ = ["plot_packing"]
+__all__ = ["plot_packing", "save_figure"]
 
 
 def plot_packing(packing: Packing, path: str | os.PathLike, *, dpi: int = 150) -> Path:
@@ -55,10 +55,21 @@ def plot_packing(packing: Packing, path: str | os.PathLike, *, dpi: int = 150) -
         fontsize=9,
     )
     ax.legend(loc="upper right", fontsize=7)
+    return save_figure(fig, path, dpi=dpi)
+
+
+def save_figure(fig, path: str | os.PathLike, *, dpi: int = 150) -> Path:
+    """Save a matplotlib figure as PNG atomically (temporary file renamed into place)
+    and close it."""
+    import matplotlib.pyplot as plt
+
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
-    plt.close(fig)
-    os.replace(tmp, path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.png")
+    try:
+        fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
+        os.replace(tmp, path)
+    finally:
+        plt.close(fig)
+        tmp.unlink(missing_ok=True)
     return path

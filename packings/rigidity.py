@@ -9,6 +9,8 @@ import scipy.linalg as la
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from .contacts import coordination
+
 __all__ = [
     "RigidityReport",
     "SingularNetworkError",
@@ -25,11 +27,13 @@ class SingularNetworkError(ValueError):
     """The network's square compatibility matrix is singular: it has a floppy mode."""
 
 
-def _square(C: sp.spmatrix, drop: int) -> sp.csc_matrix:
-    """C without row ``drop`` plus the two centre-of-mass rows: square when Nc = 2M - 1."""
+def _square(C: sp.spmatrix, drop: int | None) -> sp.csc_matrix:
+    """C without row ``drop`` plus the two centre-of-mass rows: square when Nc = 2M - 1
+    (or, with ``drop=None``, when Nc = 2M - 2, the paper convention)."""
     m2 = C.shape[1]
     keep = np.ones(C.shape[0], dtype=bool)
-    keep[drop] = False
+    if drop is not None:
+        keep[drop] = False
     com = sp.csr_matrix((np.ones(m2), (np.tile([0, 1], m2 // 2), np.arange(m2))), shape=(2, m2))
     return sp.vstack([C[keep], com], format="csc")
 
@@ -67,6 +71,23 @@ def self_stress(C: sp.spmatrix) -> np.ndarray:
     sigma = np.concatenate([[1.0], sol[: nc - 1]])
     sigma /= np.linalg.norm(sigma)
     return sigma if sigma.sum() >= 0 else -sigma
+
+
+def weakest_contact(
+    C: sp.spmatrix, contact_i: np.ndarray, contact_j: np.ndarray, n_particles: int
+) -> int:
+    """The contact to open for the paper convention from a jammed network.
+
+    The one with the smallest self-stress force among contacts whose removal
+    leaves both particles with 3 or more contacts (so that no new rattler
+    appears). ``C`` is the network's (2M - 1) x 2M compatibility matrix.
+    """
+    sigma = self_stress(C)
+    z = coordination(n_particles, contact_i, contact_j)
+    eligible = (z[contact_i] > 3) & (z[contact_j] > 3)
+    if not eligible.any():
+        raise ValueError("no contact can be opened without leaving a particle below 3 contacts")
+    return int(np.flatnonzero(eligible)[np.argmin(sigma[eligible])])
 
 
 def single_bond_mode(C_square: sp.spmatrix, bond: int) -> np.ndarray:

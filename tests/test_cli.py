@@ -1,5 +1,9 @@
+import dataclasses
 import json
 
+import xarray as xr
+
+from packings import generate_packing, write_packing
 from packings.cli import main
 
 
@@ -22,8 +26,48 @@ def test_bad_file_is_a_one_line_error(tmp_path, capsys):
     assert err.count("\n") == 0 and "not a netCDF-4 file" in err
 
 
-def test_demo_writes_packing_figure_and_summary(tmp_path):
+def test_demo_writes_packing_modes_figures_and_summary(tmp_path):
     assert main(["demo", "--out", str(tmp_path), "--n", "64"]) == 0
-    for name in ("packing.nc", "packing.png", "summary.json"):
+    for name in ("packing.nc", "packing.png", "summary.json", "modes.nc"):
         assert (tmp_path / name).stat().st_size > 0
-    assert (tmp_path / "packing.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    for name in ("packing.png", "fig4_cut_mode.png", "fig5_basis_modes.png"):
+        assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def _packing_file(tmp_path, n=128, seed=0):
+    path = tmp_path / "p.nc"
+    if not path.exists():
+        write_packing(generate_packing(n=n, rng=seed), path)
+    return path
+
+
+def test_modes_command(tmp_path, capsys):
+    path = _packing_file(tmp_path)
+    out = tmp_path / "modes.nc"
+    assert main(["modes", str(path), "--out", str(out), "--plot", str(tmp_path / "figs")]) == 0
+    line = capsys.readouterr().out.strip()
+    assert line.count("\n") == 0 and "chi W=" in line and "m=" in line
+    ds = xr.open_dataset(out, engine="h5netcdf")
+    assert ds.attrs["n_cut"] == ds.attrs["n_free_modes"] + 1  # jammed: m - 1 free modes
+    ds.close()
+    for name in ("fig4_cut_mode.png", "fig5_basis_modes.png", "fig6_decay_rates.png"):
+        assert (tmp_path / "figs" / name).stat().st_size > 0
+
+
+def test_modes_on_a_floppy_network_is_a_one_line_error(tmp_path, capsys):
+    p = generate_packing(n=64, rng=0)
+    floppy = dataclasses.replace(p, contact_i=p.contact_i[3:], contact_j=p.contact_j[3:])
+    path = tmp_path / "floppy.nc"
+    write_packing(floppy, path)
+    assert main(["modes", str(path), "--out", str(tmp_path / "m.nc")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "contacts on 2M" in err
+    assert not (tmp_path / "m.nc").exists()
+
+
+def test_diagnose_command(tmp_path, capsys):
+    path = _packing_file(tmp_path)
+    assert main(["diagnose", str(path), "--plot", str(tmp_path)]) == 0
+    assert "IPR*M" in capsys.readouterr().out
+    for name in ("frequency_density.png", "single_bond_ipr.png", "compression_scaling.png"):
+        assert (tmp_path / name).stat().st_size > 0

@@ -1,0 +1,568 @@
+"""Checks of a jammed packing against the jamming literature.
+
+O'Hern, Silbert, Liu & Nagel (PRE 68, 011306, 2003) and Wyart, Nagel & Witten
+(EPL 72, 486, 2005) describe a packing at its jamming point by three
+measurements, computed here from a :class:`~packings.packing.Packing`:
+
+``mode_frequencies``, ``frequency_density``
+    The normal-mode frequencies of the contact network with unit springs, which
+    are the singular values of the compatibility matrix C; their density is
+    flat down to low frequency.
+``single_bond_ipr``, ``inverse_participation_ratio``
+    Inverse participation ratios of the single-bond modes (columns of C^-1 for
+    the square matrix of the paper convention); they are extended, IPR ~ 1/M.
+``compression_scaling``
+    Compressed above jamming, the excess coordination grows as
+    ``z - z_c ~ (phi - phi_c)^(1/2)``.
+
+``plot_diagnostics`` draws the three as PNG figures.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import scipy.linalg as la
+import scipy.sparse as sp
+from scipy import stats
+
+from .compatibility import compatibility_matrix
+from .contacts import backbone, maxwell_count
+from .geometry import near_pairs
+from .harmonic import minimize_harmonic
+from .packing import Packing
+from .plot import save_figure
+from .rigidity import DENSE_LIMIT, SingularNetworkError, _splu, weakest_contact
+
+__all__ = [
+    "DEFAULT_STRAINS",
+    "CompressionScaling",
+    "SingleBondIPR",
+    "compression_scaling",
+    "frequency_density",
+    "inverse_participation_ratio",
+    "mode_frequencies",
+    "plot_diagnostics",
+    "single_bond_ipr",
+]
+
+# Compression strains of `compression_scaling`: three decades above jamming,
+# from where a few contacts have formed (N ~ 128) to phi ~ 1.04.
+DEFAULT_STRAINS = tuple(float(s) for s in np.logspace(-4, -1, 8))
+# Force components cannot be balanced below roundoff: a force is a sum of ~4
+# overlaps of distances of order 1, each exact to ~eps, and FIRE stalls at
+# ~5e-15 (measured at N = 128). The relative force tolerance is floored here.
+_FORCE_FLOOR = 2e-14
+# Open pairs are searched up to this gap for `CompressionScaling.smallest_open_gap`.
+_GAP_REACH = 1e-3
+# Amplitude (relative to the strain) of the random start displacements when an
+# rng is given; the contact overlaps are of order the strain, so this moves the
+# start without unjamming it.
+_JITTER = 0.1
+
+
+def _backbone_matrix(
+    packing: Packing,
+    contact_i: np.ndarray | None = None,
+    contact_j: np.ndarray | None = None,
+    *,
+    com_rows: bool = False,
+) -> sp.csr_matrix:
+    """C of the backbone particles (columns ``2 m + dim`` over backbone order)."""
+    ci = packing.contact_i if contact_i is None else contact_i
+    cj = packing.contact_j if contact_j is None else contact_j
+    return compatibility_matrix(
+        packing.position,
+        packing.box_length,
+        ci,
+        cj,
+        particles=packing.backbone,
+        com_rows=com_rows,
+    )
+
+
+def _floppy_message(packing: Packing, what: str) -> str:
+    nc, m = packing.n_contacts, packing.n_backbone
+    return (
+        f"{what}: Nc = {nc} contacts on M = {m} backbone particles is "
+        f"{maxwell_count(nc, m)}; needs Nc = 2M - 1 (jammed) or 2M - 2 (paper)"
+        + (" and the network has floppy modes" if nc < 2 * m - 2 else "")
+    )
+
+
+# ---------------------------------------------------------------- frequencies
+
+
+def mode_frequencies(packing: Packing) -> np.ndarray:
+    """Normal-mode frequencies of the backbone network with unit springs.
+
+    The dynamical matrix of harmonic springs of unit stiffness is ``C^T C``, so
+    its frequencies are the singular values of C. ``C^T C`` has 2M eigenvalues
+    while the SVD gives ``min(Nc, 2M)``; the missing ones are exact zeros and
+    are padded in. A rigid periodic network has exactly two zero modes, the
+    uniform translations (always in the kernel of C); they are dropped after
+    checking that exactly two singular values lie below the roundoff floor
+    ``eps * max(Nc, 2M) * s_max`` (the rank criterion of
+    :func:`packings.rigidity.rigidity_report`).
+
+    Parameters
+    ----------
+    packing : Packing
+        Any contact count with a rigid backbone (jammed, paper, hyperstatic).
+
+    Returns
+    -------
+    omega : ndarray, shape (2M - 2,)
+        Frequencies in ascending order, all above the roundoff floor.
+
+    Raises
+    ------
+    ValueError
+        If 2M exceeds ``DENSE_LIMIT`` (the dense SVD would be too slow).
+    SingularNetworkError
+        If the network has floppy modes beyond the two translations.
+    """
+    m, nc = packing.n_backbone, packing.n_contacts
+    if 2 * m > DENSE_LIMIT:
+        raise ValueError(
+            f"mode_frequencies: 2M = {2 * m} degrees of freedom exceeds the dense-SVD "
+            f"limit of {DENSE_LIMIT}"
+        )
+    if m < 2 or nc == 0:
+        raise ValueError(f"mode_frequencies: no network (M = {m}, Nc = {nc})")
+    s = la.svdvals(_backbone_matrix(packing).toarray())
+    full = np.zeros(2 * m)
+    full[: len(s)] = s
+    full.sort()
+    floor = np.finfo(float).eps * max(nc, 2 * m) * full[-1]
+    n_zero = int(np.count_nonzero(full <= floor))
+    if n_zero != 2:
+        raise SingularNetworkError(
+            f"mode_frequencies: {n_zero} singular values of C are below the roundoff "
+            f"floor {floor:.2g}, {n_zero - 2} more than the two uniform translations: "
+            f"the network (Nc = {nc}, M = {m}, {maxwell_count(nc, m)}) has floppy modes"
+        )
+    return full[2:]
+
+
+def frequency_density(
+    omega: np.ndarray, bins: int | np.ndarray = 30
+) -> tuple[np.ndarray, np.ndarray]:
+    """Histogram density of frequencies, normalised to integrate to 1.
+
+    Parameters
+    ----------
+    omega : ndarray, shape (K,)
+    bins : int or ndarray, shape (B + 1,)
+        Number of equal bins on ``[0, max(omega)]`` (starting at zero so that a
+        flat density reaching down to low frequency shows), or the bin edges.
+
+    Returns
+    -------
+    centres : ndarray, shape (B,)
+    density : ndarray, shape (B,)
+        ``sum(density * widths) == 1`` over the bins.
+    """
+    omega = np.asarray(omega, dtype=float)
+    if omega.ndim != 1 or len(omega) == 0:
+        raise ValueError(f"omega must be a non-empty 1-D array, got shape {omega.shape}")
+    if np.isscalar(bins) or np.ndim(bins) == 0:
+        edges = np.linspace(0.0, float(omega.max()), int(bins) + 1)
+    else:
+        edges = np.asarray(bins, dtype=float)
+    density, edges = np.histogram(omega, bins=edges, density=True)
+    return 0.5 * (edges[1:] + edges[:-1]), density
+
+
+# ------------------------------------------------------- single-bond modes
+
+
+@dataclass(frozen=True)
+class SingleBondIPR:
+    """Inverse participation ratios of the single-bond modes.
+
+    Attributes
+    ----------
+    ipr : ndarray, shape (2M - 2,)
+        IPR of the mode stretching bond ``contact[b]`` by one and no other.
+    contact : ndarray of int64, shape (2M - 2,)
+        Indices of the bonds into the packing's contact list.
+    n_backbone : int
+        M; extended modes have ``ipr * M`` of order one.
+    convention : str
+        ``"jammed"`` or ``"paper"``: the packing's Maxwell count.
+    dropped_contact : int
+        Index of the weakest contact dropped from a jammed packing, else -1.
+    """
+
+    ipr: np.ndarray
+    contact: np.ndarray
+    n_backbone: int
+    convention: str
+    dropped_contact: int
+
+    @property
+    def scaled(self) -> np.ndarray:
+        """``ipr * M``, shape (2M - 2,): 1 for a uniform-amplitude field, M for one particle."""
+        return self.ipr * self.n_backbone
+
+
+def inverse_participation_ratio(u: np.ndarray) -> np.ndarray:
+    """IPR ``sum_i |u_i|^4 / (sum_i |u_i|^2)^2`` of displacement fields.
+
+    Parameters
+    ----------
+    u : ndarray, shape (..., M, 2)
+        Displacement of each of M particles.
+
+    Returns
+    -------
+    ndarray, shape (...)
+        In ``[1/M, 1]``: 1/M for equal amplitudes, 1 for a single particle.
+    """
+    u = np.asarray(u, dtype=float)
+    if u.ndim < 2 or u.shape[-1] != 2:
+        raise ValueError(f"displacements must have shape (..., M, 2), got {u.shape}")
+    a = np.einsum("...k,...k->...", u, u)  # |u_i|^2, shape (..., M)
+    total = a.sum(axis=-1)
+    if np.any(total == 0):
+        raise ValueError("the IPR of a zero displacement field is undefined")
+    return np.einsum("...i,...i->...", a, a) / total**2
+
+
+def single_bond_ipr(packing: Packing, *, chunk: int = 256) -> SingleBondIPR:
+    """IPRs of the single-bond modes, the columns of ``C^-1`` (paper convention).
+
+    With ``Nc = 2M - 2`` contacts, C plus the two centre-of-mass rows is square
+    and invertible; column b of its inverse (b a contact row) stretches bond b by
+    one, leaves every other bond unchanged and does not move the centre of mass.
+    A jammed packing (``Nc = 2M - 1``) first loses its weakest contact, the one
+    the generator opens for the paper convention. One sparse LU serves all
+    columns, solved in slabs of ``chunk`` identity columns to bound memory at
+    ``2M * chunk`` floats.
+
+    Parameters
+    ----------
+    packing : Packing
+        Jammed or paper convention.
+    chunk : int
+        Columns per block solve.
+
+    Returns
+    -------
+    SingleBondIPR
+
+    Raises
+    ------
+    ValueError
+        For any other contact count (a hypostatic network has floppy modes).
+    SingularNetworkError
+        If the square matrix is singular.
+    """
+    count = maxwell_count(packing.n_contacts, packing.n_backbone)
+    if count not in ("jammed", "paper"):
+        raise ValueError(_floppy_message(packing, "single_bond_ipr"))
+    if chunk < 1:
+        raise ValueError(f"chunk must be a positive integer, got {chunk}")
+    contact = np.arange(packing.n_contacts)
+    dropped = -1
+    if count == "jammed":
+        dropped = weakest_contact(
+            _backbone_matrix(packing), packing.contact_i, packing.contact_j, packing.n_particles
+        )
+        contact = np.delete(contact, dropped)
+    m = packing.n_backbone
+    # compatibility_matrix(com_rows=True) appends the two COM rows after the
+    # contact rows, so rows 0 .. Nc'-1 are the bonds in `contact` order
+    A = _backbone_matrix(
+        packing, packing.contact_i[contact], packing.contact_j[contact], com_rows=True
+    )
+    lu = _splu(A, "C plus the centre-of-mass rows")
+    nb = len(contact)
+    ipr = np.empty(nb)
+    for start in range(0, nb, chunk):
+        k = min(chunk, nb - start)
+        rhs = np.zeros((2 * m, k))
+        rhs[start + np.arange(k), np.arange(k)] = 1.0
+        cols = lu.solve(rhs)  # shape (2M, k)
+        if not np.all(np.isfinite(cols)):
+            raise SingularNetworkError(
+                "single_bond_ipr: C plus the centre-of-mass rows is numerically singular"
+            )
+        ipr[start : start + k] = inverse_participation_ratio(cols.T.reshape(k, m, 2))
+    return SingleBondIPR(
+        ipr=ipr, contact=contact, n_backbone=m, convention=count, dropped_contact=dropped
+    )
+
+
+# ---------------------------------------------------------------- compression
+
+
+@dataclass(frozen=True)
+class CompressionScaling:
+    """Excess coordination of a packing compressed above its jamming point.
+
+    Attributes
+    ----------
+    strain : ndarray, shape (K,)
+        Positions and box scaled by ``1 - strain``.
+    delta_phi : ndarray, shape (K,)
+        ``phi - phi_c``.
+    delta_z : ndarray, shape (K,)
+        ``z - z_c(M)`` with ``z = 2 Nc / M`` and ``z_c(M) = 2 (2M - 1) / M`` (at
+        jamming a periodic 2D backbone has ``Nc = 2M - 1``), on the backbone of
+        the relaxed configuration.
+    n_backbone, n_contacts : ndarray of int, shape (K,)
+        M and Nc of that backbone.
+    energy_per_particle : ndarray, shape (K,)
+    smallest_overlap : ndarray, shape (K,)
+        Smallest overlap among contacts: with ``smallest_open_gap`` (inf if no
+        open pair within 1e-3), how clearly the contacts are defined.
+    smallest_open_gap : ndarray, shape (K,)
+    n_steps : ndarray of int, shape (K,)
+        FIRE steps of each minimisation.
+    fitted : ndarray of bool, shape (K,)
+        Points in the fit (those with ``delta_z > 0``).
+    phi_c : float
+        Packing fraction of the input packing.
+    exponent, exponent_stderr : float
+        Least-squares slope of ``log delta_z`` against ``log delta_phi``, with its
+        standard error; O'Hern et al. find 1/2.
+    prefactor : float
+        ``delta_z ~ prefactor * delta_phi ** exponent``.
+    """
+
+    strain: np.ndarray
+    delta_phi: np.ndarray
+    delta_z: np.ndarray
+    n_backbone: np.ndarray
+    n_contacts: np.ndarray
+    energy_per_particle: np.ndarray
+    smallest_overlap: np.ndarray
+    smallest_open_gap: np.ndarray
+    n_steps: np.ndarray
+    fitted: np.ndarray
+    phi_c: float
+    exponent: float
+    exponent_stderr: float
+    prefactor: float
+
+
+def compression_scaling(
+    packing: Packing,
+    *,
+    strains: Sequence[float] = DEFAULT_STRAINS,
+    rel_force_tol: float = 1e-12,
+    max_steps: int = 100_000,
+    rng: np.random.Generator | int | None = None,
+) -> CompressionScaling:
+    """Compress a jammed packing, relax it, and fit ``z - z_c ~ (phi - phi_c)^beta``.
+
+    For each strain, independently, positions and box are scaled by
+    ``1 - strain`` and the harmonic energy is minimised (FIRE) until the largest
+    force component is below ``rel_force_tol * strain`` (overlaps, hence forces,
+    scale with the strain), floored at the roundoff level 2e-14. Contacts are
+    the overlapping pairs (gap < 0); rattlers are removed iteratively.
+
+    Parameters
+    ----------
+    packing : Packing
+        At its jamming point (jammed or paper convention; the paper's opened gap
+        of 1e-9 is far below the smallest strain).
+    strains : sequence of float, shape (K,)
+        In ``(0, 1)``, at least 3.
+    rel_force_tol : float
+    max_steps : int
+        FIRE step limit per strain; not converging raises.
+    rng : numpy Generator, int or None
+        None starts each minimisation from the affine compression
+        (deterministic); otherwise each start gets Gaussian displacements of
+        ``0.1 * strain`` per component, to sample nearby minima.
+
+    Returns
+    -------
+    CompressionScaling
+
+    Raises
+    ------
+    ValueError
+        If the packing is not at a jamming point, or fewer than 3 strains give
+        ``z > z_c``.
+    RuntimeError
+        If a minimisation does not converge.
+    """
+    count = maxwell_count(packing.n_contacts, packing.n_backbone)
+    if count not in ("jammed", "paper"):
+        raise ValueError(_floppy_message(packing, "compression_scaling"))
+    strain = np.asarray(strains, dtype=float)
+    if strain.ndim != 1 or len(strain) < 3 or np.any(strain <= 0) or np.any(strain >= 1):
+        raise ValueError(f"strains must be at least 3 values in (0, 1), got {strains!r}")
+    gen = None if rng is None else np.random.default_rng(rng)
+    n = packing.n_particles
+    phi_c = packing.packing_fraction
+    k_pts = len(strain)
+    nbb = np.zeros(k_pts, dtype=np.int64)
+    ncon = np.zeros(k_pts, dtype=np.int64)
+    steps = np.zeros(k_pts, dtype=np.int64)
+    energy, overlap, open_gap = np.zeros(k_pts), np.zeros(k_pts), np.zeros(k_pts)
+    for k, s in enumerate(strain):
+        box = packing.box_length * (1.0 - s)
+        start = packing.position * (1.0 - s)
+        if gen is not None:
+            start = start + _JITTER * s * gen.standard_normal(start.shape)
+        res = minimize_harmonic(
+            start,
+            packing.radius,
+            box,
+            method="fire",
+            step_tol=0.0,  # stop on forces only: steps shrink long before forces balance
+            force_tol=max(rel_force_tol * s, _FORCE_FLOOR),
+            max_steps=max_steps,
+        )
+        if not res.converged:
+            raise RuntimeError(
+                f"compression_scaling: FIRE did not converge at strain {s:.3g} in "
+                f"{max_steps} steps (largest force {res.max_force:.3g})"
+            )
+        geo = near_pairs(res.position, packing.radius, box, _GAP_REACH)
+        touching = geo.gap < 0
+        rattler, kept = backbone(n, geo.i[touching], geo.j[touching])
+        nbb[k] = np.count_nonzero(~rattler)
+        ncon[k] = np.count_nonzero(kept)
+        steps[k] = res.n_steps
+        energy[k] = res.energy_per_particle
+        overlap[k] = -geo.gap[touching].max() if touching.any() else np.nan
+        open_gaps = geo.gap[~touching]
+        open_gap[k] = open_gaps.min() if len(open_gaps) else np.inf
+    delta_phi = phi_c / (1.0 - strain) ** 2 - phi_c  # radii fixed, area scales (1 - s)^2
+    m = np.maximum(nbb, 1)
+    delta_z = 2.0 * ncon / m - 2.0 * (2 * nbb - 1) / m
+    fitted = delta_z > 0
+    if np.count_nonzero(fitted) < 3:
+        raise ValueError(
+            f"compression_scaling: only {np.count_nonzero(fitted)} of {k_pts} strains give "
+            "z > z_c; use larger strains"
+        )
+    fit = stats.linregress(np.log(delta_phi[fitted]), np.log(delta_z[fitted]))
+    return CompressionScaling(
+        strain=strain,
+        delta_phi=delta_phi,
+        delta_z=delta_z,
+        n_backbone=nbb,
+        n_contacts=ncon,
+        energy_per_particle=energy,
+        smallest_overlap=overlap,
+        smallest_open_gap=open_gap,
+        n_steps=steps,
+        fitted=fitted,
+        phi_c=float(phi_c),
+        exponent=float(fit.slope),
+        exponent_stderr=float(fit.stderr),
+        prefactor=float(np.exp(fit.intercept)),
+    )
+
+
+# ---------------------------------------------------------------- figures
+
+
+def plot_diagnostics(
+    *,
+    out_dir: str | os.PathLike,
+    frequencies: np.ndarray | None = None,
+    ipr: SingleBondIPR | None = None,
+    compression: CompressionScaling | None = None,
+    bins: int = 30,
+    dpi: int = 150,
+) -> list[Path]:
+    """PNG figures of the diagnostics given, written atomically into ``out_dir``.
+
+    Parameters
+    ----------
+    out_dir : path
+        Created if missing.
+    frequencies : ndarray, shape (2M - 2,), optional
+        From :func:`mode_frequencies`: ``frequency_density.png``, the density of
+        frequencies D(omega).
+    ipr : SingleBondIPR, optional
+        ``single_bond_ipr.png``, the histogram of ``IPR * M``.
+    compression : CompressionScaling, optional
+        ``compression_scaling.png``, ``z - z_c`` against ``phi - phi_c`` on
+        log-log axes with the fitted line and a slope-1/2 reference.
+    bins : int
+        Histogram bins.
+    dpi : int
+
+    Returns
+    -------
+    list of Path
+        The files written, in the order above.
+    """
+    # a bare Figure on the Agg canvas: no pyplot state, no global backend switch
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+
+    def new_axes():
+        fig = Figure(figsize=(4.5, 3.5))
+        FigureCanvasAgg(fig)
+        return fig, fig.add_subplot()
+
+    if frequencies is not None:
+        _, density = frequency_density(frequencies, bins)
+        fig, ax = new_axes()
+        # frequency_density's int bins are equal on [0, max(omega)]: rebuild the edges
+        ax.stairs(density, np.linspace(0.0, float(np.max(frequencies)), bins + 1))
+        ax.set_xlim(0, None)
+        ax.set_ylim(0, None)
+        ax.set_xlabel(r"$\omega$")
+        ax.set_ylabel(r"$D(\omega)$")
+        ax.set_title(f"density of frequencies ({len(frequencies)} modes)", fontsize=9)
+        written.append(save_figure(fig, out / "frequency_density.png", dpi=dpi))
+
+    if ipr is not None:
+        scaled = ipr.scaled
+        fig, ax = new_axes()
+        lo, hi = float(scaled.min()), float(scaled.max())
+        ax.hist(scaled, bins=np.geomspace(lo, max(hi, 1.01 * lo), bins + 1), color="tab:green")
+        ax.set_xscale("log")
+        ax.axvline(float(np.median(scaled)), color="k", ls="--", lw=0.8, label="median")
+        ax.set_xlabel(r"IPR $\times M$")
+        ax.set_ylabel("single-bond modes")
+        ax.set_title(
+            f"single-bond modes, M = {ipr.n_backbone} ({ipr.convention} convention)", fontsize=9
+        )
+        ax.legend(fontsize=7)
+        written.append(save_figure(fig, out / "single_bond_ipr.png", dpi=dpi))
+
+    if compression is not None:
+        c = compression
+        fig, ax = new_axes()
+        f = c.fitted
+        ax.loglog(c.delta_phi[f], c.delta_z[f], "o", color="tab:red", label="relaxed")
+        x = np.geomspace(c.delta_phi[f].min(), c.delta_phi[f].max(), 50)
+        ax.loglog(
+            x,
+            c.prefactor * x**c.exponent,
+            "-",
+            color="tab:red",
+            lw=0.8,
+            label=f"fit: slope {c.exponent:.3f} ± {c.exponent_stderr:.3f}",
+        )
+        # the reference passes through the geometric centre of the fitted points
+        x0 = np.exp(np.mean(np.log(c.delta_phi[f])))
+        y0 = np.exp(np.mean(np.log(c.delta_z[f])))
+        ax.loglog(x, y0 * (x / x0) ** 0.5, "--", color="k", lw=0.8, label="slope 1/2")
+        ax.set_xlabel(r"$\phi - \phi_c$")
+        ax.set_ylabel(r"$z - z_c$")
+        ax.set_title(rf"compression above jamming, $\phi_c$ = {c.phi_c:.5f}", fontsize=9)
+        ax.legend(fontsize=7)
+        written.append(save_figure(fig, out / "compression_scaling.png", dpi=dpi))
+
+    return written

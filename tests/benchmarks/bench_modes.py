@@ -1,0 +1,96 @@
+"""Benchmark: the direct method (zero modes + pessimistic basis + fits + projection).
+
+Square boxes, N = 1024, 4096 and 16384; each packing is generated once (slp,
+jammed, seed 0) and cached in ``tests/benchmarks/.cache/``. Each size runs in
+a fresh process so that its peak resident memory is its own; the sparse path
+is timed three times (best and first call, which pays for lazy imports). The dense SVD path
+runs where it fits (``DENSE_LIMIT`` degrees of freedom). Prints a Markdown table.
+
+    python tests/benchmarks/bench_modes.py [--sizes 1024 4096 16384] [--dense-sizes 1024]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+CACHE = Path(__file__).parent / ".cache"
+
+_GENERATE = r"""
+import sys
+from packings import generate_packing, write_packing
+n, path = int(sys.argv[1]), sys.argv[2]
+write_packing(generate_packing(n=n, rng=0, protocol="slp", convention="jammed", strict=True,
+                               max_lps=5000), path)
+"""
+
+_CHILD = r"""
+import json, resource, sys, time
+from packings import read_packing
+from transfer import analyze_modes
+path, method = sys.argv[1], sys.argv[2]
+p = read_packing(path)
+times = []
+for _ in range(3 if method == "sparse" else 1):
+    t0 = time.perf_counter()
+    res = analyze_modes(p, method=method, spectrum=False)
+    times.append(time.perf_counter() - t0)
+W = res.cut.width
+print(json.dumps(dict(
+    seconds=min(times), first=times[0],
+    peak_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+    m=res.cut.m, n_modes=res.zero.n_modes, n_finite=int(res.decay.finite.sum()),
+    chiW=res.chi.slope * W if res.chi else float("nan"), fW=res.profile.f_mid * W)))
+"""
+
+
+def packing_file(n: int) -> Path:
+    CACHE.mkdir(exist_ok=True)
+    path = CACHE / f"slp_jammed_n{n}_seed0.nc"
+    if not path.exists():
+        subprocess.run([sys.executable, "-c", _GENERATE, str(n), str(path)], check=True)
+    return path
+
+
+def run(path: Path, method: str) -> dict:
+    res = subprocess.run(
+        [sys.executable, "-c", _CHILD, str(path), method],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    if res.returncode:
+        return {"error": res.stderr.strip().splitlines()[-1]}
+    return json.loads(res.stdout.strip().splitlines()[-1])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--sizes", type=int, nargs="+", default=[1024, 4096, 16384])
+    ap.add_argument("--dense-sizes", type=int, nargs="+", default=[1024])
+    args = ap.parse_args()
+    print(
+        "| N | method | best s | first-call s | peak MB | m | free modes | finite "
+        "| chi W | f(0) W |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for n in args.sizes:
+        path = packing_file(n)
+        for method in ["sparse"] + (["dense"] if n in args.dense_sizes else []):
+            r = run(path, method)
+            if "error" in r:
+                print(f"| {n} | {method} | error: {r['error']} ||||||||", flush=True)
+                continue
+            print(
+                f"| {n} | {method} | {r['seconds']:.2f} | {r['first']:.2f} | {r['peak_mb']:.0f} "
+                f"| {r['m']} "
+                f"| {r['n_modes']} | {r['n_finite']} | {r['chiW']:.3f} | {r['fW']:.3f} |",
+                flush=True,
+            )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,227 @@
+"""The direct method (issue 3): cut, zero modes, pessimistic basis, fits, spectrum, projection."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+import scipy.linalg as la
+import xarray as xr
+
+from packings import generate_packing, write_dataset
+from transfer import (
+    CutError,
+    ZeroModeError,
+    analyze_modes,
+    cut_packing,
+    fit_decay,
+    modes_dataset,
+    pessimistic_basis,
+    projection,
+    side_intensity,
+    translations,
+    transmission_spectrum,
+    zero_modes,
+)
+from transfer.basis import _side_rows
+
+EPS = np.finfo(float).eps
+KINDS = [("slp", "jammed"), ("slp", "paper")]
+
+
+@pytest.fixture(scope="module")
+def cuts(packings_by_kind):
+    out = {}
+    for protocol, convention in KINDS:
+        p = packings_by_kind(protocol, convention, n=256)
+        out[convention] = cut_packing(p)
+    return out
+
+
+@pytest.mark.parametrize("convention", ["jammed", "paper"])
+def test_cut_removes_exactly_the_crossing_contacts(cuts, convention):
+    cut = cuts[convention]
+    p = cut.packing
+    lx = p.box_length[0]
+    i, j = p.contact_i, p.contact_j
+    # an independent test of crossing: the bond from i, unwrapped, ends outside [0, Lx)
+    d = p.position[j, 0] - p.position[i, 0]
+    d -= lx * np.round(d / lx)
+    end = p.position[i, 0] + d
+    crossing = np.flatnonzero((end < 0) | (end >= lx))
+    np.testing.assert_array_equal(cut.cut, crossing)
+    assert cut.m > 0
+    assert len(cut.cut) + len(cut.kept) == p.n_contacts
+
+
+def test_cut_that_removes_nothing_is_refused(cuts):
+    p = cuts["jammed"].packing
+    keep = np.setdiff1d(np.arange(p.n_contacts), cuts["jammed"].cut)
+    q = dataclasses.replace(p, contact_i=p.contact_i[keep], contact_j=p.contact_j[keep])
+    with pytest.raises(CutError, match="crosses no contact"):
+        cut_packing(q)
+
+
+@pytest.mark.parametrize("convention", ["jammed", "paper"])
+def test_sparse_and_dense_zero_modes_agree(cuts, convention):
+    cut = cuts[convention]
+    zs = zero_modes(cut, method="sparse")
+    zd = zero_modes(cut, method="dense")
+    # exact counts: m (paper) or m - 1 (jammed: the cut destroys the self-stress)
+    assert zs.n_modes == zd.n_modes == cut.m - (1 if convention == "jammed" else 0)
+    assert zd.n_self_stress == 0
+    # the dense count was decided by a clear gap (roundoff threshold vs. the
+    # smallest non-zero singular value)
+    assert zd.gap > 1e6
+    # subspace angles: both carry errors of about eps * cond
+    tol = 100 * EPS * max(zs.cond, zd.cond)
+    assert la.subspace_angles(zs.Z, zd.Z).max() < tol
+
+
+@pytest.mark.parametrize("convention", ["jammed", "paper"])
+def test_zero_modes_are_orthonormal_free_and_not_translations(cuts, convention):
+    cut = cuts[convention]
+    z = zero_modes(cut)
+    n = z.n_modes
+    assert np.abs(z.Z.T @ z.Z - np.eye(n)).max() < 100 * EPS * n
+    assert np.abs(translations(cut.n_backbone).T @ z.Z).max() < 100 * EPS * z.cond
+    C = cut.compatibility(which="kept")
+    assert np.abs(C @ z.Z).max() < 100 * EPS * z.cond
+    # and they do stretch the cut contacts: the full C sees them
+    Cut = cut.compatibility(which="all")[cut.cut]
+    assert np.linalg.matrix_rank(Cut @ z.Z) == n
+
+
+def test_floppy_network_is_refused(cuts):
+    p = cuts["paper"].packing
+    q = dataclasses.replace(p, contact_i=p.contact_i[2:], contact_j=p.contact_j[2:])
+    with pytest.raises(ZeroModeError, match="contacts on 2M"):
+        zero_modes(cut_packing(q))
+
+
+def test_pessimistic_basis_construction(cuts):
+    cut = cuts["paper"]
+    z = zero_modes(cut)
+    b = pessimistic_basis(cut, z)
+    n = z.n_modes
+    assert sorted(b.p) == list(range(b.p.min(), b.p.max() + 1))
+    assert 0 in b.p
+    assert np.abs(b.modes.T @ b.modes - np.eye(n)).max() < 100 * EPS * n
+    assert la.subspace_angles(b.modes, z.Z).max() < 1e-10
+    # mode 1L (first constructed, the largest p) minimises the right intensity
+    # over the whole space: the smallest eigenvalue of Z_R^T Z_R
+    _, right = cut.side_particles(2 * cut.m)
+    ZR = z.Z[_side_rows(right)]
+    first = np.flatnonzero(b.order == 0)[0]
+    assert b.p[first] == b.p.max()
+    assert b.intensity_right[first] == pytest.approx(la.eigvalsh(ZR.T @ ZR)[0], abs=1e-12)
+    # left-concentrated modes (p > 0) carry more on the left than on the right
+    pos = b.p > 0
+    assert np.mean(b.intensity_left[pos] > b.intensity_right[pos]) > 0.9
+    il, _ = side_intensity(cut, b.modes)
+    np.testing.assert_allclose(il, b.intensity_left)
+
+
+def test_pessimistic_basis_does_not_depend_on_the_input_basis(cuts):
+    cut = cuts["paper"]
+    z = zero_modes(cut)
+    rng = np.random.default_rng(5)
+    R, _ = np.linalg.qr(rng.standard_normal((z.n_modes, z.n_modes)))
+    b1 = pessimistic_basis(cut, z)
+    b2 = pessimistic_basis(cut, dataclasses.replace(z, Z=z.Z @ R))
+    np.testing.assert_array_equal(b1.p, b2.p)
+    # the intensities are eigenvalues of small matrices: basis-independent to
+    # roundoff (ties between finite modes are broken by the other side's
+    # intensity); the modes themselves only up to sign
+    np.testing.assert_allclose(b1.intensity_right, b2.intensity_right, atol=1e-10)
+    np.testing.assert_allclose(b1.intensity_left, b2.intensity_left, atol=1e-10)
+    overlap = np.abs(np.sum(b1.modes * b2.modes, axis=0))
+    assert overlap.min() > 1 - 1e-6
+
+
+def test_decay_fit_recovers_synthetic_rates():
+    """Exponential modes with 30% log-normal noise: kappa within 4 standard errors;
+    a mode that is exactly zero beyond x = 20 is flagged finite."""
+    rng = np.random.default_rng(0)
+    M = 600
+    x = rng.uniform(0, 40, M)
+    kappas = np.array([0.3, -0.15, 0.05])
+    cols = []
+    for k in kappas:
+        amp = np.exp(-k * x) * np.exp(0.3 * rng.standard_normal(M))
+        ang = rng.uniform(0, 2 * np.pi, M)
+        cols.append(np.stack([amp * np.cos(ang), amp * np.sin(ang)], axis=1).ravel())
+    fin = np.stack([np.where(x < 20, 1.0, 0.0)] * 2, axis=1).ravel() * rng.uniform(0.5, 1, 2 * M)
+    cols.append(fin)
+    fit = fit_decay(x, np.stack(cols, axis=1), min_zero=40)
+    np.testing.assert_array_equal(fit.finite, [False, False, False, True])
+    assert np.isnan(fit.kappa[3])
+    assert np.all(np.abs(fit.kappa[:3] - kappas) < 4 * fit.kappa_stderr[:3])
+    assert np.all(fit.kappa_stderr[:3] < 0.01)
+
+
+def test_projection_sums_to_one_and_is_basis_free(cuts):
+    z = zero_modes(cuts["jammed"])
+    f = projection(z.Z)
+    assert f.sum() == pytest.approx(1.0, abs=100 * EPS * len(f))
+    R, _ = np.linalg.qr(np.random.default_rng(1).standard_normal((z.n_modes, z.n_modes)))
+    np.testing.assert_allclose(projection(z.Z @ R), f, atol=100 * EPS)
+
+
+@pytest.mark.parametrize("convention", ["jammed", "paper"])
+def test_transmission_spectrum_sparse_equals_dense(cuts, convention):
+    cut = cuts[convention]
+    zs, zd = zero_modes(cut), zero_modes(cut, method="dense")
+    s1, s2 = transmission_spectrum(cut, zs), transmission_spectrum(cut, zd)
+    assert len(s1.rate) == zs.n_modes
+    assert np.all(np.diff(s1.rate) <= 0)
+    ok = np.abs(s1.rate) < min(s1.precision_floor, s2.precision_floor)
+    assert ok.sum() >= zs.n_modes // 2
+    # a rate ln(c/s)/d inherits the modes' relative error eps*cond over d
+    tol = 1e3 * EPS * max(zs.cond, zd.cond) / s1.distance
+    np.testing.assert_allclose(s1.rate[ok], s2.rate[ok], atol=tol, rtol=1e-6)
+
+
+def test_modes_file_schema_round_trip(cuts, tmp_path):
+    res = analyze_modes(cuts["jammed"].packing)
+    ds = modes_dataset(res, call="pytest")
+    path = write_dataset(ds, tmp_path / "modes.nc")
+    back = xr.open_dataset(path, engine="h5netcdf")
+    for name, dims in {
+        "zero_mode": ("mode", "particle", "dim"),
+        "basis": ("p", "particle", "dim"),
+        "intensity_left": ("p",),
+        "intensity_right": ("p",),
+        "finite": ("p",),
+        "kappa": ("p",),
+        "transmission_rate": ("mode",),
+        "projection": ("particle",),
+    }.items():
+        assert back[name].dims == dims
+    for key in ("cut_x", "n_cut", "n_self_stress", "width", "depth", "chi", "chi_stderr"):
+        assert key in back.attrs
+    assert "precision_floor" in back["transmission_rate"].attrs
+    assert np.all(back["zero_mode"].values[:, res.cut.packing.rattler] == 0)
+    xr.testing.assert_identical(back.load(), ds)
+    back.close()
+
+
+def test_projection_only_skips_the_basis(cuts):
+    res = analyze_modes(cuts["jammed"].packing, basis=False, spectrum=False)
+    assert res.basis is None and res.decay is None and res.spectrum is None
+    # f(x) integrates to 1 over the depth: sum of f_i, exact to roundoff
+    prof = res.profile
+    assert np.sum(prof.f * np.diff(prof.edges)) == pytest.approx(1.0, abs=1e-12)
+    assert prof.edges[0] == -0.5 * res.cut.depth and prof.edges[-1] == 0.5 * res.cut.depth
+
+
+def test_chi_on_packings_of_1024():
+    """The paper: kappa linear in p near 0 with chi W ~ 0.6, below the elastic pi/2.
+    Seeds 0-2 give chi W = 0.52, 0.47, 0.39 (+- 0.03 each)."""
+    for seed in (0, 1, 2):
+        p = generate_packing(n=1024, rng=seed, protocol="slp", convention="jammed")
+        res = analyze_modes(p, spectrum=False)
+        W = res.cut.width
+        chi = res.chi
+        assert 0.25 < chi.slope * W < 1.0
+        # clearly slower than an elastic medium
+        assert chi.slope * W < np.pi / 2 - 5 * chi.slope_stderr * W

@@ -1,0 +1,195 @@
+"""The direct method end to end: cut, zero modes, basis, fits, spectrum, projection.
+
+:func:`analyze_modes` computes only what is asked for (the projection needs
+only orthonormal zero modes; the pessimistic basis and its fits are skipped
+with ``basis=False``) and returns the ``modes.nc`` dataset.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import xarray as xr
+
+from packings import Packing
+from packings.provenance import provenance
+
+from .basis import PessimisticBasis, pessimistic_basis
+from .cut import CutSystem, cut_packing
+from .fits import DecayFit, LineFit, fit_decay, fit_line
+from .projection import ProjectionProfile, projection, projection_profile
+from .spectrum import TransmissionSpectrum, transmission_spectrum
+from .zero_modes import ZeroModes, zero_modes
+
+__all__ = ["ModeAnalysis", "analyze_modes", "chi_fit", "modes_dataset"]
+
+# chi and kappa_0 are fitted over |p| <= P_FIT, where kappa is linear in p
+# (PHYSICS.md section 3: "near p = 0").
+P_FIT = 5
+
+
+@dataclass
+class ModeAnalysis:
+    """Everything the direct method computed (``None`` for what was skipped)."""
+
+    cut: CutSystem
+    zero: ZeroModes
+    basis: PessimisticBasis | None
+    decay: DecayFit | None
+    chi: LineFit | None
+    spectrum: TransmissionSpectrum | None
+    projection: np.ndarray
+    profile: ProjectionProfile
+    p_max: int = P_FIT
+
+
+def chi_fit(p: np.ndarray, decay: DecayFit, *, p_max: int = P_FIT) -> LineFit | None:
+    """``kappa = chi p + kappa_0`` over the exponential modes with ``|p| <= p_max``
+    (``None`` if fewer than three such modes)."""
+    ok = ~decay.finite & (np.abs(p) <= p_max) & np.isfinite(decay.kappa)
+    if np.count_nonzero(ok) < 3:
+        return None
+    return fit_line(p[ok], decay.kappa[ok])
+
+
+def analyze_modes(
+    packing: Packing,
+    *,
+    cut_x: float | None = None,
+    method: str = "sparse",
+    basis: bool = True,
+    spectrum: bool = True,
+    layer: float = 3.0,
+    p_max: int = P_FIT,
+    bin_width: float = 2.0,
+) -> ModeAnalysis:
+    """Run the direct method on a packing.
+
+    Parameters
+    ----------
+    packing : Packing
+        Any rigid central-force network in the file schema.
+    cut_x : float, optional
+        Cut line (default 0).
+    method : {"sparse", "dense"}
+        Zero-mode path.
+    basis : bool
+        Build the pessimistic basis and fit its decay rates.
+    spectrum : bool
+        Compute the transmission spectrum.
+    layer : float
+        Layer thickness of the transmission spectrum.
+    p_max : int
+        Range ``|p| <= p_max`` of the chi fit.
+    bin_width : float
+        Bin width of the projection profile.
+
+    Returns
+    -------
+    ModeAnalysis
+    """
+    cut = cut_packing(packing, cut_x=cut_x)
+    zero = zero_modes(cut, method=method)
+    pb = decay = chi = None
+    if basis:
+        pb = pessimistic_basis(cut, zero)
+        decay = fit_decay(cut.x[cut.particles], pb.modes, min_zero=2 * cut.m)
+        chi = chi_fit(pb.p, decay, p_max=p_max)
+    spec = transmission_spectrum(cut, zero, layer=layer) if spectrum else None
+    f = projection(zero.Z)
+    prof = projection_profile(cut, f, bin_width=bin_width)
+    return ModeAnalysis(cut, zero, pb, decay, chi, spec, f, prof, p_max)
+
+
+def _per_particle(cut: CutSystem, rows: np.ndarray) -> np.ndarray:
+    """(2M, k) in column order -> (k, N, 2) over all particles, rattlers zero."""
+    k = rows.shape[1]
+    out = np.zeros((k, cut.packing.n_particles, 2))
+    out[:, cut.particles, :] = rows.T.reshape(k, -1, 2)
+    return out
+
+
+def modes_dataset(result: ModeAnalysis, *, call: str | None = None) -> xr.Dataset:
+    """The ``modes.nc`` dataset (dims ``mode``, ``p``, ``particle``, ``dim``)."""
+    cut, zero = result.cut, result.zero
+    n = zero.n_modes
+    f_all = np.zeros(cut.packing.n_particles)
+    f_all[cut.particles] = result.projection
+    data = {
+        "zero_mode": (("mode", "particle", "dim"), _per_particle(cut, zero.Z)),
+        "projection": (("particle",), f_all),
+        "projection_profile": (("x_bin",), result.profile.f),
+    }
+    coords = {
+        "mode": np.arange(n),
+        "dim": ["x", "y"],
+        "x_bin": result.profile.x,
+    }
+    if result.basis is not None:
+        b, d = result.basis, result.decay
+        coords["p"] = b.p
+        data.update(
+            basis=(("p", "particle", "dim"), _per_particle(cut, b.modes)),
+            intensity_left=(("p",), b.intensity_left),
+            intensity_right=(("p",), b.intensity_right),
+            finite=(("p",), d.finite.astype(np.int8)),
+            kappa=(("p",), d.kappa),
+            kappa_stderr=(("p",), d.kappa_stderr),
+        )
+    if result.spectrum is not None:
+        data["transmission_rate"] = (("mode",), result.spectrum.rate)
+    ds = xr.Dataset(data, coords=coords)
+    units = {"units": "1 / largest radius"}
+    ds["zero_mode"].attrs = {"long_name": "orthonormal free modes, orthogonal to translations"}
+    ds["projection"].attrs = {"long_name": "f_i = (1/n) sum_k |dr_i^k|^2; sums to 1"}
+    ds["projection_profile"].attrs = {
+        "long_name": "f(x): f_i summed per bin over the bin width",
+        **units,
+        "bin_width": result.profile.bin_width,
+    }
+    ds["x_bin"].attrs = {"long_name": "bin centre from the mid-line", "units": "largest radius"}
+    if result.basis is not None:
+        ds["p"].attrs = {"long_name": "pessimistic-basis label (> 0: left-concentrated)"}
+        ds["basis"].attrs = {"long_name": "pessimistic basis"}
+        ds["intensity_left"].attrs = {
+            "long_name": f"sum of |dr|^2 over the {result.basis.n_side} leftmost particles"
+        }
+        ds["intensity_right"].attrs = {
+            "long_name": f"sum of |dr|^2 over the {result.basis.n_side} rightmost particles"
+        }
+        ds["finite"].attrs = {"long_name": "1: numerically zero over a layer or more"}
+        ds["kappa"].attrs = {"long_name": "decay rate, |dr| ~ exp(-kappa x)", **units}
+        ds["kappa_stderr"].attrs = {"long_name": "standard error of kappa", **units}
+    if result.spectrum is not None:
+        ds["transmission_rate"].attrs = {
+            "long_name": "ln(c/s)/d from the end layers' generalized singular values",
+            **units,
+            "precision_floor": result.spectrum.precision_floor,
+            "layer": result.spectrum.layer,
+            "layer_distance": result.spectrum.distance,
+        }
+    chi = result.chi
+    nan = float("nan")
+    ds.attrs = {
+        "cut_x": cut.cut_x,
+        "n_cut": cut.m,
+        "n_free_modes": n,
+        "n_self_stress": zero.n_self_stress,
+        "zero_mode_method": zero.method,
+        "zero_mode_gap": zero.gap,
+        "zero_mode_cond": zero.cond,
+        "width": cut.width,
+        "depth": cut.depth,
+        "chi": chi.slope if chi else nan,
+        "chi_stderr": chi.slope_stderr if chi else nan,
+        "kappa0": chi.intercept if chi else nan,
+        "kappa0_stderr": chi.intercept_stderr if chi else nan,
+        "p_fit_range": result.p_max if chi else -1,
+        "f_mid": result.profile.f_mid,
+        "packing_seed": int(cut.packing.attrs.get("seed", -1)),
+        "packing_protocol": str(cut.packing.attrs.get("protocol", "")),
+        "packing_convention": str(cut.packing.attrs.get("convention", "")),
+        **provenance(call),
+    }
+    return ds

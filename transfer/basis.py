@@ -1,0 +1,151 @@
+"""The paper's "pessimistic" basis of the free modes (PHYSICS.md section 3).
+
+Intensity of a mode on a side: the sum of squared displacements of the ``2m``
+backbone particles farthest to that side. Mode 1L is the unit mode with the
+least intensity on the right, mode 1R the one orthogonal to it with the least
+intensity on the left; every next mode is orthogonal to all found and has the
+least intensity on the side where the last mode had the smaller intensity.
+The last mode found is p = 0; left-concentrated modes (found by minimising the
+right side) get p = 1, 2, ... in the inverse order of construction,
+right-concentrated ones p = -1, -2, ...
+
+Everything runs in the coefficient space of an orthonormal zero-mode basis Z:
+with ``H_s = Z_s^T Z_s`` (``Z_s`` the rows of side s), the remaining space is
+``Z B`` with B orthonormal (n x r), the next mode is ``Z B a`` for the lowest
+eigenvector a of ``B^T H_s B``, and the other eigenvectors are exactly the
+orthogonal complement that remains. The cost is O(n^4), independent of N.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .cut import CutSystem
+from .zero_modes import ZeroModes
+
+__all__ = ["PessimisticBasis", "pessimistic_basis", "side_intensity"]
+
+_EPS = np.finfo(float).eps
+
+
+@dataclass(frozen=True)
+class PessimisticBasis:
+    """The pessimistic basis.
+
+    Attributes
+    ----------
+    p : ndarray of int, shape (n,)
+        Labels, ascending (most right-concentrated first).
+    modes : ndarray, shape (2M, n)
+        Orthonormal modes, column k carries label ``p[k]``.
+    intensity_left, intensity_right : ndarray, shape (n,)
+    order : ndarray of int, shape (n,)
+        Construction step (0-based) of each mode.
+    n_side : int
+        Particles per side used for the intensities (2m by default).
+    """
+
+    p: np.ndarray
+    modes: np.ndarray
+    intensity_left: np.ndarray
+    intensity_right: np.ndarray
+    order: np.ndarray
+    n_side: int
+
+
+def _side_rows(idx: np.ndarray) -> np.ndarray:
+    return np.sort(np.concatenate([2 * idx, 2 * idx + 1]))
+
+
+def side_intensity(
+    cut: CutSystem, modes: np.ndarray, *, n_side: int | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Intensities (left, right) of each column of ``modes`` (shape (2M, k))."""
+    left, right = cut.side_particles(n_side or 2 * cut.m)
+    lr, rr = _side_rows(left), _side_rows(right)
+    return np.sum(modes[lr] ** 2, axis=0), np.sum(modes[rr] ** 2, axis=0)
+
+
+def _least_on(B: np.ndarray, H: np.ndarray, H_other: np.ndarray) -> np.ndarray:
+    """Orthonormal eigenvectors (r, r) of ``B^T H B``, least intensity first.
+
+    Finite modes make the smallest intensity degenerate (several modes exactly
+    zero on a side); eigenvalues within ``100 eps ||G||`` of the smallest cannot
+    be told apart, and among them the mode with the *largest* intensity on the
+    other side comes first, so that the basis does not depend on the input basis.
+    """
+    G = B.T @ H @ B
+    w, A = np.linalg.eigh(0.5 * (G + G.T))
+    tied = np.flatnonzero(w <= w[0] + 100 * _EPS * max(abs(w[-1]), 1e-300))
+    if len(tied) > 1:
+        At = A[:, tied]
+        Go = At.T @ (B.T @ H_other @ B) @ At
+        _, V = np.linalg.eigh(0.5 * (Go + Go.T))
+        A = np.hstack([At @ V[:, ::-1], A[:, len(tied) :]])
+    return A
+
+
+def pessimistic_basis(
+    cut: CutSystem, zero: ZeroModes, *, n_side: int | None = None
+) -> PessimisticBasis:
+    """Build the pessimistic basis from orthonormal free modes.
+
+    Parameters
+    ----------
+    cut : CutSystem
+    zero : ZeroModes
+        Orthonormal free modes (any basis of the space; the result does not depend on it).
+    n_side : int, optional
+        Particles per side in the intensity (default ``2 m``, the paper's choice).
+
+    Returns
+    -------
+    PessimisticBasis
+    """
+    n_side = n_side or 2 * cut.m
+    Z = zero.Z
+    n = Z.shape[1]
+    left, right = cut.side_particles(n_side)
+    H = {
+        "L": Z[_side_rows(left)].T @ Z[_side_rows(left)],
+        "R": Z[_side_rows(right)].T @ Z[_side_rows(right)],
+    }
+    B = np.eye(n)
+    coeffs, minimised = [], []
+    side = "R"  # mode 1L minimises the right side
+    for k in range(n):
+        A = _least_on(B, H[side], H["L" if side == "R" else "R"])
+        a = B @ A[:, 0]
+        coeffs.append(a)
+        minimised.append(side)
+        B = B @ A[:, 1:]
+        if k == 0:
+            side = "L"  # mode 1R: least intensity on the left
+        else:
+            il, ir = a @ H["L"] @ a, a @ H["R"] @ a
+            side = "L" if il < ir else "R"
+    A = np.stack(coeffs, axis=1)
+    # labels: the last mode is p = 0; the modes found by minimising the right
+    # side are left-concentrated and count up from the end of construction
+    p = np.zeros(n, dtype=int)
+    n_left = n_right = 0
+    for k in range(n - 2, -1, -1):
+        if minimised[k] == "R":
+            n_left += 1
+            p[k] = n_left
+        else:
+            n_right += 1
+            p[k] = -n_right
+    order = np.argsort(p, kind="stable")
+    modes = Z @ A[:, order]
+    il, ir = side_intensity(cut, modes, n_side=n_side)
+    return PessimisticBasis(
+        p=p[order],
+        modes=modes,
+        intensity_left=il,
+        intensity_right=ir,
+        order=order,
+        n_side=n_side,
+    )

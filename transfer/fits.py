@@ -1,0 +1,117 @@
+"""Decay rates of the pessimistic basis: finite modes, kappa_p, chi and kappa_0.
+
+A mode is *finite* when it is numerically zero on a whole layer or more: at
+least ``2m`` backbone particles (about two layers of a width-W system) carry a
+displacement below ``FINITE_FLOOR`` times the mode's largest one. The zero
+modes come from one LU and one QR, whose rounding errors are ~1e-14 relative
+to the largest component, so a finite mode's "zero" region sits at 1e-14 to
+1e-16, whereas an exponential mode in a box of depth D falls at most to
+``exp(-kappa_max D)``, about 1e-6 for the fastest modes of a square box at
+m ~ 40. ``FINITE_FLOOR = 1e-10`` sits between the two with four decades on
+either side. Deeper or wider boxes push the fastest exponentials towards the
+floor; :func:`fit_decay` ignores particles below it in any case.
+
+The decay rate of an exponential mode is the least-squares slope of
+``ln |dr_i| = c - kappa x_i`` over its backbone particles (positive for
+left-concentrated modes, p > 0, as in the paper). ``chi`` and ``kappa_0`` come
+from an ordinary least-squares line ``kappa = chi p + kappa_0`` over the
+exponential modes with ``|p| <= p_max``, with the usual standard errors.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["FINITE_FLOOR", "DecayFit", "LineFit", "fit_decay", "fit_line"]
+
+FINITE_FLOOR = 1e-10
+
+
+@dataclass(frozen=True)
+class DecayFit:
+    """Per-mode decay fits.
+
+    Attributes
+    ----------
+    kappa : ndarray, shape (n,)
+        Decay rate (1/length); NaN for finite modes.
+    kappa_stderr : ndarray, shape (n,)
+    finite : ndarray of bool, shape (n,)
+    """
+
+    kappa: np.ndarray
+    kappa_stderr: np.ndarray
+    finite: np.ndarray
+
+
+@dataclass(frozen=True)
+class LineFit:
+    """``y = slope x + intercept`` by ordinary least squares."""
+
+    slope: float
+    slope_stderr: float
+    intercept: float
+    intercept_stderr: float
+    n_points: int
+
+
+def fit_line(x: np.ndarray, y: np.ndarray) -> LineFit:
+    """Least-squares line through (x, y) with standard errors from the residuals.
+
+    Raises
+    ------
+    ValueError
+        With fewer than three points (no error estimate).
+    """
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    n = len(x)
+    if n < 3:
+        raise ValueError(f"a line fit with error bars needs >= 3 points, got {n}")
+    X = np.stack([x, np.ones(n)], axis=1)
+    coef, *_ = np.linalg.lstsq(X, y, rcond=None)
+    resid = y - X @ coef
+    s2 = float(resid @ resid) / (n - 2)
+    cov = s2 * np.linalg.inv(X.T @ X)
+    return LineFit(
+        slope=float(coef[0]),
+        slope_stderr=float(np.sqrt(cov[0, 0])),
+        intercept=float(coef[1]),
+        intercept_stderr=float(np.sqrt(cov[1, 1])),
+        n_points=n,
+    )
+
+
+def fit_decay(
+    x: np.ndarray, modes: np.ndarray, *, min_zero: int, floor: float = FINITE_FLOOR
+) -> DecayFit:
+    """Classify modes as finite or exponential and fit the exponential ones.
+
+    Parameters
+    ----------
+    x : ndarray, shape (M,)
+        Position along the depth of each backbone particle.
+    modes : ndarray, shape (2M, n)
+        Modes in the ``2 * k + dim`` row order.
+    min_zero : int
+        Particles that must be numerically zero for a mode to count as finite
+        (``2 m`` in the toolkit).
+    floor : float
+        "Numerically zero", relative to the mode's largest displacement.
+
+    Returns
+    -------
+    DecayFit
+    """
+    amp = np.sqrt(modes[0::2] ** 2 + modes[1::2] ** 2)  # (M, n)
+    rel = amp / amp.max(axis=0)
+    finite = np.count_nonzero(rel <= floor, axis=0) >= min_zero
+    n = modes.shape[1]
+    kappa = np.full(n, np.nan)
+    err = np.full(n, np.nan)
+    for k in np.flatnonzero(~finite):
+        ok = rel[:, k] > floor
+        line = fit_line(x[ok], np.log(rel[ok, k]))
+        kappa[k], err[k] = -line.slope, line.slope_stderr
+    return DecayFit(kappa=kappa, kappa_stderr=err, finite=finite)

@@ -1,0 +1,115 @@
+"""Figures of the direct method: the paper's figures 4, 5 and 6."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from packings.geometry import minimum_image
+from packings.plot import save_figure
+
+from .analysis import ModeAnalysis
+
+__all__ = ["plot_modes"]
+
+
+def _amplitude(mode: np.ndarray) -> np.ndarray:
+    return np.hypot(mode[0::2], mode[1::2])
+
+
+def _cut_contact_mode(res: ModeAnalysis) -> tuple[np.ndarray, int]:
+    """The free mode that stretches one cut contact by one and no other (figure 4)."""
+    cut = res.cut
+    Ccut = cut.compatibility(which="all")[cut.cut]
+    coeff, *_ = np.linalg.lstsq(Ccut @ res.zero.Z, np.eye(cut.m)[:, 0], rcond=None)
+    return res.zero.Z @ coeff, int(cut.cut[0])
+
+
+def plot_modes(res: ModeAnalysis, out_dir: str | os.PathLike, *, dpi: int = 130) -> list[Path]:
+    """Write ``fig4_cut_mode.png``, ``fig5_basis_modes.png`` and ``fig6_decay_rates.png``.
+
+    Figure 5 and 6 need the pessimistic basis; they are skipped without it.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(out_dir)
+    cut = res.cut
+    p = cut.packing
+    pos = p.position[cut.particles].copy()
+    pos[:, 0] = cut.x[cut.particles]
+    xb = pos[:, 0]
+    paths = []
+
+    mode, a = _cut_contact_mode(res)
+    u = mode.reshape(-1, 2)
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.5))
+    scale = 0.8 * np.median(np.hypot(*p.box_length)) / (np.abs(u).max() * np.sqrt(len(u)))
+    ax.quiver(*pos.T, *(u * scale).T, angles="xy", scale_units="xy", scale=1, width=0.002)
+    i, j = p.contact_i[a], p.contact_j[a]
+    d = minimum_image(p.position[j] - p.position[i], p.box_length)
+    xi = cut.x[i]
+    ax.plot([xi, xi + d[0]], [p.position[i, 1], p.position[i, 1] + d[1]], "r-", lw=2)
+    ax.set_aspect("equal")
+    ax.set_title(f"free mode of cut contact ({i}, {j}); m = {cut.m}", fontsize=9)
+    bx.semilogy(xb, _amplitude(mode), ".", ms=3)
+    bx.set_xlabel("x")
+    bx.set_ylabel("|dr_i|")
+    paths.append(save_figure(fig, out / "fig4_cut_mode.png", dpi=dpi))
+
+    if res.basis is not None:
+        b, dec = res.basis, res.decay
+        fig, axes = plt.subplots(1, 3, figsize=(14, 4))
+        fin = np.flatnonzero(dec.finite)
+        expo = np.flatnonzero(~dec.finite)
+        if len(fin):
+            k = fin[np.argmin(np.abs(b.p[fin]))]
+            axes[0].semilogy(xb, _amplitude(b.modes[:, k]), ".", ms=3)
+            axes[0].set_title(f"finite mode p = {b.p[k]}", fontsize=9)
+        if len(expo):
+            k = expo[np.argmax(np.abs(b.p[expo]))]
+            axes[1].semilogy(xb, _amplitude(b.modes[:, k]), ".", ms=3)
+            axes[1].set_title(f"exponential mode p = {b.p[k]}", fontsize=9)
+        slow = np.argsort(np.abs(np.where(dec.finite, np.inf, dec.kappa)))[:2]
+        for k, c in zip(slow, ("tab:blue", "tab:red"), strict=False):
+            v = b.modes[:, k].reshape(-1, 2)
+            axes[2].quiver(*pos.T, *v.T, color=c, angles="xy", width=0.002, label=f"p={b.p[k]}")
+        axes[2].set_aspect("equal")
+        axes[2].legend(fontsize=7)
+        axes[2].set_title("the two slowest modes", fontsize=9)
+        for axx in axes[:2]:
+            axx.set_xlabel("x")
+            axx.set_ylabel("|dr_i|")
+        paths.append(save_figure(fig, out / "fig5_basis_modes.png", dpi=dpi))
+
+        fig, ax = plt.subplots(figsize=(6, 4.5))
+        W = cut.width
+        ok = ~dec.finite
+        ax.errorbar(
+            b.p[ok],
+            dec.kappa[ok] * W,
+            yerr=dec.kappa_stderr[ok] * W,
+            fmt="s",
+            ms=4,
+            label="pessimistic basis",
+        )
+        pp = np.linspace(b.p.min(), b.p.max(), 2)
+        ax.plot(pp, np.pi * pp / 2, "k--", label="elastic, pi p / (2W)")
+        if res.chi is not None:
+            c = res.chi
+            ax.plot(
+                pp,
+                (c.slope * pp + c.intercept) * W,
+                "r-",
+                label=f"fit |p| <= {res.p_max}: chi W = {c.slope * W:.2f}",
+            )
+        ax.set_xlabel("p")
+        ax.set_ylabel("kappa W")
+        ax.legend(fontsize=8)
+        ax.set_title(f"W = {W:.1f}, D = {cut.depth:.1f}, m = {cut.m}", fontsize=9)
+        paths.append(save_figure(fig, out / "fig6_decay_rates.png", dpi=dpi))
+    return paths

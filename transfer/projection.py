@@ -1,0 +1,65 @@
+"""The measured projection function (PHYSICS.md section 5).
+
+``f_i = (1/n) sum_k |dr_i^k|^2`` over an orthonormal basis of the n free modes:
+the diagonal of the projector onto the free-mode space, so it does not depend
+on the basis (it needs no pessimistic basis) and sums to 1. Its profile along x
+is binned with bins centred on the mid-line and divided by the bin width, so
+that it integrates to 1 over the depth, like the theory's f(x) over [-W/2, W/2].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .cut import CutSystem
+
+__all__ = ["ProjectionProfile", "projection", "projection_profile"]
+
+
+def projection(Z: np.ndarray) -> np.ndarray:
+    """``f_i`` per backbone particle, shape (M,), for orthonormal modes ``Z`` (2M, n)."""
+    return np.sum(Z[0::2] ** 2 + Z[1::2] ** 2, axis=1) / Z.shape[1]
+
+
+@dataclass(frozen=True)
+class ProjectionProfile:
+    """f(x) binned along the depth.
+
+    Attributes
+    ----------
+    x : ndarray, shape (B,)
+        Bin centres measured from the mid-line.
+    f : ndarray, shape (B,)
+        Sum of ``f_i`` in the bin over the bin width (1/length).
+    edges : ndarray, shape (B + 1,)
+        Bin edges; the outer bins end at the free faces.
+    bin_width : float
+    f_mid : float
+        The profile at the mid-line (the central bin).
+    """
+
+    x: np.ndarray
+    f: np.ndarray
+    edges: np.ndarray
+    bin_width: float
+    f_mid: float
+
+
+def projection_profile(
+    cut: CutSystem, f: np.ndarray, *, bin_width: float = 2.0
+) -> ProjectionProfile:
+    """Bin ``f_i`` (shape (M,)) along x; the default width is one largest diameter."""
+    x = cut.x[cut.particles] - (cut.cut_x + 0.5 * cut.depth)
+    half = 0.5 * cut.depth
+    k = int(np.ceil((half - 0.5 * bin_width) / bin_width))
+    edges = bin_width * (np.arange(-k, k + 2) - 0.5)
+    edges[0], edges[-1] = -half, half  # outer bins end at the free faces
+    total, _ = np.histogram(x, bins=edges, weights=f)
+    widths = np.diff(edges)
+    centres = 0.5 * (edges[:-1] + edges[1:])
+    prof = total / widths
+    return ProjectionProfile(
+        x=centres, f=prof, edges=edges, bin_width=bin_width, f_mid=float(prof[k])
+    )

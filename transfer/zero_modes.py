@@ -1,0 +1,204 @@
+"""Free (zero-energy) modes of the cut system (PHYSICS.md section 2).
+
+Two paths that must agree (their subspace angles are tested):
+
+``sparse``
+    One sparse LU of a square, invertible compatibility matrix of the uncut
+    network. Column ``a`` of its inverse stretches contact ``a`` by one, leaves
+    every other contact and the centre of mass unchanged: for the cut contacts
+    these are zero modes of the cut system, orthogonal to the translations.
+    In the paper convention (Nc = 2M - 2) the square matrix is C plus the two
+    centre-of-mass rows and all m cut contacts give a mode. In the jammed
+    convention (Nc = 2M - 1) the one state of self-stress ``s`` makes C's rows
+    dependent; dropping the cut row ``r`` with the largest ``|s_r|`` removes that
+    dependence exactly (``s_r != 0``), and the other ``m - 1`` cut rows give the
+    modes. The cut then leaves no state of self-stress, so the count is exact:
+    ``m`` (paper) or ``m - 1`` (jammed) free modes besides the two translations.
+    A Householder QR orthonormalises them.
+``dense``
+    The SVD of the cut C (small systems and tests). The null space is read off
+    at the singular-value gap, the two uniform translations are projected out.
+
+Either way the free modes are counted against ``2M - (Nc - m) + N_S' - 2`` with
+``N_S'`` the surviving states of self-stress (rows of the cut C that are
+dependent), and the singular-value gap that decided the count is reported.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as la
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from packings.rigidity import _square, self_stress
+
+from .cut import CutSystem
+
+__all__ = ["DENSE_LIMIT", "ZeroModeError", "ZeroModes", "translations", "zero_modes"]
+
+# Dense SVDs are used up to this many degrees of freedom (a few seconds here).
+DENSE_LIMIT = 5000
+_EPS = np.finfo(float).eps
+
+
+class ZeroModeError(ValueError):
+    """The network's zero modes are not defined as asked (floppy before the cut, bad count)."""
+
+
+@dataclass(frozen=True)
+class ZeroModes:
+    """Orthonormal free modes of a cut system.
+
+    Attributes
+    ----------
+    Z : ndarray, shape (2M, n)
+        Orthonormal columns, orthogonal to the two uniform translations; rows in
+        the cut system's column order (``2 * k + dim`` for backbone particle k).
+    method : str
+        ``"sparse"`` or ``"dense"``.
+    n_self_stress : int
+        States of self-stress that survive the cut, ``N_S'``.
+    expected : int
+        ``2M - (Nc - m) + N_S' - 2``, the count the modes are checked against.
+    gap : float
+        The singular-value gap behind the count: for ``dense`` the ratio of the
+        smallest non-zero to the largest zero singular value of the cut C; for
+        ``sparse`` the ratio ``min |R_kk| / max |R_kk|`` of the QR of the
+        single-bond columns (how far they are from dependent).
+    cond : float
+        Condition number behind the modes (1-norm estimate of the square matrix
+        for ``sparse``, largest over smallest non-zero singular value for
+        ``dense``): the modes carry relative errors of about ``eps * cond``.
+    """
+
+    Z: np.ndarray
+    method: str
+    n_self_stress: int
+    expected: int
+    gap: float
+    cond: float
+
+    @property
+    def n_modes(self) -> int:
+        return self.Z.shape[1]
+
+
+def translations(n_backbone: int) -> np.ndarray:
+    """The two uniform translations, orthonormal, shape (2M, 2)."""
+    t = np.zeros((2 * n_backbone, 2))
+    t[0::2, 0] = t[1::2, 1] = 1.0 / np.sqrt(n_backbone)
+    return t
+
+
+def _convention(nc: int, m2: int) -> str:
+    if nc == m2 - 2:
+        return "paper"
+    if nc == m2 - 1:
+        return "jammed"
+    raise ZeroModeError(
+        f"the uncut network has Nc = {nc} contacts on 2M = {m2} degrees of freedom: "
+        "neither jammed (2M - 1) nor the paper convention (2M - 2)"
+    )
+
+
+def _sparse(cut: CutSystem) -> ZeroModes:
+    C = cut.compatibility(which="all").tocsr()
+    nc, m2 = C.shape
+    convention = _convention(nc, m2)
+    rows = cut.cut
+    if convention == "paper":
+        S, cols = _square(C, None), rows
+    else:
+        s = self_stress(C)
+        r = rows[np.argmax(np.abs(s[rows]))]
+        S = _square(C, r)
+        keep = rows[rows != r]
+        cols = keep - (keep > r)  # row indices after dropping r
+    try:
+        lu = spla.splu(sp.csc_matrix(S))
+    except RuntimeError as exc:
+        raise ZeroModeError(
+            "the uncut network has a floppy mode (its square compatibility matrix is "
+            "singular): zero modes after a cut are not defined"
+        ) from exc
+    rhs = np.zeros((m2, len(cols)))
+    rhs[cols, np.arange(len(cols))] = 1.0
+    Y = lu.solve(rhs)
+    if not np.all(np.isfinite(Y)):
+        raise ZeroModeError("the square compatibility matrix is numerically singular")
+    Q, R = np.linalg.qr(Y)
+    d = np.abs(np.diag(R))
+    gap = float(d.min() / d.max()) if len(d) else np.inf
+    expected = m2 - (nc - cut.m) - 2
+    inverse = spla.LinearOperator(
+        S.shape, matvec=lu.solve, rmatvec=lambda v: lu.solve(v, trans="T"), dtype=float
+    )
+    cond = float(spla.onenormest(S) * spla.onenormest(inverse))
+    return ZeroModes(Z=Q, method="sparse", n_self_stress=0, expected=expected, gap=gap, cond=cond)
+
+
+def _dense(cut: CutSystem) -> ZeroModes:
+    C = cut.compatibility(which="kept").toarray()
+    rows, m2 = C.shape
+    if m2 > DENSE_LIMIT:
+        raise ZeroModeError(
+            f"dense SVD of a {rows} x {m2} matrix exceeds DENSE_LIMIT = {DENSE_LIMIT}; "
+            "use method='sparse'"
+        )
+    _, s, Vt = la.svd(C, full_matrices=True)
+    s_full = np.zeros(m2)
+    s_full[: len(s)] = s
+    tol = _EPS * max(rows, m2) * s.max()
+    rank = int(np.count_nonzero(s_full > tol))
+    # the smallest non-zero singular value against the largest zero one (or the
+    # roundoff threshold, when the zeros are implicit because rows < 2M)
+    gap = float(s_full[rank - 1] / max(s_full[rank] if rank < m2 else 0.0, tol))
+    null = Vt[rank:].T
+    t = translations(m2 // 2)
+    resid = null - t @ (t.T @ null)
+    U, sv, _ = la.svd(resid, full_matrices=False)
+    # the translations lie in the null space: two singular values vanish, the rest are 1
+    n_free = int(np.count_nonzero(sv > 0.5))
+    n_self_stress = rows - rank
+    expected = m2 - rows + n_self_stress - 2
+    return ZeroModes(
+        Z=U[:, :n_free],
+        method="dense",
+        n_self_stress=n_self_stress,
+        expected=expected,
+        gap=gap,
+        cond=float(s_full[0] / s_full[rank - 1]),
+    )
+
+
+def zero_modes(cut: CutSystem, *, method: str = "sparse") -> ZeroModes:
+    """Orthonormal free modes of the cut system, translations excluded.
+
+    Parameters
+    ----------
+    cut : CutSystem
+    method : {"sparse", "dense"}
+        See the module docstring.
+
+    Returns
+    -------
+    ZeroModes
+
+    Raises
+    ------
+    ZeroModeError
+        If the uncut network is floppy or has neither convention's count, or if
+        the number of modes found differs from the count.
+    """
+    if method not in ("sparse", "dense"):
+        raise ValueError(f"unknown method {method!r}; use 'sparse' or 'dense'")
+    modes = _sparse(cut) if method == "sparse" else _dense(cut)
+    if modes.n_modes != modes.expected:
+        raise ZeroModeError(
+            f"{modes.n_modes} free modes found, {modes.expected} expected from the count "
+            f"(m = {cut.m}, surviving self-stress {modes.n_self_stress}, gap {modes.gap:.3g})"
+        )
+    return modes
