@@ -175,6 +175,47 @@ def _cmd_diagnose(args) -> int:
     return 0
 
 
+def _cmd_spectrum(args) -> int:
+    from transfer import cut_packing
+    from transfer.exponents import direct_exponents, spectrum_dataset, strip_exponents
+
+    packing = read_packing(args.file)
+    cut = cut_packing(packing, cut_x=args.cut_x)
+    call = shlex.join(["transmissibility", *sys.argv[1:]])
+    W = cut.width
+    results = {}
+    if args.method in ("strips", "both"):
+        results["strips"] = strip_exponents(cut, strip_width=args.strip_width, overlap=args.layer)
+    if args.method in ("direct", "both"):
+        results["direct"] = direct_exponents(cut)
+    main_spec = results.get("strips") or results["direct"]
+    ds = spectrum_dataset(main_spec, cut, call=call)
+    if args.method == "both":
+        d = results["direct"]
+        good = d.exponent[np.abs(d.exponent) < d.precision_floor]
+        n = len(main_spec.exponent)
+        direct = np.full(n, np.nan)
+        direct[: min(n, len(good))] = good[:n]
+        ds["direct_exponent"] = (("exponent_index",), direct)
+        ds["difference"] = (("exponent_index",), main_spec.exponent - direct)
+        ds["direct_exponent"].attrs = {
+            "long_name": "direct exponents below their precision floor, by rank",
+            "precision_floor": d.precision_floor,
+        }
+        ds["difference"].attrs = {"long_name": "strips minus direct"}
+        ds.attrs["method"] = "both"
+    write_dataset(ds, args.out)
+    for name, spec in results.items():
+        vals = " ".join(f"{v * W:.3f}" for v in spec.exponent)
+        print(f"{name}: {len(spec.exponent)} exponents (x 1/W): {vals}")
+    if args.plot is not None:
+        from transfer.plot import plot_spectrum
+
+        plot_spectrum(cut, results, args.plot)
+    print(f"wrote {args.out}")
+    return 0
+
+
 def _cmd_demo(args) -> int:
     from .plot import plot_packing
 
@@ -193,9 +234,18 @@ def _cmd_demo(args) -> int:
     modes = _run_modes(
         packing, out=out / "modes.nc", cut_x=None, method="sparse", plot_dir=out, call=call
     )
+    from transfer import cut_packing, direct_exponents, spectrum_dataset, strip_exponents
+    from transfer.plot import plot_spectrum
+
+    cut = cut_packing(packing)
+    spectra = {"strips": strip_exponents(cut), "direct": direct_exponents(cut)}
+    write_dataset(spectrum_dataset(spectra["strips"], cut, call=call), out / "spectrum.nc")
+    plot_spectrum(cut, spectra, out)
     _write_text(out / "summary.json", json.dumps(inspect_packing(packing), indent=2, default=str))
+    W = cut.width
     print(f"packing: {_summary(packing)}")
     print(f"modes: {modes}")
+    print("strip exponents x W: " + " ".join(f"{v * W:.3f}" for v in spectra["strips"].exponent))
     written = sorted(x.name for x in out.iterdir() if not x.name.startswith("."))
     print(f"wrote {out}/: {', '.join(written)}")
     return 0
@@ -231,6 +281,21 @@ def build_parser() -> argparse.ArgumentParser:
     md.add_argument("--method", choices=("sparse", "dense"), default="sparse")
     md.add_argument("--plot", default=None, help="directory for figures 4, 5 and 6")
     md.set_defaults(func=_cmd_modes)
+
+    sp = sub.add_parser("spectrum", help="decay exponents by the strip product or directly")
+    sp.add_argument("file", help="packing netCDF file")
+    sp.add_argument("--method", choices=("strips", "direct", "both"), default="strips")
+    sp.add_argument("--out", required=True, help="output spectrum netCDF file")
+    sp.add_argument("--cut-x", type=float, default=None)
+    sp.add_argument("--strip-width", type=float, default=None, help="default: 3 x layer")
+    sp.add_argument(
+        "--layer",
+        type=float,
+        default=None,
+        help="shared-layer thickness (default: longest contact + 1)",
+    )
+    sp.add_argument("--plot", default=None, help="directory for the spectrum figure and table")
+    sp.set_defaults(func=_cmd_spectrum)
 
     dg = sub.add_parser("diagnose", help="the uncut packing's checks against the literature")
     dg.add_argument("file", help="packing netCDF file")

@@ -1,6 +1,7 @@
 import dataclasses
 import json
 
+import numpy as np
 import xarray as xr
 
 from packings import generate_packing, write_packing
@@ -28,9 +29,9 @@ def test_bad_file_is_a_one_line_error(tmp_path, capsys):
 
 def test_demo_writes_packing_modes_figures_and_summary(tmp_path):
     assert main(["demo", "--out", str(tmp_path), "--n", "64"]) == 0
-    for name in ("packing.nc", "packing.png", "summary.json", "modes.nc"):
+    for name in ("packing.nc", "packing.png", "summary.json", "modes.nc", "spectrum.nc"):
         assert (tmp_path / name).stat().st_size > 0
-    for name in ("packing.png", "fig4_cut_mode.png", "fig5_basis_modes.png"):
+    for name in ("packing.png", "fig4_cut_mode.png", "fig5_basis_modes.png", "fig_spectrum.png"):
         assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -71,3 +72,36 @@ def test_diagnose_command(tmp_path, capsys):
     assert "IPR*M" in capsys.readouterr().out
     for name in ("frequency_density.png", "single_bond_ipr.png", "compression_scaling.png"):
         assert (tmp_path / name).stat().st_size > 0
+
+
+def test_spectrum_command_both(tmp_path, capsys):
+    path = _packing_file(tmp_path)
+    out = tmp_path / "spectrum.nc"
+    argv = ["spectrum", str(path), "--method", "both", "--out", str(out), "--plot", str(tmp_path)]
+    assert main(argv) == 0
+    text = capsys.readouterr().out
+    assert "strips:" in text and "direct:" in text
+    ds = xr.open_dataset(out, engine="h5netcdf")
+    assert ds["exponent"].dims == ("exponent_index",)
+    for key in (
+        "method",
+        "width",
+        "depth",
+        "layer",
+        "strip_width",
+        "n_finite_modes",
+        "precision_floor",
+    ):
+        assert key in ds.attrs
+    # strips and direct agree where the direct values are trustworthy
+    assert np.nanmax(np.abs(ds["difference"].values)) < 1e-6
+    ds.close()
+    assert (tmp_path / "spectrum_table.csv").read_text().startswith("p,")
+
+
+def test_spectrum_rejects_a_thin_layer(tmp_path, capsys):
+    path = _packing_file(tmp_path)
+    argv = ["spectrum", str(path), "--out", str(tmp_path / "s.nc"), "--layer", "0.5"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "longest contact" in err

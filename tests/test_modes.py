@@ -107,13 +107,21 @@ def test_pessimistic_basis_construction(cuts):
     assert 0 in b.p
     assert np.abs(b.modes.T @ b.modes - np.eye(n)).max() < 100 * EPS * n
     assert la.subspace_angles(b.modes, z.Z).max() < 1e-10
-    # mode 1L (first constructed, the largest p) minimises the right intensity
-    # over the whole space: the smallest eigenvalue of Z_R^T Z_R
-    _, right = cut.side_particles(2 * cut.m)
-    ZR = z.Z[_side_rows(right)]
+    # mode 1L (first constructed) is the largest p and minimises the right side
     first = np.flatnonzero(b.order == 0)[0]
-    assert b.p[first] == b.p.max()
-    assert b.intensity_right[first] == pytest.approx(la.eigvalsh(ZR.T @ ZR)[0], abs=1e-12)
+    assert b.p[first] == b.p.max() and b.minimised[first] == "R"
+    # every mode is the minimiser it claims to be: no unit vector of the space
+    # that remained at its step has a smaller intensity on its side, i.e. its
+    # intensity is the smallest eigenvalue of that space's side Gram matrix
+    # (eigenvalues of O(1) matrices: roundoff ~1e-15, tested at 1e-12)
+    left, right = cut.side_particles(2 * cut.m)
+    rows = {"L": _side_rows(left), "R": _side_rows(right)}
+    own = {"L": b.intensity_left, "R": b.intensity_right}
+    for step in range(n):
+        k = np.flatnonzero(b.order == step)[0]
+        remaining = b.modes[:, b.order >= step]
+        Qs = remaining[rows[b.minimised[k]]]
+        assert own[b.minimised[k]][k] == pytest.approx(la.eigvalsh(Qs.T @ Qs)[0], abs=1e-12)
     # left-concentrated modes (p > 0) carry more on the left than on the right
     pos = b.p > 0
     assert np.mean(b.intensity_left[pos] > b.intensity_right[pos]) > 0.9
@@ -203,6 +211,15 @@ def test_modes_file_schema_round_trip(cuts, tmp_path):
     assert np.all(back["zero_mode"].values[:, res.cut.packing.rattler] == 0)
     xr.testing.assert_identical(back.load(), ds)
     back.close()
+
+
+def test_fit_only_near_p0(cuts):
+    full = analyze_modes(cuts["jammed"].packing, spectrum=False)
+    near = analyze_modes(cuts["jammed"].packing, spectrum=False, fit_all=False)
+    inside = np.abs(near.basis.p) <= near.p_max
+    assert np.all(np.isnan(near.decay.kappa[~inside]))
+    np.testing.assert_array_equal(near.decay.kappa[inside], full.decay.kappa[inside])
+    assert near.chi.slope == full.chi.slope
 
 
 def test_projection_only_skips_the_basis(cuts):

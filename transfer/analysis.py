@@ -62,6 +62,7 @@ def analyze_modes(
     spectrum: bool = True,
     layer: float = 3.0,
     p_max: int = P_FIT,
+    fit_all: bool = True,
     bin_width: float = 2.0,
 ) -> ModeAnalysis:
     """Run the direct method on a packing.
@@ -82,6 +83,9 @@ def analyze_modes(
         Layer thickness of the transmission spectrum.
     p_max : int
         Range ``|p| <= p_max`` of the chi fit.
+    fit_all : bool
+        Fit every mode's decay rate; with False only ``|p| <= p_max`` are fitted
+        (enough for chi and kappa_0), the others are NaN.
     bin_width : float
         Bin width of the projection profile.
 
@@ -94,7 +98,8 @@ def analyze_modes(
     pb = decay = chi = None
     if basis:
         pb = pessimistic_basis(cut, zero)
-        decay = fit_decay(cut.x[cut.particles], pb.modes, min_zero=2 * cut.m)
+        which = None if fit_all else np.abs(pb.p) <= p_max
+        decay = fit_decay(cut.x[cut.particles], pb.modes, min_zero=2 * cut.m, which=which)
         chi = chi_fit(pb.p, decay, p_max=p_max)
     spec = transmission_spectrum(cut, zero, layer=layer) if spectrum else None
     f = projection(zero.Z)

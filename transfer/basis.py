@@ -43,6 +43,8 @@ class PessimisticBasis:
     intensity_left, intensity_right : ndarray, shape (n,)
     order : ndarray of int, shape (n,)
         Construction step (0-based) of each mode.
+    minimised : ndarray of str, shape (n,)
+        The side ("L" or "R") whose intensity each mode minimises.
     n_side : int
         Particles per side used for the intensities (2m by default).
     """
@@ -52,6 +54,7 @@ class PessimisticBasis:
     intensity_left: np.ndarray
     intensity_right: np.ndarray
     order: np.ndarray
+    minimised: np.ndarray
     n_side: int
 
 
@@ -147,5 +150,6 @@ def pessimistic_basis(
         intensity_left=il,
         intensity_right=ir,
         order=order,
+        minimised=np.array(minimised)[order],
         n_side=n_side,
     )

@@ -84,7 +84,12 @@ def fit_line(x: np.ndarray, y: np.ndarray) -> LineFit:
 
 
 def fit_decay(
-    x: np.ndarray, modes: np.ndarray, *, min_zero: int, floor: float = FINITE_FLOOR
+    x: np.ndarray,
+    modes: np.ndarray,
+    *,
+    min_zero: int,
+    floor: float = FINITE_FLOOR,
+    which: np.ndarray | None = None,
 ) -> DecayFit:
     """Classify modes as finite or exponential and fit the exponential ones.
 
@@ -99,18 +104,23 @@ def fit_decay(
         (``2 m`` in the toolkit).
     floor : float
         "Numerically zero", relative to the mode's largest displacement.
+    which : ndarray of bool, shape (n,), optional
+        Fit only these modes (the others get NaN and ``finite`` False); for
+        example ``|p| <= 5`` when only chi and kappa_0 are wanted.
 
     Returns
     -------
     DecayFit
     """
-    amp = np.sqrt(modes[0::2] ** 2 + modes[1::2] ** 2)  # (M, n)
-    rel = amp / amp.max(axis=0)
-    finite = np.count_nonzero(rel <= floor, axis=0) >= min_zero
     n = modes.shape[1]
+    which = np.ones(n, dtype=bool) if which is None else np.asarray(which, dtype=bool)
+    amp = np.sqrt(modes[0::2, which] ** 2 + modes[1::2, which] ** 2)  # (M, k)
+    rel = np.zeros((len(x), n))
+    rel[:, which] = amp / amp.max(axis=0)
+    finite = which & (np.count_nonzero(rel <= floor, axis=0) >= min_zero)
     kappa = np.full(n, np.nan)
     err = np.full(n, np.nan)
-    for k in np.flatnonzero(~finite):
+    for k in np.flatnonzero(which & ~finite):
         ok = rel[:, k] > floor
         line = fit_line(x[ok], np.log(rel[ok, k]))
         kappa[k], err[k] = -line.slope, line.slope_stderr

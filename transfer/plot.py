@@ -113,3 +113,76 @@ def plot_modes(res: ModeAnalysis, out_dir: str | os.PathLike, *, dpi: int = 130)
         ax.set_title(f"W = {W:.1f}, D = {cut.depth:.1f}, m = {cut.m}", fontsize=9)
         paths.append(save_figure(fig, out / "fig6_decay_rates.png", dpi=dpi))
     return paths
+
+
+def _rank_labels(kappa: np.ndarray) -> np.ndarray:
+    """Labels p for a sorted-ascending rate list: p = 0 at the smallest |kappa|."""
+    order = np.argsort(kappa)
+    p = np.empty(len(kappa), dtype=int)
+    zero = int(np.argmin(np.abs(kappa[order]))) if len(kappa) else 0
+    p[order] = np.arange(len(kappa)) - zero
+    return p
+
+
+def plot_spectrum(cut, results: dict, out_dir: str | os.PathLike, *, dpi: int = 130) -> list[Path]:
+    """The decay spectrum by each method beside the pessimistic-basis kappa_p and
+    the elastic pi p / (2W): ``fig_spectrum.png`` and ``spectrum_table.csv``.
+
+    All are shown as decay rates kappa = -exponent (> 0 for left-concentrated
+    modes), against labels p (construction labels for the basis, rank labels
+    centred on the slowest rate for the spectra).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .analysis import analyze_modes
+
+    out = Path(out_dir)
+    W = cut.width
+    basis = analyze_modes(cut.packing, cut_x=cut.cut_x, spectrum=False)
+    ok = ~basis.decay.finite
+    fig, ax = plt.subplots(figsize=(6.5, 4.8))
+    ax.plot(
+        basis.basis.p[ok], basis.decay.kappa[ok] * W, "s", mfc="none", label="pessimistic basis"
+    )
+    table = {
+        "basis": dict(
+            zip(basis.basis.p[ok].tolist(), (basis.decay.kappa[ok] * W).tolist(), strict=True)
+        )
+    }
+    for name, spec in results.items():
+        kappa = -spec.exponent
+        good = np.abs(kappa) < spec.precision_floor
+        kappa = kappa[good]
+        err = spec.exponent_error[good]
+        p = _rank_labels(kappa)
+        ax.errorbar(
+            p,
+            kappa * W,
+            yerr=np.nan_to_num(err) * W,
+            fmt="o" if name == "strips" else "x",
+            ms=4,
+            label=f"{name}",
+        )
+        table[name] = dict(zip(p.tolist(), (kappa * W).tolist(), strict=True))
+    allp = sorted(set().union(*[set(t) for t in table.values()]))
+    pp = np.array([min(allp), max(allp)]) if allp else np.array([-1, 1])
+    ax.plot(pp, np.pi * pp / 2, "k--", label="elastic, pi p / (2W)")
+    ax.set_xlabel("p")
+    ax.set_ylabel("kappa W (decay rate x width)")
+    ax.set_title(f"W = {W:.1f}, D = {cut.depth:.1f}, m = {cut.m}", fontsize=9)
+    ax.legend(fontsize=8)
+    paths = [save_figure(fig, out / "fig_spectrum.png", dpi=dpi)]
+    names = list(table)
+    lines = ["p," + ",".join(f"kappa_W_{n}" for n in names) + ",kappa_W_elastic"]
+    for p in allp:
+        vals = [f"{table[n][p]:.6g}" if p in table[n] else "" for n in names]
+        lines.append(f"{p}," + ",".join(vals) + f",{np.pi * p / 2:.6g}")
+    csv = out / "spectrum_table.csv"
+    tmp = csv.with_name(f".{csv.name}.{os.getpid()}.tmp")
+    tmp.write_text("\n".join(lines) + "\n")
+    os.replace(tmp, csv)
+    paths.append(csv)
+    return paths
