@@ -20,6 +20,8 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python tests/benchmarks/bench_packings.py
+	$(BIN)/python tests/benchmarks/bench_modes.py
+	$(BIN)/python tests/benchmarks/bench_strips.py
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

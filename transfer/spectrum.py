@@ -32,7 +32,14 @@ import scipy.linalg as la
 from .cut import CutSystem
 from .zero_modes import ZeroModes, translations
 
-__all__ = ["TransmissionSpectrum", "layer_rows", "transmission_spectrum", "uniform_pair_basis"]
+__all__ = [
+    "TransmissionSpectrum",
+    "cs_pairs",
+    "cs_rates",
+    "layer_rows",
+    "transmission_spectrum",
+    "uniform_pair_basis",
+]
 
 _EPS = np.finfo(float).eps
 
@@ -79,21 +86,39 @@ def uniform_pair_basis(n_left: int, n_right: int) -> np.ndarray:
     return u / np.linalg.norm(u, axis=0)
 
 
-def cs_rates(QL: np.ndarray, QR: np.ndarray, distance: float) -> np.ndarray:
-    """Rates ``ln(c_k / s_k) / distance`` for ``Q = [QL; QR]`` with orthonormal columns."""
-    n = QL.shape[1]
+def cs_pairs(c: np.ndarray, s: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Pair the singular values of the two blocks of an n-column orthonormal basis.
+
+    ``c`` and ``s`` (any order, possibly fewer than n: a block with fewer rows
+    than n has zeros) are cosines and sines of the same angles (the CS
+    decomposition): sorted, c ascending pairs with s descending. The small
+    member of each pair is kept as computed (absolute error ~eps), the large
+    one recomputed as ``sqrt(1 - small^2)``.
+
+    Returns
+    -------
+    c, s : ndarray, shape (n,)
+        Paired, c ascending.
+    """
 
     def padded(v):  # descending, with the zeros a short block cannot carry
+        v = np.sort(np.asarray(v, dtype=float))[::-1]
         return np.concatenate([v, np.zeros(max(n - len(v), 0))])[:n]
 
-    c = padded(la.svdvals(QL))[::-1]  # ascending: small where the left layer barely moves
-    s = padded(la.svdvals(QR))  # descending, paired with c ascending (CS decomposition)
-    # c was sorted ascending, so pair it with s descending: take the small member directly
+    c = padded(c)[::-1]
+    s = padded(s)
     small_c = c <= s
     cc = np.where(small_c, c, np.sqrt(np.clip(1.0 - s**2, 0.0, 1.0)))
     ss = np.where(small_c, np.sqrt(np.clip(1.0 - c**2, 0.0, 1.0)), s)
+    return cc, ss
+
+
+def cs_rates(QL: np.ndarray, QR: np.ndarray, distance: float) -> np.ndarray:
+    """Rates ``ln(c_k / s_k) / distance`` for ``Q = [QL; QR]`` with orthonormal columns,
+    sorted descending."""
+    c, s = cs_pairs(la.svdvals(QL), la.svdvals(QR), QL.shape[1])
     with np.errstate(divide="ignore"):
-        rate = (np.log(cc) - np.log(ss)) / distance
+        rate = (np.log(c) - np.log(s)) / distance
     return np.sort(rate)[::-1]
 
 

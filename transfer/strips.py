@@ -63,7 +63,7 @@ from packings import compatibility_matrix
 
 from .cut import CutSystem
 from .lyapunov import qr_positive
-from .spectrum import uniform_pair_basis
+from .spectrum import cs_pairs, uniform_pair_basis
 from .zero_modes import ZeroModeError, _convention
 
 __all__ = [
@@ -581,15 +581,7 @@ def cut_layer_rows(cut: CutSystem, slicing: StripSlicing, k: int) -> np.ndarray:
 
 def _pair_rates(c: np.ndarray, s: np.ndarray, n: int, d: float) -> np.ndarray:
     """``ln(s/c)/d`` from the singular values of the two blocks of an orthonormal basis."""
-
-    def padded(v):
-        return np.concatenate([v, np.zeros(max(n - len(v), 0))])[:n]
-
-    c = padded(c)[::-1]
-    s = padded(s)
-    small_c = c <= s
-    cc = np.where(small_c, c, np.sqrt(np.clip(1.0 - s**2, 0.0, 1.0)))
-    ss = np.where(small_c, np.sqrt(np.clip(1.0 - c**2, 0.0, 1.0)), s)
+    cc, ss = cs_pairs(c, s, n)
     with np.errstate(divide="ignore"):
         return (np.log(ss) - np.log(cc)) / d
 
