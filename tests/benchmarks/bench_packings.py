@@ -53,7 +53,7 @@ def run(n: int, seed: int, protocol: str, timeout: float) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--sizes", type=int, nargs="+", default=[256, 1024, 4096])
-    ap.add_argument("--paper-sizes", type=int, nargs="+", default=[64, 128])
+    ap.add_argument("--paper-sizes", type=int, nargs="*", default=[64, 128])
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     ap.add_argument("--timeout", type=float, default=900.0)
     args = ap.parse_args()
