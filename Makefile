@@ -22,6 +22,7 @@ bench: $(STAMP)
 	$(BIN)/python tests/benchmarks/bench_packings.py
 	$(BIN)/python tests/benchmarks/bench_modes.py
 	$(BIN)/python tests/benchmarks/bench_strips.py
+	$(BIN)/python tests/benchmarks/bench_theory.py
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

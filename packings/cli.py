@@ -216,6 +216,36 @@ def _cmd_spectrum(args) -> int:
     return 0
 
 
+def _cmd_theory(args) -> int:
+    from theory.cli import run_theory_cli
+
+    print(
+        run_theory_cli(
+            m_values=args.m, a=args.a, plot_dir=args.plot, reference_csv=args.reference or None
+        )
+    )
+    return 0
+
+
+def _demo_theory(cut, out: Path) -> str:
+    """The theory figure with the demo's measured profile, and a fitted against chi W."""
+    from theory import compare_a_chi, fit_projection, plot_theory
+    from theory.reference import profile_data
+    from transfer import analyze_modes
+
+    res = analyze_modes(cut.packing, cut_x=cut.cut_x, spectrum=False)
+    prof = res.profile
+    fit = fit_projection(
+        prof.x, prof.f, m=res.zero.n_modes, W=cut.width, depth=cut.depth, edges=prof.edges
+    )
+    measured = profile_data(prof.x, prof.f, W=cut.width, label="this packing")
+    plot_theory(out / "fig_theory.png", profiles=[measured])
+    if res.chi is None:
+        return f"a = {fit.a:.3f} +- {fit.a_stderr:.3f} (no chi fit)"
+    cmp_ = compare_a_chi(fit, chi=res.chi.slope, chi_stderr=res.chi.slope_stderr)
+    return cmp_.summary()
+
+
 def _cmd_demo(args) -> int:
     from .plot import plot_packing
 
@@ -241,11 +271,13 @@ def _cmd_demo(args) -> int:
     spectra = {"strips": strip_exponents(cut), "direct": direct_exponents(cut)}
     write_dataset(spectrum_dataset(spectra["strips"], cut, call=call), out / "spectrum.nc")
     plot_spectrum(cut, spectra, out)
+    theory = _demo_theory(cut, out)
     _write_text(out / "summary.json", json.dumps(inspect_packing(packing), indent=2, default=str))
     W = cut.width
     print(f"packing: {_summary(packing)}")
     print(f"modes: {modes}")
     print("strip exponents x W: " + " ".join(f"{v * W:.3f}" for v in spectra["strips"].exponent))
+    print(f"theory: {theory}")
     written = sorted(x.name for x in out.iterdir() if not x.name.startswith("."))
     print(f"wrote {out}/: {', '.join(written)}")
     return 0
@@ -296,6 +328,15 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sp.add_argument("--plot", default=None, help="directory for the spectrum figure and table")
     sp.set_defaults(func=_cmd_spectrum)
+
+    th = sub.add_parser("theory", help="the projection-function theory: figure and table")
+    th.add_argument("--m", type=int, nargs="+", default=[9, 17, 33, 91], help="mode counts")
+    th.add_argument("--a", type=float, default=0.6, help="decay constant a (paper: 0.6)")
+    th.add_argument("--plot", default=".", help="directory for fig_theory.png and the table")
+    th.add_argument(
+        "--reference", nargs="*", default=[], help="reference CSV files to overlay (see README)"
+    )
+    th.set_defaults(func=_cmd_theory)
 
     dg = sub.add_parser("diagnose", help="the uncut packing's checks against the literature")
     dg.add_argument("file", help="packing netCDF file")

@@ -31,7 +31,13 @@ def test_demo_writes_packing_modes_figures_and_summary(tmp_path):
     assert main(["demo", "--out", str(tmp_path), "--n", "64"]) == 0
     for name in ("packing.nc", "packing.png", "summary.json", "modes.nc", "spectrum.nc"):
         assert (tmp_path / name).stat().st_size > 0
-    for name in ("packing.png", "fig4_cut_mode.png", "fig5_basis_modes.png", "fig_spectrum.png"):
+    for name in (
+        "packing.png",
+        "fig4_cut_mode.png",
+        "fig5_basis_modes.png",
+        "fig_spectrum.png",
+        "fig_theory.png",
+    ):
         assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -105,3 +111,20 @@ def test_spectrum_rejects_a_thin_layer(tmp_path, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "longest contact" in err
+
+
+def test_theory_command(tmp_path, capsys):
+    assert main(["theory", "--m", "9", "17", "33", "91", "--plot", str(tmp_path)]) == 0
+    text = capsys.readouterr().out
+    assert "pi^2/(2a)" in text
+    rows = (tmp_path / "theory_table.csv").read_text().splitlines()
+    assert rows[0].startswith("m,N,") and len(rows) == 5
+    assert (tmp_path / "fig_theory.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_theory_rejects_a_bad_reference_file(tmp_path, capsys):
+    bad = tmp_path / "ref.csv"
+    bad.write_text("N,f0_times_W\n256,0.2\n")  # no '# source:' header
+    assert main(["theory", "--plot", str(tmp_path), "--reference", str(bad)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "ref.csv" in err

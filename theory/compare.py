@@ -1,0 +1,257 @@
+"""Theory against measurement: fit ``a`` to a projection profile, set it against chi W.
+
+If mode ``p`` decays over ``W / (p a)`` (the theory's picture), the decay rates of
+the pessimistic basis are ``kappa_p = p a / W``: the ``a`` fitted to the
+basis-free projection profile and the ``chi W`` fitted to the ``kappa_p`` of the
+same packings measure the same number. :func:`compare_a_chi` reports by how
+many combined standard errors they differ.
+
+A system of depth ``D != W`` has, with the same ``kappa_p = p a / W``,
+``f(x) = (1/m) sum_p kappa_p e^{2 kappa_p x} / sinh(kappa_p D)``: the square
+formula with ``W -> D`` and ``a -> a D / W``, which is how it is fitted.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .projection import (
+    A_PAPER,
+    midline_local_exponent,
+    projection_function,
+    projection_midline,
+)
+
+__all__ = [
+    "AChiComparison",
+    "ProjectionFit",
+    "TheoryRow",
+    "compare_a_chi",
+    "fit_projection",
+    "theory_table",
+]
+
+# Gauss-Legendre nodes per bin for bin averages: exact for polynomials of degree
+# 31; f varies over a bin at most like e^{2 Q a dx / W}, and with Q a dx / W < 5
+# the 16-point rule is exact to rounding
+_GL_NODES = 16
+
+
+@dataclass(frozen=True)
+class ProjectionFit:
+    """``a`` fitted to a measured projection profile.
+
+    Attributes
+    ----------
+    a : float
+    a_stderr : float
+        From the Jacobian: ``s^2 / (J^T J)`` with ``s^2`` the residual variance
+        (unweighted fit: equal errors on every point assumed), or ``1 / (J^T J)``
+        for residuals weighted by a given sigma (absolute errors).
+    m : int
+    W : float
+    depth : float
+    n_points : int
+    rms_residual : float
+        Root-mean-square of ``(model - f) W`` (dimensionless).
+    """
+
+    a: float
+    a_stderr: float
+    m: int
+    W: float
+    depth: float
+    n_points: int
+    rms_residual: float
+
+
+def _bin_model(edges: np.ndarray, *, m: int, depth: float, a_eff: float) -> np.ndarray:
+    """Bin averages of ``f`` (square formula, width ``depth``, constant ``a_eff``)."""
+    t, w = np.polynomial.legendre.leggauss(_GL_NODES)
+    lo, hi = edges[:-1, None], edges[1:, None]
+    nodes = 0.5 * (lo + hi) + 0.5 * (hi - lo) * t  # (B, G)
+    nodes = np.clip(nodes, -0.5 * depth, 0.5 * depth)
+    return projection_function(nodes, m=m, W=depth, a=a_eff) @ w / 2.0
+
+
+def fit_projection(
+    x: np.ndarray,
+    f: np.ndarray,
+    *,
+    m: int,
+    W: float,
+    depth: float | None = None,
+    edges: np.ndarray | None = None,
+    sigma: np.ndarray | None = None,
+    a0: float = A_PAPER,
+) -> ProjectionFit:
+    """Least-squares fit of ``a`` in the theory's ``f(x)`` to a measured profile.
+
+    Parameters
+    ----------
+    x : ndarray, shape (B,)
+        Bin centres measured from the mid-line (ignored for the model when ``edges``
+        is given).
+    f : ndarray, shape (B,)
+        Measured profile (1/length), e.g. ``transfer.ProjectionProfile.f``.
+    m : int
+        Number of free modes the profile averages over.
+    W : float
+        Width (the period along the faces); ``kappa_p = p a / W``.
+    depth : float, optional
+        Depth of the system (default ``W``); the profile spans ``[-depth/2, depth/2]``.
+    edges : ndarray, shape (B + 1,), optional
+        Bin edges: the model is then the bin average of ``f`` (Gauss-Legendre),
+        as the measured histogram is.
+    sigma : ndarray, shape (B,), optional
+        Standard errors of ``f``: weighted residuals and an absolute error on ``a``.
+    a0 : float
+        Starting value.
+
+    Returns
+    -------
+    ProjectionFit
+
+    Raises
+    ------
+    ValueError
+        On mismatched shapes, non-finite data or fewer than two points.
+    """
+    from scipy.optimize import least_squares  # here: keeps ``import theory`` light
+
+    x, f = np.asarray(x, float), np.asarray(f, float)
+    depth = float(W if depth is None else depth)
+    if x.shape != f.shape or x.ndim != 1:
+        raise ValueError(f"x and f must be 1-d of one shape, got {x.shape} and {f.shape}")
+    if len(x) < 2:
+        raise ValueError(f"a fit with an error bar needs >= 2 points, got {len(x)}")
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(f))):
+        raise ValueError("x and f must be finite")
+    if edges is not None:
+        edges = np.asarray(edges, float)
+        if edges.shape != (len(x) + 1,) or np.any(np.diff(edges) <= 0):
+            raise ValueError(f"edges must be increasing with shape ({len(x) + 1},)")
+    # unweighted residuals in units of 1/W (equal errors assumed); else in sigmas
+    weight = np.full_like(f, W) if sigma is None else 1.0 / np.asarray(sigma, float)
+    if weight.shape != f.shape or not np.all(np.isfinite(weight) & (weight > 0)):
+        raise ValueError("sigma must be positive and finite, one per point")
+    scale = depth / W  # a_eff = a D / W
+
+    def model(a: float) -> np.ndarray:
+        if edges is not None:
+            return _bin_model(edges, m=m, depth=depth, a_eff=a * scale)
+        return projection_function(x, m=m, W=depth, a=a * scale)
+
+    def resid(theta: np.ndarray) -> np.ndarray:
+        return (model(theta[0]) - f) * weight
+
+    res = least_squares(
+        resid,
+        x0=[min(max(a0, 1e-3), 9.0 / scale)],
+        bounds=([1e-6], [10.0 / scale]),
+        jac="3-point",
+        xtol=1e-14,
+        ftol=1e-14,
+        gtol=1e-14,
+    )
+    jtj = float(res.jac[:, 0] @ res.jac[:, 0])
+    rss = float(res.fun @ res.fun)
+    var = (1.0 if sigma is not None else rss / (len(x) - 1)) / jtj
+    rms = float(np.sqrt(np.mean(((model(res.x[0]) - f) * W) ** 2)))
+    return ProjectionFit(
+        a=float(res.x[0]),
+        a_stderr=math.sqrt(var),
+        m=int(m),
+        W=float(W),
+        depth=depth,
+        n_points=len(x),
+        rms_residual=rms,
+    )
+
+
+@dataclass(frozen=True)
+class AChiComparison:
+    """``a`` from the projection profile against ``chi W`` from the decay rates.
+
+    Attributes
+    ----------
+    a, a_stderr : float
+    chi_W, chi_W_stderr : float
+    difference : float
+        ``a - chi W``.
+    combined_stderr : float
+        ``sqrt(a_stderr^2 + chi_W_stderr^2)`` (independent estimates).
+    n_sigma : float
+        ``difference / combined_stderr``.
+    """
+
+    a: float
+    a_stderr: float
+    chi_W: float
+    chi_W_stderr: float
+    difference: float
+    combined_stderr: float
+    n_sigma: float
+
+    def summary(self) -> str:
+        """One line: both values, the difference and its significance."""
+        return (
+            f"a = {self.a:.4f} +- {self.a_stderr:.4f} (projection), "
+            f"chi W = {self.chi_W:.4f} +- {self.chi_W_stderr:.4f} (decay rates): "
+            f"differ by {self.difference:+.4f} = {self.n_sigma:+.2f} combined sigma"
+        )
+
+
+def compare_a_chi(fit: ProjectionFit, *, chi: float, chi_stderr: float) -> AChiComparison:
+    """Set the fitted ``a`` against ``chi W`` (``chi`` and its error in 1/length,
+    e.g. the slope of ``transfer.chi_fit``)."""
+    chi_W, chi_W_se = chi * fit.W, chi_stderr * fit.W
+    comb = math.hypot(fit.a_stderr, chi_W_se)
+    diff = fit.a - chi_W
+    return AChiComparison(
+        a=fit.a,
+        a_stderr=fit.a_stderr,
+        chi_W=chi_W,
+        chi_W_stderr=chi_W_se,
+        difference=diff,
+        combined_stderr=comb,
+        n_sigma=diff / comb if comb > 0 else math.copysign(math.inf, diff),
+    )
+
+
+@dataclass(frozen=True)
+class TheoryRow:
+    """One mode count of :func:`theory_table`.
+
+    Attributes
+    ----------
+    m : int
+    N : int
+        ``m^2``, the paper's particle number for ``m`` modes.
+    f0_W : float
+        ``f(0) W``.
+    m_f0_W : float
+        ``m f(0) W`` (tends to ``pi^2/(2a)``).
+    local_exponent : float
+        ``d ln f(0) / d ln N`` (:func:`theory.projection.midline_local_exponent`).
+    """
+
+    m: int
+    N: int
+    f0_W: float
+    m_f0_W: float
+    local_exponent: float
+
+
+def theory_table(m_values, *, a: float = A_PAPER) -> list[TheoryRow]:
+    """Mid-line numbers for each ``m``: ``(m, N = m^2, f(0) W, m f(0) W, exponent)``."""
+    rows = []
+    for m in m_values:
+        f0 = projection_midline(m=int(m), a=a)
+        rows.append(
+            TheoryRow(int(m), int(m) ** 2, f0, int(m) * f0, midline_local_exponent(m, a=a))
+        )
+    return rows
