@@ -21,6 +21,7 @@ measurements, computed here from a :class:`~packings.packing.Packing`:
 from __future__ import annotations
 
 import os
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,6 +30,7 @@ import numpy as np
 import scipy.linalg as la
 import scipy.sparse as sp
 from scipy import stats
+from tqdm.auto import tqdm
 
 from .compatibility import compatibility_matrix
 from .contacts import backbone, maxwell_count
@@ -409,7 +411,9 @@ def compression_scaling(
     ncon = np.zeros(k_pts, dtype=np.int64)
     steps = np.zeros(k_pts, dtype=np.int64)
     energy, overlap, open_gap = np.zeros(k_pts), np.zeros(k_pts), np.zeros(k_pts)
-    for k, s in enumerate(strain):
+    # a few seconds per strain at N ~ 1000: a progress bar when run from a terminal
+    bar = tqdm(strain, desc="compressing", unit="strain", disable=not sys.stderr.isatty())
+    for k, s in enumerate(bar):
         box = packing.box_length * (1.0 - s)
         start = packing.position * (1.0 - s)
         if gen is not None:
