@@ -82,6 +82,8 @@ _EPS = np.finfo(float).eps
 # below this are zero. Roundoff there is ~1e-14 and a strip's genuine singular
 # values (its transmission over a few layers) are far above 1e-6.
 RANK_TOL = 1e-8
+# Strips per block in the error bars of the exponents (see _block_error).
+BLOCK = 5
 
 
 class StripError(ValueError):
@@ -543,14 +545,7 @@ def _end_problem(
     g = np.array([np.mean(x) if len(x) else np.nan for x in growth])
     order = np.argsort(-g)
     step = slicing.strip_width - slicing.overlap
-    errs = np.array(
-        [
-            np.std(growth[i], ddof=1) / np.sqrt(len(growth[i])) / step
-            if len(growth[i]) > 1
-            else np.nan
-            for i in order
-        ]
-    )
+    errs = np.array([_block_error(growth[i]) / step for i in order])
     n = len(exps)
     pad = max(0, n - len(order))
     err = np.concatenate([errs, np.full(pad, np.nan)])[:n]
@@ -570,6 +565,22 @@ def _end_problem(
         digits=int(digits),
         layer_dims=[w.shape[1] for w in W],
     )
+
+
+def _block_error(logs: list[float], block: int = BLOCK) -> float:
+    """Standard error of the mean per-strip growth from blocks of ``block`` strips.
+
+    Consecutive Benettin diagonals are anti-correlated (a strip that overshoots
+    a direction leaves less of it for the next), so single-strip scatter over
+    sqrt(K) overstates the error; block means are nearly independent. The error
+    falls as one over the square root of the number of blocks, i.e. of the depth.
+    """
+    x = np.asarray(logs, dtype=float)
+    n_blocks = len(x) // block
+    if n_blocks < 2:
+        return float(np.std(x, ddof=1) / np.sqrt(len(x))) if len(x) > 1 else float("nan")
+    means = x[: n_blocks * block].reshape(n_blocks, block).mean(axis=1)
+    return float(np.std(means, ddof=1) / np.sqrt(n_blocks))
 
 
 def cut_layer_rows(cut: CutSystem, slicing: StripSlicing, k: int) -> np.ndarray:
