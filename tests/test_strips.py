@@ -150,3 +150,16 @@ def test_floppy_network_is_refused(cuts):
     q = dataclasses.replace(p, contact_i=p.contact_i[4:], contact_j=p.contact_j[4:])
     with pytest.raises(ZeroModeError, match="contacts on 2M"):
         strip_spectrum(cut_packing(q))
+
+
+def test_one_strip_relation_is_a_zero_mode_space(cuts):
+    """A strip's relation columns are orthonormal strip zero modes restricted to
+    its two layers: [A; B] is a contraction (singular values <= 1) of full rank."""
+    from transfer import strip_relation
+
+    cut = cuts["paper"]
+    sl = slice_strips(cut)
+    A, B = strip_relation(cut, sl, 0)
+    assert A.shape[1] == B.shape[1] > 0
+    sv = np.linalg.svd(np.vstack([A, B]), compute_uv=False)
+    assert sv.max() <= 1 + 1e-12

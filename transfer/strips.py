@@ -238,16 +238,28 @@ class _Geometry:
         return _null(C, tol=RANK_TOL * max(1.0, float(np.abs(C).max())))
 
 
-def strip_relation(geo: _Geometry, slicing: StripSlicing, k: int) -> tuple[np.ndarray, np.ndarray]:
+def strip_relation(cut: CutSystem, slicing: StripSlicing, k: int) -> tuple[np.ndarray, np.ndarray]:
     """Strip k's zero modes restricted to its left and right layers.
+
+    Parameters
+    ----------
+    cut : CutSystem
+    slicing : StripSlicing
+        From :func:`slice_strips`.
+    k : int
+        Strip index, ``0 <= k < slicing.n_strips``.
 
     Returns
     -------
     A : ndarray, shape (2 n_left, r)
     B : ndarray, shape (2 n_right, r)
         Rows in the layers' particle order; the columns of ``[A; B]`` span the
-        relation ``{(a, b)}``.
+        relation ``{(a, b)}`` (the strip's transmission, exactly).
     """
+    return _strip_relation(_Geometry(cut), slicing, k)
+
+
+def _strip_relation(geo: _Geometry, slicing: StripSlicing, k: int):
     s, e = slicing.strips[k]
     idx = geo.particles(s, e)
     N = geo.modes(idx)
@@ -380,7 +392,7 @@ def strip_spectrum(
     slicing = slice_strips(cut, strip_width=strip_width, overlap=overlap, layer=layer)
     geo = _Geometry(cut)
     K = slicing.n_strips
-    relations = [strip_relation(geo, slicing, k) for k in range(K)]
+    relations = [_strip_relation(geo, slicing, k) for k in range(K)]
     W = _admissible(geo, slicing, relations)
     n_max = cut.m + 2  # free modes + translations of a rigid network after a cut
     if W[0].shape[1] > n_max or W[-1].shape[1] > n_max:
