@@ -163,3 +163,20 @@ def test_one_strip_relation_is_a_zero_mode_space(cuts):
     assert A.shape[1] == B.shape[1] > 0
     sv = np.linalg.svd(np.vstack([A, B]), compute_uv=False)
     assert sv.max() <= 1 + 1e-12
+
+
+def test_cut_position_changes_nothing_beyond_ensemble_noise(packings_by_kind):
+    """Two cut lines (x = 0 and x = Lx / 2) on five packings: the fastest and
+    slowest exponents agree within three standard errors of the ensemble."""
+    fast, slow = {0: [], 1: []}, {0: [], 1: []}
+    for seed in range(5):
+        p = packings_by_kind("slp", "jammed", n=256, seed=seed)
+        for which, x in enumerate((0.0, 0.5 * p.box_length[0])):
+            cut = cut_packing(p, cut_x=x)
+            e = strip_exponents(cut).exponent * cut.width
+            fast[which].append(e[0])
+            slow[which].append(e[-1])
+    for series in (fast, slow):
+        a, b = np.array(series[0]), np.array(series[1])
+        se = np.sqrt(a.var(ddof=1) / len(a) + b.var(ddof=1) / len(b))
+        assert abs(a.mean() - b.mean()) < 3 * se
