@@ -7,7 +7,14 @@ import scipy.sparse as sp
 
 from .geometry import minimum_image
 
-__all__ = ["bond_rows", "compatibility_matrix"]
+__all__ = ["bond_rows", "compatibility_matrix", "dof_indices"]
+
+
+def dof_indices(particles: np.ndarray) -> np.ndarray:
+    """Column (degree-of-freedom) indices ``2 * particle + dim`` of ``particles``,
+    sorted, shape (2 len(particles),)."""
+    particles = np.asarray(particles)
+    return np.sort(np.concatenate([2 * particles, 2 * particles + 1]))
 
 
 def bond_rows(unit: np.ndarray, i: np.ndarray, j: np.ndarray, n_particles: int) -> sp.csr_matrix:

@@ -29,7 +29,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .compatibility import bond_rows
+from .compatibility import bond_rows, dof_indices
 from .contacts import backbone
 from .geometry import near_pairs, pair_geometry
 from .lp import INF, LPSolver
@@ -122,7 +122,7 @@ def refine_jamming_point(
     if m == 0 or len(ci) != 2 * m - 1:
         return result(False, f"{len(ci)} contacts on M = {m} is not 2M - 1", position, box)
     # one backbone particle is held fixed: its two columns are dropped
-    cols = np.sort(np.concatenate([2 * bb[1:], 2 * bb[1:] + 1]))
+    cols = dof_indices(bb[1:])
     sigma = radius[ci] + radius[cj]
     floor = _roundoff_gap(box)
     pos, bx = position.copy(), box.copy()
@@ -237,7 +237,7 @@ def separate_rattlers(
         return pos
     i, j, unit = geo.i[near], geo.j[near], geo.unit[near]
     movable = np.flatnonzero(rattler)
-    cols = np.sort(np.concatenate([2 * movable, 2 * movable + 1]))
+    cols = dof_indices(movable)
     # rows u . (dr_j - dr_i) - t >= -gap over the rattlers' columns only
     A = bond_rows(unit, i, j, n).tocsc()[:, cols]
     A = sp.hstack([A, sp.csr_matrix(-np.ones((len(i), 1)))], format="csc")

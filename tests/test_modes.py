@@ -8,6 +8,7 @@ import scipy.linalg as la
 import xarray as xr
 
 from packings import generate_packing, write_dataset
+from packings.compatibility import dof_indices
 from transfer import (
     CutError,
     ZeroModeError,
@@ -22,7 +23,6 @@ from transfer import (
     transmission_spectrum,
     zero_modes,
 )
-from transfer.basis import _side_rows
 
 EPS = np.finfo(float).eps
 KINDS = [("slp", "jammed"), ("slp", "paper")]
@@ -115,7 +115,7 @@ def test_pessimistic_basis_construction(cuts):
     # intensity is the smallest eigenvalue of that space's side Gram matrix
     # (eigenvalues of O(1) matrices: roundoff ~1e-15, tested at 1e-12)
     left, right = cut.side_particles(2 * cut.m)
-    rows = {"L": _side_rows(left), "R": _side_rows(right)}
+    rows = {"L": dof_indices(left), "R": dof_indices(right)}
     own = {"L": b.intensity_left, "R": b.intensity_right}
     for step in range(n):
         k = np.flatnonzero(b.order == step)[0]

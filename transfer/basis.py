@@ -22,6 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from packings.compatibility import dof_indices
+
 from .cut import CutSystem
 from .zero_modes import ZeroModes
 
@@ -58,16 +60,12 @@ class PessimisticBasis:
     n_side: int
 
 
-def _side_rows(idx: np.ndarray) -> np.ndarray:
-    return np.sort(np.concatenate([2 * idx, 2 * idx + 1]))
-
-
 def side_intensity(
     cut: CutSystem, modes: np.ndarray, *, n_side: int | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """Intensities (left, right) of each column of ``modes`` (shape (2M, k))."""
     left, right = cut.side_particles(n_side or 2 * cut.m)
-    lr, rr = _side_rows(left), _side_rows(right)
+    lr, rr = dof_indices(left), dof_indices(right)
     return np.sum(modes[lr] ** 2, axis=0), np.sum(modes[rr] ** 2, axis=0)
 
 
@@ -112,8 +110,8 @@ def pessimistic_basis(
     n = Z.shape[1]
     left, right = cut.side_particles(n_side)
     H = {
-        "L": Z[_side_rows(left)].T @ Z[_side_rows(left)],
-        "R": Z[_side_rows(right)].T @ Z[_side_rows(right)],
+        "L": Z[dof_indices(left)].T @ Z[dof_indices(left)],
+        "R": Z[dof_indices(right)].T @ Z[dof_indices(right)],
     }
     B = np.eye(n)
     coeffs, minimised = [], []

@@ -29,6 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as la
 
+from packings.compatibility import dof_indices
+
 from .cut import CutSystem
 from .zero_modes import ZeroModes, translations
 
@@ -73,8 +75,7 @@ def layer_rows(cut: CutSystem, layer: float) -> tuple[np.ndarray, np.ndarray]:
     right = np.flatnonzero(xb >= cut.depth - layer)
     if len(left) == 0 or len(right) == 0:
         raise ValueError(f"a layer of thickness {layer} holds no particle")
-    rows = [np.sort(np.concatenate([2 * k, 2 * k + 1])) for k in (left, right)]
-    return rows[0], rows[1]
+    return dof_indices(left), dof_indices(right)
 
 
 def uniform_pair_basis(n_left: int, n_right: int) -> np.ndarray:

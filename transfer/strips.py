@@ -60,10 +60,11 @@ import numpy as np
 import scipy.linalg as la
 
 from packings import compatibility_matrix
+from packings.compatibility import dof_indices
 
 from .cut import CutSystem
 from .lyapunov import qr_positive
-from .spectrum import cs_pairs, uniform_pair_basis
+from .spectrum import cs_rates, uniform_pair_basis
 from .zero_modes import ZeroModeError, _convention
 
 __all__ = [
@@ -184,10 +185,6 @@ def slice_strips(
     )
 
 
-def _rows(idx: np.ndarray) -> np.ndarray:
-    return np.sort(np.concatenate([2 * idx, 2 * idx + 1]))
-
-
 def _null(M: np.ndarray, tol: float = RANK_TOL) -> np.ndarray:
     """Orthonormal basis of the null space of an O(1) matrix (absolute tolerance)."""
     if M.shape[0] == 0:
@@ -267,7 +264,7 @@ def _strip_relation(geo: _Geometry, slicing: StripSlicing, k: int):
     pos[idx] = np.arange(len(idx))
     left = geo.particles(*slicing.layers[k])
     right = geo.particles(*slicing.layers[k + 1])
-    return N[_rows(pos[left])], N[_rows(pos[right])]
+    return N[dof_indices(pos[left])], N[dof_indices(pos[right])]
 
 
 @dataclass
@@ -404,10 +401,8 @@ def strip_spectrum(
     # frame columns: born first (zero L-values), then regular (graded L-values)
     frame = np.eye(r0)
     n_born_cols = 0
-    born_start: list[int] = []
     Lhat = np.eye(r0)  # unit L-values (W_0 coordinates) of the regular columns
     Llog = np.zeros(r0)
-    first = [0] * r0  # strip where each regular column's mode entered
     growth: list[list[float]] = [[] for _ in range(r0)]  # per-strip log R_jj
     dead_hat, dead_log = [], []
     n_born = n_dying = n_interior = 0
@@ -419,8 +414,7 @@ def strip_spectrum(
         n_born += new_born.shape[1]
         M = np.hstack([images[:, :n_born_cols], new_born, images[:, n_born_cols:]])
         # per column: -1 for born, else the index into the regular arrays
-        ptr = [-1] * (n_born_cols + new_born.shape[1]) + list(range(len(first)))
-        start = born_start + [k + 1] * new_born.shape[1] + [0] * len(first)
+        ptr = [-1] * (n_born_cols + new_born.shape[1]) + list(range(len(Llog)))
         # deflate columns whose image depends on the earlier ones (modes dying here)
         while M.shape[1]:
             Q, R = qr_positive(M)
@@ -446,7 +440,7 @@ def strip_spectrum(
                 dead_hat.append(hat)
                 dead_log.append(lg)
             M = np.delete(M, j, axis=1)
-            del ptr[j], start[j]
+            del ptr[j]
         else:
             Q, R = M, np.zeros((0, 0))
         nb = sum(1 for q in ptr if q < 0)
@@ -463,13 +457,10 @@ def strip_spectrum(
             Lhat, Llog = scaled / nrm, top + np.log(nrm)
             diag = np.log(np.diag(Rrr))
             growth = [growth[i] + [float(diag[c])] for c, i in enumerate(idx)]
-            first = [first[i] for i in idx]
         else:
-            Lhat, Llog, growth, first = np.zeros((r0, 0)), np.zeros(0), [], []
+            Lhat, Llog, growth = np.zeros((r0, 0)), np.zeros(0), []
         frame = Q
         n_born_cols = nb
-        born_start = start[:nb]
-    first = np.array(first, dtype=int)
     return _end_problem(
         cut,
         slicing,
@@ -481,7 +472,6 @@ def strip_spectrum(
         dead_hat=dead_hat,
         dead_log=dead_log,
         growth=growth,
-        first=first,
         counts=(n_born, n_dying, n_interior),
         extended_precision=extended_precision,
     )
@@ -499,7 +489,6 @@ def _end_problem(
     dead_hat,
     dead_log,
     growth,
-    first,
     counts,
     extended_precision,
 ):
@@ -530,10 +519,9 @@ def _end_problem(
     use_mp = spread > np.log(1e8) if extended_precision is None else extended_precision
     # the uniform pair in W coordinates (the translations are global zero modes,
     # so their layer values lie in W_0 and W_K)
-    rl = cut_layer_rows(cut, slicing, 0)
-    rr = cut_layer_rows(cut, slicing, -1)
-    U = uniform_pair_basis(len(rl), len(rr))
-    UW = np.vstack([WL.T @ U[: len(rl)], WR.T @ U[len(rl) :]])
+    nl = WL.shape[0]  # rows of the end layers (two per particle)
+    U = uniform_pair_basis(nl, WR.shape[0])
+    UW = np.vstack([WL.T @ U[:nl], WR.T @ U[nl:]])
     d = cut.depth - slicing.layer
     n_out = len(top) - 2
     if use_mp:
@@ -545,9 +533,8 @@ def _end_problem(
         Y = Y - UW @ (UW.T @ Y)
         Qy, _, _ = la.svd(Y, full_matrices=False)
         Qy = Qy[:, :n_out]
-        c = la.svdvals(Qy[: A.shape[0]])
-        s = la.svdvals(Qy[A.shape[0] :])
-        rates, digits = _pair_rates(c, s, n_out, d), 16
+        # ln(s/c)/d: growth from left to right, the negative of the decay rates
+        rates, digits = -cs_rates(Qy[: A.shape[0]], Qy[A.shape[0] :], d), 16
     n_born, n_dying, n_interior = counts
     # finite modes: pairs with c or s at roundoff of the end problem
     floor = np.log(10.0 ** (digits - 2)) / d
@@ -561,11 +548,12 @@ def _end_problem(
     n = len(exps)
     pad = max(0, n - len(order))
     err = np.concatenate([errs, np.full(pad, np.nan)])[:n]
-    fst = np.concatenate([first[order], np.zeros(pad, dtype=int)])[:n]
     return StripSpectrum(
         exponent=exps,
         exponent_error=err,
-        first_strip=fst,
+        # every exponent belongs to a mode driven from L and carried through
+        # all strips (born and dying modes are deflated, not exponents)
+        first_strip=np.zeros(n, dtype=int),
         last_strip=np.full(n, slicing.n_strips - 1),
         n_finite_modes=int(n_born + n_dying + n_interior),
         n_born=int(n_born),
@@ -593,20 +581,6 @@ def _block_error(logs: list[float], block: int = BLOCK) -> float:
         return float(np.std(x, ddof=1) / np.sqrt(len(x))) if len(x) > 1 else float("nan")
     means = x[: n_blocks * block].reshape(n_blocks, block).mean(axis=1)
     return float(np.std(means, ddof=1) / np.sqrt(n_blocks))
-
-
-def cut_layer_rows(cut: CutSystem, slicing: StripSlicing, k: int) -> np.ndarray:
-    """Rows of layer k's particles (in the layer's own particle order)."""
-    geo_x = cut.x[cut.particles] - cut.cut_x
-    lo, hi = slicing.layers[k]
-    return _rows(np.arange(np.count_nonzero((geo_x >= lo) & (geo_x < hi))))
-
-
-def _pair_rates(c: np.ndarray, s: np.ndarray, n: int, d: float) -> np.ndarray:
-    """``ln(s/c)/d`` from the singular values of the two blocks of an orthonormal basis."""
-    cc, ss = cs_pairs(c, s, n)
-    with np.errstate(divide="ignore"):
-        return (np.log(ss) - np.log(cc)) / d
 
 
 def _end_mp(cols_L, cols_R, logL, logR, top, UW, n_out, spread, d):
