@@ -30,6 +30,11 @@ _EXPECTED = (
 )
 
 
+def _call() -> str:
+    """The command line, for the provenance of what a command writes."""
+    return shlex.join(["transmissibility", *sys.argv[1:]])
+
+
 def _summary(p) -> str:
     return (
         f"N={p.n_particles} M={p.n_backbone} Nc={p.n_contacts} "
@@ -47,7 +52,7 @@ def _cmd_generate(args) -> int:
         convention=args.convention,
         strict=args.strict,
         solver=args.solver,
-        call=shlex.join(["transmissibility", *sys.argv[1:]]),
+        call=_call(),
     )
     write_packing(packing, args.out)
     print(f"wrote {args.out}: {_summary(packing)}")
@@ -125,7 +130,8 @@ def _modes_summary(ds) -> str:
     )
 
 
-def _run_modes(packing, *, out: Path, cut_x, method: str, plot_dir, call: str) -> str:
+def _run_modes(packing, *, out: Path, cut_x, method: str, plot_dir, call: str):
+    """The direct method, modes.nc and its figures; returns (summary line, analysis)."""
     from transfer import analyze_modes, modes_dataset
     from transfer.plot import plot_modes
 
@@ -134,18 +140,18 @@ def _run_modes(packing, *, out: Path, cut_x, method: str, plot_dir, call: str) -
     write_dataset(ds, out)
     if plot_dir is not None:
         plot_modes(res, plot_dir)
-    return _modes_summary(ds)
+    return _modes_summary(ds), res
 
 
 def _cmd_modes(args) -> int:
     packing = read_packing(args.file)
-    summary = _run_modes(
+    summary, _ = _run_modes(
         packing,
         out=Path(args.out),
         cut_x=args.cut_x,
         method=args.method,
         plot_dir=args.plot,
-        call=shlex.join(["transmissibility", *sys.argv[1:]]),
+        call=_call(),
     )
     print(f"wrote {args.out}: {summary}")
     return 0
@@ -181,7 +187,7 @@ def _cmd_spectrum(args) -> int:
 
     packing = read_packing(args.file)
     cut = cut_packing(packing, cut_x=args.cut_x)
-    call = shlex.join(["transmissibility", *sys.argv[1:]])
+    call = _call()
     W = cut.width
     results = {}
     if args.method in ("strips", "both"):
@@ -227,13 +233,13 @@ def _cmd_theory(args) -> int:
     return 0
 
 
-def _demo_theory(cut, out: Path) -> str:
-    """The theory figure with the demo's measured profile, and a fitted against chi W."""
+def _demo_theory(res, out: Path) -> str:
+    """The theory figure with the demo's measured profile, and a fitted against chi W
+    (``res``: the demo's direct analysis)."""
     from theory import compare_a_chi, fit_projection, plot_theory
     from theory.reference import profile_data
-    from transfer import analyze_modes
 
-    res = analyze_modes(cut.packing, cut_x=cut.cut_x, spectrum=False)
+    cut = res.cut
     prof = res.profile
     fit = fit_projection(
         prof.x, prof.f, m=res.zero.n_modes, W=cut.width, depth=cut.depth, edges=prof.edges
@@ -250,28 +256,24 @@ def _cmd_demo(args) -> int:
     from .plot import plot_packing
 
     out = Path(args.out)
+    call = _call()
     packing = generate_packing(
-        n=args.n,
-        aspect=1.0,
-        rng=args.seed,
-        protocol="slp",
-        convention="jammed",
-        call=shlex.join(["transmissibility", *sys.argv[1:]]),
+        n=args.n, aspect=1.0, rng=args.seed, protocol="slp", convention="jammed", call=call
     )
     write_packing(packing, out / "packing.nc")
     plot_packing(packing, out / "packing.png")
-    call = shlex.join(["transmissibility", *sys.argv[1:]])
-    modes = _run_modes(
+    modes, res = _run_modes(
         packing, out=out / "modes.nc", cut_x=None, method="sparse", plot_dir=out, call=call
     )
-    from transfer import cut_packing, direct_exponents, spectrum_dataset, strip_exponents
+    from transfer import direct_exponents, spectrum_dataset, strip_exponents
     from transfer.plot import plot_spectrum
 
-    cut = cut_packing(packing)
-    spectra = {"strips": strip_exponents(cut), "direct": direct_exponents(cut)}
+    # the strips and the figures reuse the direct analysis of the same cut
+    cut = res.cut
+    spectra = {"strips": strip_exponents(cut), "direct": direct_exponents(cut, zero=res.zero)}
     write_dataset(spectrum_dataset(spectra["strips"], cut, call=call), out / "spectrum.nc")
-    plot_spectrum(cut, spectra, out)
-    theory = _demo_theory(cut, out)
+    plot_spectrum(cut, spectra, out, modes=res)
+    theory = _demo_theory(res, out)
     _write_text(out / "summary.json", json.dumps(inspect_packing(packing), indent=2, default=str))
     W = cut.width
     print(f"packing: {_summary(packing)}")

@@ -20,7 +20,7 @@ from packings.provenance import provenance
 from .cut import CutSystem
 from .spectrum import transmission_spectrum
 from .strips import StripSpectrum, strip_spectrum
-from .zero_modes import zero_modes
+from .zero_modes import ZeroModes, zero_modes
 
 __all__ = [
     "METHODS",
@@ -65,9 +65,12 @@ class Exponents:
     attrs: dict = field(default_factory=dict)
 
 
-def direct_exponents(cut: CutSystem, *, layer: float = 3.0, method: str = "sparse") -> Exponents:
-    """Exponents from the whole-system zero modes (issue 3's transmission spectrum)."""
-    zero = zero_modes(cut, method=method)
+def direct_exponents(
+    cut: CutSystem, *, layer: float = 3.0, method: str = "sparse", zero: ZeroModes | None = None
+) -> Exponents:
+    """Exponents from the whole-system zero modes (issue 3's transmission spectrum);
+    ``zero`` are this cut's modes if already computed."""
+    zero = zero if zero is not None else zero_modes(cut, method=method)
     spec = transmission_spectrum(cut, zero, layer=layer)
     exps = np.sort(-spec.rate)[::-1]
     with np.errstate(over="ignore"):

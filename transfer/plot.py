@@ -124,13 +124,21 @@ def _rank_labels(kappa: np.ndarray) -> np.ndarray:
     return p
 
 
-def plot_spectrum(cut, results: dict, out_dir: str | os.PathLike, *, dpi: int = 130) -> list[Path]:
+def plot_spectrum(
+    cut,
+    results: dict,
+    out_dir: str | os.PathLike,
+    *,
+    modes: ModeAnalysis | None = None,
+    dpi: int = 130,
+) -> list[Path]:
     """The decay spectrum by each method beside the pessimistic-basis kappa_p and
     the elastic pi p / (2W): ``fig_spectrum.png`` and ``spectrum_table.csv``.
 
     All are shown as decay rates kappa = -exponent (> 0 for left-concentrated
     modes), against labels p (construction labels for the basis, rank labels
-    centred on the slowest rate for the spectra).
+    centred on the slowest rate for the spectra). ``modes`` is the direct
+    analysis of the same cut (with its pessimistic basis), computed if not given.
     """
     import matplotlib
 
@@ -141,7 +149,9 @@ def plot_spectrum(cut, results: dict, out_dir: str | os.PathLike, *, dpi: int = 
 
     out = Path(out_dir)
     W = cut.width
-    basis = analyze_modes(cut.packing, cut_x=cut.cut_x, spectrum=False)
+    basis = (
+        modes if modes is not None else analyze_modes(cut.packing, cut_x=cut.cut_x, spectrum=False)
+    )
     ok = ~basis.decay.finite
     fig, ax = plt.subplots(figsize=(6.5, 4.8))
     ax.plot(
