@@ -198,7 +198,7 @@ def _cmd_spectrum(args) -> int:
     ds = spectrum_dataset(main_spec, cut, call=call)
     if args.method == "both":
         d = results["direct"]
-        good = d.exponent[np.abs(d.exponent) < d.precision_floor]
+        good = d.exponent[d.trusted]
         n = len(main_spec.exponent)
         direct = np.full(n, np.nan)
         direct[: min(n, len(good))] = good[:n]

@@ -64,6 +64,11 @@ class Exponents:
     n_finite_modes: int
     attrs: dict = field(default_factory=dict)
 
+    @property
+    def trusted(self) -> np.ndarray:
+        """Mask of the exponents below the precision floor, shape (n,)."""
+        return np.abs(self.exponent) < self.precision_floor
+
 
 def direct_exponents(
     cut: CutSystem, *, layer: float = 3.0, method: str = "sparse", zero: ZeroModes | None = None
@@ -129,8 +134,7 @@ def exponents(cut: CutSystem, *, method: str = "strips", **kwargs) -> Exponents:
 def compare_exponents(strips: Exponents, direct: Exponents) -> np.ndarray:
     """Strip minus direct exponents for the direct values below its precision floor,
     matched by rank among the trustworthy ones, shape (k,)."""
-    good = np.abs(direct.exponent) < direct.precision_floor
-    d = direct.exponent[good]
+    d = direct.exponent[direct.trusted]
     if len(d) != len(strips.exponent):
         raise ValueError(
             f"{len(strips.exponent)} strip exponents against {len(d)} trustworthy direct ones"

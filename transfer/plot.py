@@ -163,10 +163,8 @@ def plot_spectrum(
         )
     }
     for name, spec in results.items():
-        kappa = -spec.exponent
-        good = np.abs(kappa) < spec.precision_floor
-        kappa = kappa[good]
-        err = spec.exponent_error[good]
+        kappa = -spec.exponent[spec.trusted]
+        err = spec.exponent_error[spec.trusted]
         p = _rank_labels(kappa)
         ax.errorbar(
             p,
