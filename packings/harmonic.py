@@ -38,7 +38,12 @@ class MinimizeResult:
 
 
 class _NeighbourList:
-    """Verlet list with a skin, rebuilt when any particle has moved by half the skin."""
+    """Verlet list with a skin, rebuilt when any particle has moved by half the skin.
+
+    The minimiser never wraps positions, so each pair's periodic image is fixed
+    between rebuilds: it is stored as a shift vector at the rebuild instead of
+    being recomputed by a minimum-image rounding at every step.
+    """
 
     def __init__(self, radius: np.ndarray, box: np.ndarray, skin: float):
         self.radius = radius
@@ -46,7 +51,7 @@ class _NeighbourList:
         self.skin = skin
         self.reference: np.ndarray | None = None
 
-    def pairs(self, position: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def pairs(self, position: np.ndarray) -> tuple[np.ndarray, ...]:
         if (
             self.reference is None
             or np.max(np.sum((position - self.reference) ** 2, axis=1)) > (0.5 * self.skin) ** 2
@@ -54,16 +59,29 @@ class _NeighbourList:
             geo = near_pairs(position, self.radius, self.box, self.skin)
             self.i, self.j = geo.i, geo.j
             self.sigma = self.radius[self.i] + self.radius[self.j]
+            raw = position[self.j] - position[self.i]
+            # the same arithmetic as minimum_image, so the forces are bit-identical
+            self.shift = -self.box * np.round(raw / self.box)
             self.reference = position.copy()
-        return self.i, self.j, self.sigma
+        return self.i, self.j, self.sigma, self.shift
 
 
 def harmonic_forces(
-    position: np.ndarray, box: np.ndarray, i: np.ndarray, j: np.ndarray, sigma: np.ndarray
+    position: np.ndarray,
+    box: np.ndarray,
+    i: np.ndarray,
+    j: np.ndarray,
+    sigma: np.ndarray,
+    shift: np.ndarray | None = None,
 ) -> tuple[np.ndarray, float]:
-    """Forces (shape (N, 2)) and total energy of harmonic repulsion over candidate pairs."""
+    """Forces (shape (N, 2)) and total energy of harmonic repulsion over candidate pairs.
+
+    ``shift`` (shape (P, 2)), if given, is each pair's periodic image offset, so
+    that ``position[j] - position[i] + shift`` is the minimum-image separation.
+    """
     n = len(position)
-    d = minimum_image(position[j] - position[i], box)
+    d = position[j] - position[i]
+    d = minimum_image(d, box) if shift is None else d + shift
     dist = np.sqrt(np.einsum("ij,ij->i", d, d))
     overlap = np.maximum(sigma - dist, 0.0)
     f = (overlap / dist)[:, None] * d

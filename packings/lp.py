@@ -10,7 +10,10 @@ interior-point solver with crossover takes about 0.15 s, its dual simplex about
 1.4 s from scratch and 0.1 to 0.3 s warm-started from the previous basis. The
 interior-point solver is therefore the default; crossover is kept on because
 the protocols read the active set (contacts) and the row duals (contact forces)
-off a vertex solution.
+off a vertex solution. HiGHS's presolve finds little to remove from a growth LP
+(every column is bounded, every row has 2 to 5 non-zeros) and costs about 5 % of
+an interior-point solve at N = 4096, so it is off for that solver; the simplex
+LPs of the paper protocol keep it.
 """
 
 from __future__ import annotations
@@ -79,9 +82,19 @@ class LPSolver:
     feasibility_tol : float
         Primal and dual feasibility tolerance. The growth LPs converge to steps
         of 1e-12, so HiGHS's default of 1e-7 would be far too loose.
+    presolve : bool, optional
+        Run HiGHS's presolve; by default off for ``"ipm"`` and on for
+        ``"simplex"`` (see the module docstring).
     """
 
-    def __init__(self, *, solver: str = "ipm", threads: int = 1, feasibility_tol: float = 1e-10):
+    def __init__(
+        self,
+        *,
+        solver: str = "ipm",
+        threads: int = 1,
+        feasibility_tol: float = 1e-10,
+        presolve: bool | None = None,
+    ):
         if solver not in ("ipm", "simplex"):
             raise ValueError(f"unknown LP solver {solver!r}; use 'ipm' or 'simplex'")
         self.solver = solver
@@ -91,6 +104,9 @@ class LPSolver:
         h.setOptionValue("threads", int(threads))
         h.setOptionValue("solver", solver)
         h.setOptionValue("run_crossover", "on")
+        if presolve is None:
+            presolve = solver != "ipm"
+        h.setOptionValue("presolve", "on" if presolve else "off")
         h.setOptionValue("primal_feasibility_tolerance", feasibility_tol)
         h.setOptionValue("dual_feasibility_tolerance", feasibility_tol)
         self.n_solved = 0

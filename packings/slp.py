@@ -20,6 +20,12 @@ mode the LP could follow further: there the trust region is doubled instead,
 so that the next contact can form. Shrinking it regardless stalls the LPs at
 a false fixed point whose growth per LP is below any tolerance.
 
+The growth strain is bounded by ``delta`` in the first LP and by a few times
+the last positive strain afterwards: strains fall from ~1e-4 to ~1e-7 per LP
+near jamming while ``delta`` stays ~1e-2, and the bound enters the pair cutoff,
+so the loose bound kept about 5 % more rows than the step can reach. An LP whose
+strain reaches this bound is still a valid step; the next one gets ``delta``.
+
 The LPs alone end within HiGHS's feasibility tolerance (~1e-10) of the jamming
 point, where contacts and near-contacts at 1e-9 cannot be told apart. So once
 the force-bearing rows are isostatic (``Nc = 2M - 1``) the packing is handed to
@@ -46,6 +52,8 @@ __all__ = ["GrowthStep", "JammingResult", "growth_lp_step", "jam_slp"]
 
 # Rows whose dual is below this fraction of the largest carry no force.
 _DUAL_TOL = 1e-9
+# Bound on the next LP's growth strain, in units of the last positive strain.
+_EPS_CAP = 8.0
 
 
 @dataclass
@@ -68,7 +76,9 @@ class JammingResult:
         Their duals (contact forces up to normalisation).
     history : list of dict
         One entry per LP: ``eps``, ``max_step``, ``excess``, ``phi``, ``rows``,
-        ``refined`` (the refinement's outcome, if tried).
+        ``delta`` (trust region), ``eps_bound`` (growth bound), ``throttled`` and
+        ``eps_capped`` (which bound stopped the step, if any), ``refined`` (the
+        refinement's outcome, if tried).
     rattler : ndarray of bool, shape (N,), optional
         Rattlers of the refined contact network (protocols that refine).
     """
@@ -238,12 +248,17 @@ def jam_slp(
     pos = np.mod(np.array(position, dtype=float), box)
     box = np.array(box, dtype=float)
     delta = delta0
+    eps_hi = delta
     history: list[dict] = []
     converged, rattler = False, None
     pairs, dual = (np.zeros(0, np.int64), np.zeros(0, np.int64)), np.zeros(0)
     for k in range(1, max_lps + 1):
-        lp = growth_lp_step(pos, radius, box, delta=delta, solver=solver)
+        eps_hi = min(eps_hi, delta)
+        lp = growth_lp_step(
+            pos, radius, box, delta=delta, solver=solver, eps_bounds=(-INF, eps_hi)
+        )
         dr, eps, geo, dual = lp.dr, lp.eps, lp.pairs, lp.force
+        capped = eps >= eps_hi * (1.0 - 1e-9)
         active = _force_rows(geo, dual)
         step, excess = _backbone_step(dr, geo, active)
         scale = float(np.abs(dual).max()) if len(dual) else 1.0
@@ -258,13 +273,16 @@ def jam_slp(
             "max_step": step,
             "excess": excess,
             "throttled": throttled,
+            "eps_bound": eps_hi,
+            "eps_capped": capped,
+            "delta": delta,
             "phi": packing_fraction(radius, box),
             "max_overlap": float(max(0.0, -after.gap.min())) if len(after.gap) else 0.0,
             "rows": len(geo.i),
             "refined": "",
         }
         history.append(entry)
-        if excess == 0 and step <= refine_below:
+        if excess == 0 and step <= refine_below and not capped:
             ref = refine_jamming_point(pos, radius, box, geo.i[active], geo.j[active])
             entry["refined"] = ref.reason or "converged"
             if ref.converged:
@@ -276,11 +294,19 @@ def jam_slp(
             callback(entry)
         if converged:
             break
+        if capped:
+            # the strain bound, not the contacts, stopped the step: lift it to
+            # the trust region, and widen that if it was the bound
+            if eps_hi >= delta:
+                delta = min(delta_max, 2.0 * delta)
+            eps_hi = delta
+            continue
         if throttled:
             # the trust region, not the contacts, stopped the step: widen it
             delta = min(delta_max, 2.0 * delta)
         else:
             delta = min(delta_max, max(delta_min, 2.0 * step))
+        eps_hi = _EPS_CAP * eps if eps > 0 else delta
     return JammingResult(
         position=pos,
         box=box,

@@ -233,7 +233,7 @@ def test_projection_only_skips_the_basis(cuts):
 
 def test_chi_on_packings_of_1024():
     """The paper: kappa linear in p near 0 with chi W ~ 0.6, below the elastic pi/2.
-    Seeds 0-2 give chi W = 0.53, 0.40, 0.39 (+- 0.03 each)."""
+    Seeds 0-2 give chi W = 0.42, 0.51, 0.47 (+- 0.04 each)."""
     for seed in (0, 1, 2):
         p = generate_packing(n=1024, rng=seed, protocol="slp", convention="jammed")
         res = analyze_modes(p, spectrum=False)

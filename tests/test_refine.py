@@ -1,5 +1,7 @@
 """Newton refinement onto the jamming point, rattler separation, and the SLP trust region."""
 
+import itertools
+
 import numpy as np
 
 from packings import compatibility_matrix, generate_packing, self_stress
@@ -132,3 +134,47 @@ def test_slp_regression_false_fixed_point():
     assert p.n_contacts == 2 * p.n_backbone - 1
     assert p.attrs["largest_contact_gap"] <= _roundoff_gap(p.box_length)
     assert p.attrs["smallest_open_gap"] >= 1e4 * p.attrs["largest_contact_gap"]
+
+
+def test_growth_bound_that_stops_a_step_is_lifted(monkeypatch):
+    """The growth strain is bounded by a few times the last one (fewer rows);
+    an LP stopped by that bound must lift it to the trust region, never stall.
+    A bound of 1e-3 times the last strain stops nearly every step."""
+    import packings.slp as slp
+
+    monkeypatch.setattr(slp, "_EPS_CAP", 1e-3)
+    start = random_start(64, 1.0, np.random.default_rng(4))
+    scale = np.sqrt(PHI_START / 0.845)
+    res = slp.jam_slp(start.position * scale, start.radius, start.box * scale, max_lps=300)
+    hist = res.history
+    assert any(h["eps_capped"] for h in hist), "the tiny bound should have stopped a step"
+    for h in hist:
+        assert h["eps"] <= h["eps_bound"] * (1 + 1e-9)
+    for a, b in itertools.pairwise(hist):
+        if a["eps_capped"]:
+            # lifted to the trust region, which widens only if it was the bound
+            assert b["eps_bound"] == b["delta"]
+            assert b["delta"] >= a["delta"]
+    assert res.converged
+    n_contacts = len(res.pairs[0])
+    assert n_contacts == 2 * int(np.count_nonzero(~res.rattler)) - 1
+
+
+def test_fire_pair_shifts_give_the_minimum_image_forces():
+    """The neighbour list stores each pair's periodic image at its rebuild; the
+    forces from it must equal the minimum-image forces bit for bit while no
+    particle has moved more than half the skin (the minimiser's trajectory does
+    not depend on the skin)."""
+    from packings.harmonic import _NeighbourList, harmonic_forces
+
+    rng = np.random.default_rng(0)
+    start = random_start(256, 1.0, rng)
+    scale = np.sqrt(PHI_START / 0.86)
+    pos, box = start.position * scale, start.box * scale
+    nl = _NeighbourList(start.radius, box, skin=0.3)
+    i, j, sigma, shift = nl.pairs(pos)
+    moved = pos + rng.uniform(-0.07, 0.07, pos.shape)  # below skin / 4 per component
+    fast, e_fast = harmonic_forces(moved, box, i, j, sigma, shift)
+    slow, e_slow = harmonic_forces(moved, box, i, j, sigma)
+    np.testing.assert_array_equal(fast, slow)
+    assert e_fast == e_slow

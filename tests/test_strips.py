@@ -180,3 +180,27 @@ def test_cut_position_changes_nothing_beyond_ensemble_noise(packings_by_kind):
         a, b = np.array(series[0]), np.array(series[1])
         se = np.sqrt(a.var(ddof=1) / len(a) + b.var(ddof=1) / len(b))
         assert abs(a.mean() - b.mean()) < 3 * se
+
+
+def _mirrored(p):
+    pos = p.position.copy()
+    pos[:, 0] = np.mod(-pos[:, 0], p.box_length[0])
+    return dataclasses.replace(p, position=pos)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_strips_equal_direct_in_both_orientations(packings_by_kind, seed):
+    """Mirroring x swaps born and dying modes; a mode that dies far from the left
+    face then carries a huge L-value (up to e^36 here), and the double end
+    problem can no longer resolve every direction of the end relation. Seed 0
+    mirrored used to give exponents off by up to 20 % while its precision floor
+    called them sound. The strips must agree with the direct method in both
+    orientations."""
+    for convention in ("jammed", "paper"):
+        p = packings_by_kind("slp", convention, n=256, seed=seed)
+        for q in (p, _mirrored(p)):
+            cut = cut_packing(q)
+            d = direct_exponents(cut)
+            diff = compare_exponents(strip_exponents(cut), d)
+            assert len(diff) >= 5
+            assert np.all(np.abs(diff) <= _tolerance(d)), (convention, q is p)

@@ -132,14 +132,20 @@ def exponents(cut: CutSystem, *, method: str = "strips", **kwargs) -> Exponents:
 
 
 def compare_exponents(strips: Exponents, direct: Exponents) -> np.ndarray:
-    """Strip minus direct exponents for the direct values below its precision floor,
-    matched by rank among the trustworthy ones, shape (k,)."""
+    """Strip minus direct exponents where both are trustworthy, shape (k,).
+
+    The direct values below the direct precision floor are matched by rank with
+    the strip values in the same window (strips solved in extended precision
+    resolve larger exponents too, which the direct method cannot check).
+    """
     d = direct.exponent[direct.trusted]
-    if len(d) != len(strips.exponent):
+    s = strips.exponent[strips.trusted & (np.abs(strips.exponent) < direct.precision_floor)]
+    if len(d) != len(s):
         raise ValueError(
-            f"{len(strips.exponent)} strip exponents against {len(d)} trustworthy direct ones"
+            f"{len(s)} strip exponents against {len(d)} trustworthy direct ones "
+            f"below the direct precision floor {direct.precision_floor:.3g}"
         )
-    return strips.exponent - d
+    return s - d
 
 
 def spectrum_dataset(spec: Exponents, cut: CutSystem, *, call: str | None = None) -> xr.Dataset:

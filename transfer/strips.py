@@ -45,9 +45,11 @@ End relation and exponents
     At R the columns give the end relation ``{(u_L, u_R)}`` in graded form.
     Exactly as the direct method (PHYSICS.md section 3) the two directions in
     which both layers move uniformly are removed and the generalized singular
-    values of what remains are taken. When the columns' scales span more than
-    1e8 this small problem (about n x n) is solved in extended precision with
-    mpmath, at ``log10(range) + 30`` digits; otherwise in double. Exponents are
+    values of what remains are taken. When the columns' scales (regular and
+    dying alike) span more than 1e8, or when double precision cannot resolve
+    every dimension of the relation, this small problem (about n x n) is solved
+    in extended precision with mpmath, at ``log10(range) + 30`` digits;
+    otherwise in double. Exponents are
     ``ln(s/c) / d``: positive for modes that grow from left to right
     (right-concentrated), the negatives of the direct method's decay rates.
 """
@@ -370,7 +372,9 @@ def strip_spectrum(
     strip_width, overlap, layer : float, optional
         See :func:`slice_strips`.
     extended_precision : bool, optional
-        Solve the end problem with mpmath (default: when the scales span > 1e8).
+        Solve the end problem with mpmath (default: when the scales span > 1e8
+        or double precision cannot resolve the end relation). ``False`` forces
+        double.
 
     Returns
     -------
@@ -515,7 +519,11 @@ def _end_problem(
         logR.append(0.0)
     logL, logR = np.array(logL), np.array(logR)
     top = np.maximum(logL, logR)
-    spread = float(np.max(np.abs(Llog))) if n_reg else 0.0
+    # the scales of every column with an L part: regular and dying modes alike
+    # (a mode that dies far from L can carry a much larger L-value than any
+    # regular one)
+    finite_logs = logL[np.isfinite(logL)]
+    spread = float(np.max(np.abs(finite_logs))) if len(finite_logs) else 0.0
     use_mp = spread > np.log(1e8) if extended_precision is None else extended_precision
     # the uniform pair in W coordinates (the translations are global zero modes,
     # so their layer values lie in W_0 and W_K)
@@ -524,17 +532,24 @@ def _end_problem(
     UW = np.vstack([WL.T @ U[:nl], WR.T @ U[nl:]])
     d = cut.depth - slicing.layer
     n_out = len(top) - 2
-    if use_mp:
-        rates, digits = _end_mp(cols_L, cols_R, logL, logR, top, UW, n_out, spread, d)
-    else:
+    if not use_mp:
         A = np.array(cols_L).T * np.exp(logL - top)
         B = np.array(cols_R).T * np.exp(logR - top)
         Y = np.vstack([A, B])
         Y = Y - UW @ (UW.T @ Y)
-        Qy, _, _ = la.svd(Y, full_matrices=False)
-        Qy = Qy[:, :n_out]
-        # ln(s/c)/d: growth from left to right, the negative of the decay rates
-        rates, digits = -cs_rates(Qy[: A.shape[0]], Qy[A.shape[0] :], d), 16
+        Qy, sv, _ = la.svd(Y, full_matrices=False)
+        # the relation has n_out dimensions; if double precision cannot resolve
+        # all of them (singular values at roundoff of the largest), its basis
+        # would take noise directions: solve it in extended precision instead
+        resolved = n_out == 0 or sv[n_out - 1] > 1e3 * _EPS * len(top) * sv[0]
+        if resolved or extended_precision is False:
+            Qy = Qy[:, :n_out]
+            # ln(s/c)/d: growth from left to right, the negative of the decay rates
+            rates, digits = -cs_rates(Qy[: A.shape[0]], Qy[A.shape[0] :], d), 16
+        else:
+            use_mp = True
+    if use_mp:
+        rates, digits = _end_mp(cols_L, cols_R, logL, logR, top, UW, n_out, spread, d)
     n_born, n_dying, n_interior = counts
     # finite modes: pairs with c or s at roundoff of the end problem
     floor = np.log(10.0 ** (digits - 2)) / d
