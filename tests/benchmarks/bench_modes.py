@@ -7,6 +7,10 @@ is timed three times (best and first call, which pays for lazy imports). The den
 runs where it fits (``DENSE_LIMIT`` degrees of freedom). Prints a Markdown table.
 
     python tests/benchmarks/bench_modes.py [--sizes 1024 4096 16384] [--dense-sizes 1024]
+        [--packing FILE ...]
+
+``--packing`` times packing files made elsewhere as well (``--sizes`` with no
+value skips the cached ones); the table names each file.
 """
 
 from __future__ import annotations
@@ -40,7 +44,7 @@ for _ in range(3 if method == "sparse" else 1):
     times.append(time.perf_counter() - t0)
 W = res.cut.width
 print(json.dumps(dict(
-    seconds=min(times), first=times[0],
+    n=p.n_particles, seconds=min(times), first=times[0],
     peak_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
     m=res.cut.m, n_modes=res.zero.n_modes, n_finite=int(res.decay.finite.sum()),
     chiW=res.chi.slope * W if res.chi else float("nan"), fW=res.profile.f_mid * W)))
@@ -69,25 +73,27 @@ def run(path: Path, method: str) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--sizes", type=int, nargs="+", default=[1024, 4096, 16384])
-    ap.add_argument("--dense-sizes", type=int, nargs="+", default=[1024])
+    ap.add_argument("--sizes", type=int, nargs="*", default=[1024, 4096, 16384])
+    ap.add_argument("--dense-sizes", type=int, nargs="*", default=[1024])
+    ap.add_argument("--packing", type=Path, nargs="*", default=[])
     args = ap.parse_args()
     print(
         "| N | method | best s | first-call s | peak MB | m | free modes | finite "
-        "| chi W | f(0) W |"
+        "| chi W | f(0) W | file |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|")
-    for n in args.sizes:
-        path = packing_file(n)
-        for method in ["sparse"] + (["dense"] if n in args.dense_sizes else []):
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    jobs = [(n, packing_file(n)) for n in args.sizes] + [(None, f) for f in args.packing]
+    for n, path in jobs:
+        methods = ["sparse"] + (["dense"] if n in args.dense_sizes else [])
+        for method in methods:
             r = run(path, method)
             if "error" in r:
-                print(f"| {n} | {method} | error: {r['error']} ||||||||", flush=True)
+                print(f"| {n} | {method} | error: {r['error']} ||||||| {path.name} |", flush=True)
                 continue
             print(
-                f"| {n} | {method} | {r['seconds']:.2f} | {r['first']:.2f} | {r['peak_mb']:.0f} "
-                f"| {r['m']} "
-                f"| {r['n_modes']} | {r['n_finite']} | {r['chiW']:.3f} | {r['fW']:.3f} |",
+                f"| {r['n']} | {method} | {r['seconds']:.2f} | {r['first']:.2f} "
+                f"| {r['peak_mb']:.0f} | {r['m']} | {r['n_modes']} | {r['n_finite']} "
+                f"| {r['chiW']:.3f} | {r['fW']:.3f} | {path.name} |",
                 flush=True,
             )
 
