@@ -100,13 +100,18 @@ def backbone(
         alive = new
 
 
-def find_contacts(position: np.ndarray, radius: np.ndarray, box: np.ndarray) -> ContactNetwork:
+def find_contacts(
+    position: np.ndarray, radius: np.ndarray, box: np.ndarray, *, search: float = _GAP_SEARCH
+) -> ContactNetwork:
     """Contacts from the final gaps, with a tolerance read off the data.
 
     The gaps of near pairs are sorted by absolute value; the tolerance sits at
-    the widest gap (largest ratio of consecutive values) below ``1e-6``. That
-    split is accepted only if the smallest open gap exceeds the largest contact
-    gap by ``MIN_GAP_RATIO``.
+    the widest gap (largest ratio of consecutive values) below ``search``
+    (default ``1e-6``). That split is accepted only if the smallest open gap
+    exceeds the largest contact gap by ``MIN_GAP_RATIO``. A caller that has just
+    opened a contact by a known gap passes a smaller ``search``, so that the
+    opened gap is not mistaken for a contact when the next open gap is still
+    farther off.
 
     Raises
     ------
@@ -122,9 +127,9 @@ def find_contacts(position: np.ndarray, radius: np.ndarray, box: np.ndarray) -> 
     absgap = np.abs(geo.gap)
     order = np.argsort(absgap)
     g = np.append(absgap[order], reach)  # the search reach bounds the next open gap
-    n_small = int(np.count_nonzero(g < _GAP_SEARCH))
+    n_small = int(np.count_nonzero(g < search))
     if n_small == 0:
-        raise ContactDetectionError("no pair is within 1e-6 of touching: not a packing")
+        raise ContactDetectionError(f"no pair is within {search:g} of touching: not a packing")
     floor = np.maximum(g, _ROUNDOFF_GAP)
     # split after the k-th smallest gap, k = 1 .. n_small, where the jump is widest
     k = int(np.argmax(floor[1 : n_small + 1] / floor[:n_small])) + 1

@@ -20,10 +20,11 @@ from .provenance import provenance
 from .refine import separate_rattlers
 from .rigidity import _square, self_stress, weakest_contact
 from .slp import JammingResult, jam_slp
+from .soft import soft_jamming_point
 
 __all__ = ["CONVENTIONS", "PROTOCOLS", "MaxwellCountError", "generate_packing", "random_start"]
 
-PROTOCOLS = ("slp", "paper")
+PROTOCOLS = ("slp", "soft", "paper")
 CONVENTIONS = ("jammed", "paper")
 PHI_START = 0.82
 # The slp protocol relaxes its random start as soft disks at this density, just
@@ -105,15 +106,28 @@ def _open_weakest_contact(position, radius, box, net: ContactNetwork):
 
 
 def _jam(start: _Start, protocol: str, solver: str, callback, max_lps: int) -> JammingResult:
-    if protocol == "slp":
+    if protocol in ("slp", "soft"):
         scale = np.sqrt(PHI_START / PHI_SOFT)
+        box = start.box * scale
         soft = minimize_harmonic(
-            start.position * scale, start.radius, start.box * scale, force_tol=1e-6, step_tol=0.0
+            start.position * scale, start.radius, box, force_tol=1e-6, step_tol=0.0
         )
+        position, delta0 = soft.position, 0.1
+        if protocol == "soft":
+            point = soft_jamming_point(
+                position, start.radius, box, energy_per_particle=soft.energy_per_particle
+            )
+            position, box = point.position, point.box
+            geo = near_pairs(position, start.radius, box, 0.0)
+            # the LPs start from overlaps ~ the last strain: a trust region a few
+            # times the largest lets the first LP remove them
+            overlap = float(-geo.gap.min()) if len(geo.gap) else 0.0
+            delta0 = max(4.0 * overlap, 1e-6)
         return jam_slp(
-            soft.position,
+            position,
             start.radius,
-            start.box * scale,
+            box,
+            delta0=delta0,
             solver=LPSolver(solver=solver),
             callback=callback,
             max_lps=max_lps,
@@ -151,8 +165,10 @@ def generate_packing(
         ``strict``, the first of the seeds tried).
     protocol : {"slp", "paper"}
         ``"slp"``: soft pre-jamming then sequential growth LPs to the jamming
-        point. ``"paper"``: the paper's gradient-descent start, feasibility LPs
-        and step-halving compression.
+        point. ``"soft"``: the same, with the soft packing first decompressed
+        to just above its jamming point (:mod:`packings.soft`), which spares
+        the LPs most of their steps at N >= 4096. ``"paper"``: the paper's
+        gradient-descent start, feasibility LPs and step-halving compression.
     convention : {"jammed", "paper"}
         ``"jammed"``: Nc = 2M - 1 at the jamming point, one positive state of
         self-stress. ``"paper"``: Nc = 2M - 2; from the jamming point the weakest
@@ -250,7 +266,9 @@ def _generate_once(*, n, aspect, gen, seed, protocol, convention, solver, max_lp
     opened = -1
     if convention == "paper" and count == "jammed":
         position, box, opened = _open_weakest_contact(position, start.radius, box, net)
-        net = find_contacts(position, start.radius, box)
+        # the opened gap is OPEN_GAP and every other contact is at roundoff: the
+        # split lies below OPEN_GAP, whatever the open gaps beyond it
+        net = find_contacts(position, start.radius, box, search=0.1 * OPEN_GAP)
         count = maxwell_count(net.n_contacts, net.n_backbone)
     if count != convention:
         raise MaxwellCountError(
@@ -263,6 +281,7 @@ def _generate_once(*, n, aspect, gen, seed, protocol, convention, solver, max_lp
         "seed": -1 if seed is None else int(seed),
         "aspect": float(aspect),
         "phi_start": PHI_START,
+        "phi_soft": PHI_SOFT if protocol != "paper" else float("nan"),
         "n_lp": int(n_lp),
         "lp_solver": solver,
         "contact_gap_tolerance": net.gap_tolerance,

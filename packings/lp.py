@@ -110,7 +110,31 @@ class LPSolver:
         h.setOptionValue("primal_feasibility_tolerance", feasibility_tol)
         h.setOptionValue("dual_feasibility_tolerance", feasibility_tol)
         self.n_solved = 0
+        self.n_retried = 0
         self.seconds = 0.0
+
+    def _retry(self):
+        """Re-solve an LP whose status is "Unknown" (the interior-point solver
+        stopped short of optimality: seen without presolve on growth LPs whose
+        bounds are ~1e-6 and right-hand sides ~1e-8), first with presolve, then
+        with dual simplex; the options are restored afterwards."""
+        h = self._h
+        _, presolve = h.getOptionValue("presolve")
+        _, solver = h.getOptionValue("solver")
+        status = highspy.HighsModelStatus.kUnknown
+        try:
+            for option, value in (("presolve", "on"), ("solver", "simplex")):
+                h.setOptionValue(option, value)
+                h.clearSolver()
+                h.run()
+                status = h.getModelStatus()
+                if status != highspy.HighsModelStatus.kUnknown:
+                    break
+        finally:
+            h.setOptionValue("presolve", presolve)
+            h.setOptionValue("solver", solver)
+        self.n_retried += 1
+        return status
 
     def solve(
         self,
@@ -156,10 +180,12 @@ class LPSolver:
             raise LPError("model rejected by passModel", context)
         t0 = time.perf_counter()
         h.run()
+        model_status = h.getModelStatus()
+        if model_status == highspy.HighsModelStatus.kUnknown:
+            model_status = self._retry()
         seconds = time.perf_counter() - t0
         self.n_solved += 1
         self.seconds += seconds
-        model_status = h.getModelStatus()
         if model_status != highspy.HighsModelStatus.kOptimal:
             raise LPError(h.modelStatusToString(model_status), context)
         sol = h.getSolution()

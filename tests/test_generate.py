@@ -1,4 +1,4 @@
-"""Checks every generated packing must pass (issue 2), for both protocols and conventions."""
+"""Checks every generated packing must pass (issue 2), for every protocol and convention."""
 
 import itertools
 
@@ -10,7 +10,14 @@ from packings import compatibility_matrix, maxwell_count, rigidity_report, self_
 from packings.contacts import MIN_GAP_RATIO
 from packings.geometry import near_pairs
 
-KINDS = [("slp", "jammed"), ("slp", "paper"), ("paper", "paper"), ("paper", "jammed")]
+KINDS = [
+    ("slp", "jammed"),
+    ("slp", "paper"),
+    ("soft", "jammed"),
+    ("soft", "paper"),
+    ("paper", "paper"),
+    ("paper", "jammed"),
+]
 
 
 def _C(p):

@@ -178,3 +178,35 @@ def test_fire_pair_shifts_give_the_minimum_image_forces():
     slow, e_slow = harmonic_forces(moved, box, i, j, sigma)
     np.testing.assert_array_equal(fast, slow)
     assert e_fast == e_slow
+
+
+def test_soft_jamming_point_brackets_the_soft_jamming_point():
+    """The bisection ends jammed (finite energy) at its last accepted box, and
+    dilating that box by twice the last strain tried unjams it (FIRE relaxes to
+    zero energy): the state is within that strain of the soft jamming point."""
+    from packings.harmonic import minimize_harmonic
+    from packings.soft import JAMMED_OVERLAP, soft_jamming_point
+
+    start = random_start(128, 1.0, np.random.default_rng(0))
+    scale = np.sqrt(PHI_START / 0.85)
+    box = start.box * scale
+    soft = minimize_harmonic(start.position * scale, start.radius, box, force_tol=1e-6)
+    point = soft_jamming_point(
+        soft.position, start.radius, box, energy_per_particle=soft.energy_per_particle
+    )
+    assert point.converged and point.strain < 1e-8
+    assert point.energy_per_particle > 0
+    s = 2 * point.strain
+    below = minimize_harmonic(
+        point.position * (1 + s), start.radius, point.box * (1 + s), force_tol=1e-12, step_tol=0
+    )
+    assert below.energy_per_particle <= (JAMMED_OVERLAP * s) ** 2
+
+
+def test_soft_protocol_recovers_from_an_unknown_lp_status():
+    """Seeds 1 to 3 at N = 64 start their LPs from overlaps ~1e-8 with trust
+    regions ~1e-6; the interior-point solver without presolve ends there with
+    status "Unknown", and the solver must re-solve rather than fail."""
+    for seed in (1, 2, 3):
+        p = generate_packing(n=64, rng=seed, protocol="soft")
+        assert p.n_contacts == 2 * p.n_backbone - 1

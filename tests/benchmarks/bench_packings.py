@@ -3,7 +3,8 @@
 Run with ``make bench`` (not part of ``make test``). Each run is a fresh
 subprocess so that its peak resident memory is its own. Prints a Markdown table.
 
-    python tests/benchmarks/bench_packings.py [--sizes 256 1024 4096] [--paper-sizes 64 128]
+    python tests/benchmarks/bench_packings.py [--sizes 256 1024 4096] [--soft-sizes 1024 4096]
+        [--paper-sizes 64 128]
 """
 
 from __future__ import annotations
@@ -52,14 +53,19 @@ def run(n: int, seed: int, protocol: str, timeout: float) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--sizes", type=int, nargs="+", default=[256, 1024, 4096])
+    ap.add_argument("--sizes", type=int, nargs="*", default=[256, 1024, 4096])
+    ap.add_argument("--soft-sizes", type=int, nargs="*", default=[1024, 4096])
     ap.add_argument("--paper-sizes", type=int, nargs="*", default=[64, 128])
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     ap.add_argument("--timeout", type=float, default=900.0)
     args = ap.parse_args()
     print("| protocol | N | median s | peak MB | LPs | phi | max overlap | Nc/(2M-1) | ok |")
     print("|---|---|---|---|---|---|---|---|---|")
-    plan = [("slp", n) for n in args.sizes] + [("paper", n) for n in args.paper_sizes]
+    plan = (
+        [("slp", n) for n in args.sizes]
+        + [("soft", n) for n in args.soft_sizes]
+        + [("paper", n) for n in args.paper_sizes]
+    )
     for protocol, n in plan:
         rows = [run(n, s, protocol, args.timeout) for s in args.seeds]
         good = [r for r in rows if r["ok"]]
