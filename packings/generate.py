@@ -30,6 +30,8 @@ PHI_START = 0.82
 # The slp protocol relaxes its random start as soft disks at this density, just
 # above jamming (~0.84), so that the first LP starts from a nearly rigid network.
 PHI_SOFT = 0.85
+# Largest trust region of the soft protocol's LPs.
+SOFT_DELTA_MAX = 4e-3
 # Opening the weakest contact for the paper convention: the gap it is given.
 OPEN_GAP = 1e-9
 
@@ -112,7 +114,7 @@ def _jam(start: _Start, protocol: str, solver: str, callback, max_lps: int) -> J
         soft = minimize_harmonic(
             start.position * scale, start.radius, box, force_tol=1e-6, step_tol=0.0
         )
-        position, delta0 = soft.position, 0.1
+        position, delta0, delta_max = soft.position, 0.1, 0.2
         if protocol == "soft":
             point = soft_jamming_point(
                 position, start.radius, box, energy_per_particle=soft.energy_per_particle
@@ -123,11 +125,16 @@ def _jam(start: _Start, protocol: str, solver: str, callback, max_lps: int) -> J
             # times the largest lets the first LP remove them
             overlap = float(-geo.gap.min()) if len(geo.gap) else 0.0
             delta0 = max(4.0 * overlap, 1e-6)
+            # the network is already nearly the jammed one: steps beyond a few
+            # 1e-3 only start the wandering the soft start is meant to skip
+            # (N = 16384 seed 0 reached delta = 0.05 and steps of 8e-3)
+            delta_max = SOFT_DELTA_MAX
         return jam_slp(
             position,
             start.radius,
             box,
             delta0=delta0,
+            delta_max=delta_max,
             solver=LPSolver(solver=solver),
             callback=callback,
             max_lps=max_lps,

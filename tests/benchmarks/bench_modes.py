@@ -1,7 +1,8 @@
 """Benchmark: the direct method (zero modes + pessimistic basis + fits + projection).
 
-Square boxes, N = 1024, 4096 and 16384; each packing is generated once (slp,
-jammed, seed 0) and cached in ``tests/benchmarks/.cache/``. Each size runs in
+Square boxes, N = 1024, 4096 and 16384; each packing is generated once (jammed,
+seed 0; slp up to N = 4096, the soft protocol above) and cached in
+``tests/benchmarks/.cache/``. Each size runs in
 a fresh process so that its peak resident memory is its own; the sparse path
 is timed three times (best and first call, which pays for lazy imports). The dense SVD path
 runs where it fits (``DENSE_LIMIT`` degrees of freedom). Prints a Markdown table.
@@ -26,10 +27,14 @@ CACHE = Path(__file__).parent / ".cache"
 _GENERATE = r"""
 import sys
 from packings import generate_packing, write_packing
-n, path = int(sys.argv[1]), sys.argv[2]
-write_packing(generate_packing(n=n, rng=0, protocol="slp", convention="jammed", strict=True,
+n, protocol, path = int(sys.argv[1]), sys.argv[2], sys.argv[3]
+write_packing(generate_packing(n=n, rng=0, protocol=protocol, convention="jammed", strict=True,
                                max_lps=5000), path)
 """
+
+# slp creeps for hours at N = 16384; the soft protocol reaches its jamming
+# point in tens of LPs (README, Protocols)
+SOFT_ABOVE = 4096
 
 _CHILD = r"""
 import json, resource, sys, time
@@ -53,9 +58,10 @@ print(json.dumps(dict(
 
 def packing_file(n: int) -> Path:
     CACHE.mkdir(exist_ok=True)
-    path = CACHE / f"slp_jammed_n{n}_seed0.nc"
+    protocol = "soft" if n > SOFT_ABOVE else "slp"
+    path = CACHE / f"{protocol}_jammed_n{n}_seed0.nc"
     if not path.exists():
-        subprocess.run([sys.executable, "-c", _GENERATE, str(n), str(path)], check=True)
+        subprocess.run([sys.executable, "-c", _GENERATE, str(n), protocol, str(path)], check=True)
     return path
 
 
