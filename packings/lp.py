@@ -110,7 +110,6 @@ class LPSolver:
         h.setOptionValue("primal_feasibility_tolerance", feasibility_tol)
         h.setOptionValue("dual_feasibility_tolerance", feasibility_tol)
         self.n_solved = 0
-        self.n_retried = 0
         self.seconds = 0.0
 
     def _retry(self):
@@ -133,7 +132,6 @@ class LPSolver:
         finally:
             h.setOptionValue("presolve", presolve)
             h.setOptionValue("solver", solver)
-        self.n_retried += 1
         return status
 
     def solve(

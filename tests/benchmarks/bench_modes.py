@@ -32,8 +32,8 @@ write_packing(generate_packing(n=n, rng=0, protocol=protocol, convention="jammed
                                max_lps=5000), path)
 """
 
-# slp creeps for hours at N = 16384; the soft protocol reaches its jamming
-# point in tens of LPs (README, Protocols)
+# slp creeps at N = 16384 (38 LPs in 34 min, far from jamming); the soft protocol
+# skips the creep, though its end phase there is still long (README, Benchmarks)
 SOFT_ABOVE = 4096
 
 _CHILD = r"""
