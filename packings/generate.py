@@ -121,13 +121,12 @@ def _jam(start: _Start, protocol: str, solver: str, callback, max_lps: int) -> J
             )
             position, box = point.position, point.box
             geo = near_pairs(position, start.radius, box, 0.0)
-            # the LPs start from overlaps ~ the last strain: a trust region a few
-            # times the largest lets the first LP remove them
+            # the LPs start from overlaps ~ the distance to jamming (< 1e-6): a
+            # trust region a few times the largest lets the first LP remove them
             overlap = float(-geo.gap.min()) if len(geo.gap) else 0.0
             delta0 = max(4.0 * overlap, 1e-6)
             # the network is already nearly the jammed one: steps beyond a few
-            # 1e-3 only start the wandering the soft start is meant to skip
-            # (N = 16384 seed 0 reached delta = 0.05 and steps of 8e-3)
+            # 1e-3 would only start the wandering the soft start is meant to skip
             delta_max = SOFT_DELTA_MAX
         return jam_slp(
             position,
@@ -170,7 +169,7 @@ def generate_packing(
     rng : numpy.random.Generator or int or None
         Randomness; an int is the seed recorded in the file (and, with
         ``strict``, the first of the seeds tried).
-    protocol : {"slp", "paper"}
+    protocol : {"slp", "soft", "paper"}
         ``"slp"``: soft pre-jamming then sequential growth LPs to the jamming
         point. ``"soft"``: the same, with the soft packing first decompressed
         to just above its jamming point (:mod:`packings.soft`), which spares

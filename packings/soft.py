@@ -1,22 +1,34 @@
-"""The soft jamming point by decompression bisection.
+"""The soft jamming point by decompression, to start the growth LPs next to it.
 
-The protocol of O'Hern, Silbert, Liu & Nagel (PRE 68, 011306, 2003), used here
-to start the growth LPs close to the hard-disk jamming point.
+After O'Hern, Silbert, Liu & Nagel (PRE 68, 011306, 2003): harmonic soft disks
+relaxed above jamming keep a finite energy; below it FIRE drives it to zero.
+Starting from a relaxed over-compressed packing, the box is dilated by a strain
+``s`` and the packing relaxed again; the state is kept while it is still jammed
+and the strain is reduced when it is not.
 
-Harmonic soft disks relaxed above jamming keep a finite energy; below it FIRE
-drives the energy to zero. Starting from a relaxed over-compressed packing, the
-box is dilated by a strain ``s``; the relaxed state is kept while it is still
-jammed and ``s`` is halved whenever it is not, until ``s`` is below a
-tolerance. The result sits just above the soft jamming point with overlaps of
-order ``s``: its contact network is the nearly isostatic network of the hard
-jamming point nearby, which the growth LPs of :func:`packings.slp.jam_slp` then
-reach in a few tens of steps, where starting from a strongly compressed packing
-they wander through a long phase of small rearrangements ("creep").
+Two choices make this both correct and fast:
 
-"Still jammed" means an energy per particle above ``(JAMMED_OVERLAP * s)^2``:
-a state jammed at strain ``s`` above the soft jamming point keeps overlaps
-comparable to ``s``, while an unjammed one relaxes to zero energy (to
-``~1e-20`` here, far below the threshold).
+* **"Still jammed" means the energy follows the linear law** below, on an
+  overlap network whose rigid backbone holds at least half the disks, with
+  FIRE relaxed to forces 1e-5 of the overlaps the law predicts. An unjammed
+  packing then collapses to a far smaller energy. The earlier test, an energy
+  per particle above ``(1e-3 s)^2`` after FIRE stopped at forces 1e-3 of the
+  *previous* overlaps, is fooled near jamming, where an unjammed packing is
+  slow to relax: at N = 4096 seed 0 it accepted a packing whose overlap
+  network had no backbone at all (5625 overlapping pairs), and the LPs then
+  had to jam it from scratch (50 LPs; at N = 16384, over a hundred).
+* **The strain is aimed, not bisected**: for harmonic disks just above jamming
+  ``sqrt(E / N)`` falls linearly with the strain to the jamming point, with a
+  slope ``c ~ 1.3`` measured between successive jammed states. Each dilation
+  aims at ``AIM`` of the estimated distance ``sqrt(E / N) / c``, so the
+  distance falls ~10x per minimisation (and the aim is halved after an
+  overshoot). FIRE's relaxation time grows towards jamming, so fewer, well
+  aimed minimisations are what saves time.
+
+The growth LPs of :func:`packings.slp.jam_slp` started at a distance below
+1e-6 converge in a handful of steps (N = 4096 seed 0: 4 LPs from 6e-7, against
+50 from the energy-threshold start). Going on to 1e-7 gives the same packing
+after the same number of LPs, and its relaxation is the slowest of all.
 """
 
 from __future__ import annotations
@@ -25,12 +37,28 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .contacts import backbone
+from .geometry import near_pairs
 from .harmonic import minimize_harmonic
 
-__all__ = ["SoftJammingPoint", "soft_jamming_point"]
+__all__ = ["SoftJammingPoint", "soft_jamming_point", "soft_network_excess"]
 
-# A state is still jammed if its overlaps are at least this fraction of the strain.
-JAMMED_OVERLAP = 1e-3
+# Fraction of the estimated distance to the jamming point that one dilation aims at.
+AIM = 0.9
+# FIRE's residual forces, in units of the overlaps expected after the dilation.
+# The last state's contact network is where the LPs start: at 1e-3 the N = 4096
+# seed 0 network missed 24 contacts and took 29 LPs, at 1e-5 it was isostatic
+# and took 4. Relaxing loosely on the way and tightly only at the end is slower:
+# the last relaxation then did not converge in 200000 steps.
+_FORCE_TOL = 1e-5
+# A relaxed state is jammed if sqrt(E / N) is at least this fraction of the
+# linear law's prediction; unjammed ones fall to ~_FORCE_TOL of it.
+_JAMMED_FRACTION = 0.1
+# Give up approaching once the aim has been halved this far (6 overshoots in a row).
+_MIN_AIM = AIM / 64
+# Pairs closer than this fraction of the median overlap count as contacts of a
+# relaxed soft packing (its weakest contacts sit within FIRE's residual of zero).
+_RESOLVED = 0.05
 
 
 @dataclass(frozen=True)
@@ -43,21 +71,56 @@ class SoftJammingPoint:
     box : ndarray, shape (2,)
     energy_per_particle : float
         Of the last jammed state (0 if the start was not jammed).
-    strain : float
-        The last strain tried; the state is within about this of the soft jamming point.
+    distance : float
+        Its estimated strain above the soft jamming point, ``sqrt(E / N) / c``.
+    slope : float
+        The measured ``c = -d sqrt(E / N) / d strain``.
+    excess : int
+        Maxwell excess ``Nc - (2M - 1)`` of its overlap network.
     n_minimisations, n_steps : int
         FIRE minimisations and their steps.
     converged : bool
-        True if the strain fell below ``strain_tol`` within ``max_minimisations``.
+        True if ``distance`` fell below ``distance_tol`` within ``max_minimisations``.
     """
 
     position: np.ndarray
     box: np.ndarray
     energy_per_particle: float
-    strain: float
+    distance: float
+    slope: float
+    excess: int
     n_minimisations: int
     n_steps: int
     converged: bool
+
+
+def soft_network_excess(
+    position: np.ndarray, radius: np.ndarray, box: np.ndarray
+) -> tuple[int, int, float]:
+    """The contact network of a relaxed soft packing.
+
+    Returns
+    -------
+    m : int
+        Backbone size (0 if there is none).
+    excess : int
+        Its Maxwell excess ``Nc - (2M - 1)`` (-1 without a backbone).
+    overlap : float
+        Median overlap of the overlapping pairs.
+    """
+    geo = near_pairs(position, radius, box, 0.0)
+    if len(geo.gap) == 0:
+        return 0, -1, 0.0
+    overlap = float(np.median(-geo.gap))
+    # the weakest contacts carry forces down to zero, and FIRE leaves them within
+    # its residual force of touching, on either side: count pairs that close
+    # within that residual
+    near = near_pairs(position, radius, box, _RESOLVED * overlap)
+    rattler, kept = backbone(len(radius), near.i, near.j)
+    m = int(np.count_nonzero(~rattler))
+    if m == 0:
+        return 0, -1, overlap
+    return m, int(np.count_nonzero(kept)) - (2 * m - 1), overlap
 
 
 def soft_jamming_point(
@@ -66,9 +129,9 @@ def soft_jamming_point(
     box: np.ndarray,
     *,
     energy_per_particle: float,
-    strain0: float = 2e-3,
-    strain_tol: float = 1e-8,
-    max_minimisations: int = 200,
+    distance_tol: float = 1e-6,
+    slope: float = 1.3,
+    max_minimisations: int = 60,
 ) -> SoftJammingPoint:
     """Decompress a relaxed soft-disk packing to just above its jamming point.
 
@@ -80,35 +143,52 @@ def soft_jamming_point(
     box : ndarray, shape (2,)
     energy_per_particle : float
         Its energy; zero means it is not jammed and is returned as it is.
-    strain0, strain_tol : float
-        First and smallest dilation strain.
+    distance_tol : float
+        Stop once the estimated strain above jamming is below this.
+    slope : float
+        Initial guess of ``c = -d sqrt(E / N) / d strain`` (measured afterwards).
     max_minimisations : int
 
     Returns
     -------
     SoftJammingPoint
     """
+    n = len(radius)
     pos = np.array(position, dtype=float)
     box = np.array(box, dtype=float)
     energy = float(energy_per_particle)
-    s, n_min, n_steps = float(strain0), 0, 0
     if energy <= 0.0:
-        return SoftJammingPoint(pos, box, 0.0, 0.0, 0, 0, True)
-    while s >= strain_tol and n_min < max_minimisations:
-        trial_box = box * (1.0 + s)
-        # relax to forces well below the current overlaps (~sqrt(E)): enough to
-        # tell a jammed state from one relaxing to zero energy
+        return SoftJammingPoint(pos, box, 0.0, 0.0, slope, -1, 0, 0, True)
+    _, excess, _ = soft_network_excess(pos, radius, box)
+    aim, n_min, n_steps = AIM, 0, 0
+    distance = np.sqrt(energy) / slope
+    while distance >= distance_tol and n_min < max_minimisations and aim >= _MIN_AIM:
+        s = aim * distance
         res = minimize_harmonic(
             pos * (1.0 + s),
             radius,
-            trial_box,
-            force_tol=max(1e-3 * np.sqrt(energy), 1e-12),
+            box * (1.0 + s),
+            force_tol=_FORCE_TOL * slope * (distance - s),
             step_tol=0.0,
         )
         n_min += 1
         n_steps += res.n_steps
-        if res.energy_per_particle > (JAMMED_OVERLAP * s) ** 2:
-            pos, box, energy = res.position, trial_box, res.energy_per_particle
-        else:
-            s /= 2.0
-    return SoftJammingPoint(pos, box, energy, s, n_min, n_steps, s < strain_tol)
+        m, new_excess, _ = soft_network_excess(res.position, radius, box * (1.0 + s))
+        # jammed: the energy follows the linear law (an unjammed packing relaxes
+        # to forces below _FORCE_TOL of it) on a backbone of most of the disks
+        expected = slope * (distance - s)
+        # (FIRE need not have converged: unjammed packings relax within a few
+        # hundred steps, while the last jammed ones at N = 16384 need ~2e5)
+        jammed = m >= n // 2 and np.sqrt(res.energy_per_particle) >= _JAMMED_FRACTION * expected
+        if not jammed:
+            aim *= 0.5
+            continue
+        measured = (np.sqrt(energy) - np.sqrt(res.energy_per_particle)) / s
+        if measured > 0:
+            slope = measured
+        pos, box, energy, excess = res.position, box * (1.0 + s), res.energy_per_particle, new_excess
+        distance = np.sqrt(energy) / slope
+        aim = min(AIM, 2.0 * aim)
+    return SoftJammingPoint(
+        pos, box, energy, distance, slope, excess, n_min, n_steps, distance < distance_tol
+    )

@@ -180,27 +180,45 @@ def test_fire_pair_shifts_give_the_minimum_image_forces():
     assert e_fast == e_slow
 
 
-def test_soft_jamming_point_brackets_the_soft_jamming_point():
-    """The bisection ends jammed (finite energy) at its last accepted box, and
-    dilating that box by twice the last strain tried unjams it (FIRE relaxes to
-    zero energy): the state is within that strain of the soft jamming point."""
+def test_soft_jamming_point_brackets_the_jamming_point():
+    """The decompression ends on a jammed soft packing within its estimated
+    distance ``d`` of the soft jamming point: dilated by ``d / 2`` and relaxed,
+    it stays jammed (``sqrt(E/N)`` follows the linear law, ~``slope d / 2``);
+    dilated by ``2 d`` it unjams (relaxed to forces 1e-5 of the law's overlaps,
+    the energy collapses). A slope guess 4x too small makes the first dilation
+    overshoot into the unjammed phase: the protocol must see that (the energy
+    misses the linear law) and aim shorter, rather than carry on from an
+    unjammed packing as its earlier energy threshold did."""
     from packings.harmonic import minimize_harmonic
-    from packings.soft import JAMMED_OVERLAP, soft_jamming_point
+    from packings.soft import soft_jamming_point
 
-    start = random_start(128, 1.0, np.random.default_rng(0))
-    scale = np.sqrt(PHI_START / 0.85)
-    box = start.box * scale
-    soft = minimize_harmonic(start.position * scale, start.radius, box, force_tol=1e-6)
-    point = soft_jamming_point(
-        soft.position, start.radius, box, energy_per_particle=soft.energy_per_particle
-    )
-    assert point.converged and point.strain < 1e-8
-    assert point.energy_per_particle > 0
-    s = 2 * point.strain
-    below = minimize_harmonic(
-        point.position * (1 + s), start.radius, point.box * (1 + s), force_tol=1e-12, step_tol=0
-    )
-    assert below.energy_per_particle <= (JAMMED_OVERLAP * s) ** 2
+    def relaxed_root_energy(point, radius, s):
+        res = minimize_harmonic(
+            point.position * (1 + s),
+            radius,
+            point.box * (1 + s),
+            force_tol=1e-5 * point.slope * point.distance,
+            step_tol=0,
+        )
+        return np.sqrt(res.energy_per_particle)
+
+    for seed, slope in ((0, 1.3), (1, 1.3), (0, 0.3)):
+        start = random_start(128, 1.0, np.random.default_rng(seed))
+        scale = np.sqrt(PHI_START / 0.85)
+        box = start.box * scale
+        soft = minimize_harmonic(start.position * scale, start.radius, box, force_tol=1e-6)
+        point = soft_jamming_point(
+            soft.position,
+            start.radius,
+            box,
+            energy_per_particle=soft.energy_per_particle,
+            slope=slope,
+        )
+        assert point.converged and 0 < point.distance < 1e-6
+        law = point.slope * point.distance
+        # the law's slope is measured to ~10 % between states; a factor 2 is safe
+        assert relaxed_root_energy(point, start.radius, 0.5 * point.distance) > 0.25 * law
+        assert relaxed_root_energy(point, start.radius, 2.0 * point.distance) < 1e-2 * law
 
 
 def test_soft_protocol_recovers_from_an_unknown_lp_status():

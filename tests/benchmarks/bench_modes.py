@@ -33,7 +33,7 @@ write_packing(generate_packing(n=n, rng=0, protocol=protocol, convention="jammed
 """
 
 # slp creeps at N = 16384 (38 LPs in 34 min, far from jamming); the soft protocol
-# skips the creep, though its end phase there is still long (README, Benchmarks)
+# starts the LPs next to the jamming point instead (README, Protocols)
 SOFT_ABOVE = 4096
 
 _CHILD = r"""
