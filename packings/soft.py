@@ -178,7 +178,7 @@ def soft_jamming_point(
         # to forces below _FORCE_TOL of it) on a backbone of most of the disks
         expected = slope * (distance - s)
         # (FIRE need not have converged: unjammed packings relax within a few
-        # hundred steps, while the last jammed ones at N = 16384 need ~2e5)
+        # hundred steps, while jammed ones at N = 16384 take up to 1.6e5)
         jammed = m >= n // 2 and np.sqrt(res.energy_per_particle) >= _JAMMED_FRACTION * expected
         if not jammed:
             aim *= 0.5
@@ -186,7 +186,8 @@ def soft_jamming_point(
         measured = (np.sqrt(energy) - np.sqrt(res.energy_per_particle)) / s
         if measured > 0:
             slope = measured
-        pos, box, energy, excess = res.position, box * (1.0 + s), res.energy_per_particle, new_excess
+        pos, box, excess = res.position, box * (1.0 + s), new_excess
+        energy = res.energy_per_particle
         distance = np.sqrt(energy) / slope
         aim = min(AIM, 2.0 * aim)
     return SoftJammingPoint(
