@@ -19,7 +19,7 @@ Two choices make this both correct and fast:
   had to jam it from scratch (50 LPs; at N = 16384, over a hundred).
 * **The strain is aimed, not bisected**: for harmonic disks just above jamming
   ``sqrt(E / N)`` falls linearly with the strain to the jamming point, with a
-  slope ``c ~ 1.3`` measured between successive jammed states. Each dilation
+  slope ``c ~ 1.2`` measured between successive jammed states. Each dilation
   aims at ``AIM`` of the estimated distance ``sqrt(E / N) / c``, so the
   distance falls ~10x per minimisation (and the aim is halved after an
   overshoot). FIRE's relaxation time grows towards jamming, so fewer, well
@@ -43,7 +43,9 @@ from .harmonic import minimize_harmonic
 
 __all__ = ["SoftJammingPoint", "soft_jamming_point", "soft_network_excess"]
 
-# Fraction of the estimated distance to the jamming point that one dilation aims at.
+# Fraction of the estimated distance to the jamming point that one dilation aims
+# at. N = 4096 seed 0: 0.75 took 7 minimisations (127 s), 0.9 took 4 (54 s) and
+# 0.97 took 3 (159 s): the closer a dilation lands to jamming, the slower FIRE.
 AIM = 0.9
 # FIRE's residual forces, in units of the overlaps expected after the dilation.
 # The last state's contact network is where the LPs start: at 1e-3 the N = 4096
