@@ -9,7 +9,8 @@ and the strain is reduced when it is not.
 Two choices make this both correct and fast:
 
 * **"Still jammed" means the energy follows the linear law** below, on an
-  overlap network whose rigid backbone holds at least half the disks, with
+  overlap network whose backbone (disks with 3 or more contacts, after
+  rattlers are removed) holds at least half the disks, with
   FIRE relaxed to forces 1e-5 of the overlaps the law predicts. An unjammed
   packing then collapses to a far smaller energy. The earlier test, an energy
   per particle above ``(1e-3 s)^2`` after FIRE stopped at forces 1e-3 of the
@@ -166,21 +167,22 @@ def soft_jamming_point(
     distance = np.sqrt(energy) / slope
     while distance >= distance_tol and n_min < max_minimisations and aim >= _MIN_AIM:
         s = aim * distance
+        # sqrt(E / N) after the dilation if the packing stays jammed (the linear law)
+        expected = slope * (distance - s)
         res = minimize_harmonic(
             pos * (1.0 + s),
             radius,
             box * (1.0 + s),
-            force_tol=_FORCE_TOL * slope * (distance - s),
+            force_tol=_FORCE_TOL * expected,
             step_tol=0.0,
         )
         n_min += 1
         n_steps += res.n_steps
         m, new_excess, _ = soft_network_excess(res.position, radius, box * (1.0 + s))
-        # jammed: the energy follows the linear law (an unjammed packing relaxes
-        # to forces below _FORCE_TOL of it) on a backbone of most of the disks
-        expected = slope * (distance - s)
-        # (FIRE need not have converged: unjammed packings relax within a few
-        # hundred steps, while jammed ones at N = 16384 take up to 1.6e5)
+        # jammed: the energy follows the law (an unjammed packing relaxes to
+        # forces below _FORCE_TOL of it) on a backbone of most of the disks.
+        # FIRE need not have converged: unjammed packings relax within a few
+        # hundred steps, while jammed ones at N = 16384 take up to 1.6e5.
         jammed = m >= n // 2 and np.sqrt(res.energy_per_particle) >= _JAMMED_FRACTION * expected
         if not jammed:
             aim *= 0.5
