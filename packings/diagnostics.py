@@ -15,29 +15,25 @@ measurements, computed here from a :class:`~packings.packing.Packing`:
     Compressed above jamming, the excess coordination grows as
     ``z - z_c ~ (phi - phi_c)^(1/2)``.
 
-``plot_diagnostics`` draws the three as PNG figures.
+``plot_frequency_density``, ``plot_single_bond_ipr`` and
+``plot_compression_scaling`` draw them on matplotlib axes.
 """
 
 from __future__ import annotations
 
-import os
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import scipy.linalg as la
 import scipy.sparse as sp
-from scipy import stats
-from tqdm.auto import tqdm
 
 from .compatibility import compatibility_matrix
 from .contacts import backbone, maxwell_count
 from .geometry import near_pairs
 from .harmonic import minimize_harmonic
 from .packing import Packing
-from .plot import save_figure
 from .rigidity import DENSE_LIMIT, SingularNetworkError, _splu, weakest_contact
 
 __all__ = [
@@ -48,7 +44,9 @@ __all__ = [
     "frequency_density",
     "inverse_participation_ratio",
     "mode_frequencies",
-    "plot_diagnostics",
+    "plot_compression_scaling",
+    "plot_frequency_density",
+    "plot_single_bond_ipr",
     "single_bond_ipr",
 ]
 
@@ -397,6 +395,9 @@ def compression_scaling(
     RuntimeError
         If a minimisation does not converge.
     """
+    from scipy import stats
+    from tqdm.auto import tqdm
+
     count = maxwell_count(packing.n_contacts, packing.n_backbone)
     if count not in ("jammed", "paper"):
         raise ValueError(_floppy_message(packing, "compression_scaling"))
@@ -473,100 +474,103 @@ def compression_scaling(
 # ---------------------------------------------------------------- figures
 
 
-def plot_diagnostics(
-    *,
-    out_dir: str | os.PathLike,
-    frequencies: np.ndarray | None = None,
-    ipr: SingleBondIPR | None = None,
-    compression: CompressionScaling | None = None,
-    bins: int = 30,
-    dpi: int = 150,
-) -> list[Path]:
-    """PNG figures of the diagnostics given, written atomically into ``out_dir``.
+def _axes(ax):
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        _, ax = plt.subplots(figsize=(4.5, 3.5))
+    return ax
+
+
+def plot_frequency_density(frequencies: np.ndarray, *, bins: int = 30, ax=None):
+    """The density of normal-mode frequencies D(omega) as a step histogram.
 
     Parameters
     ----------
-    out_dir : path
-        Created if missing.
-    frequencies : ndarray, shape (2M - 2,), optional
-        From :func:`mode_frequencies`: ``frequency_density.png``, the density of
-        frequencies D(omega).
-    ipr : SingleBondIPR, optional
-        ``single_bond_ipr.png``, the histogram of ``IPR * M``.
-    compression : CompressionScaling, optional
-        ``compression_scaling.png``, ``z - z_c`` against ``phi - phi_c`` on
-        log-log axes with the fitted line and a slope-1/2 reference.
+    frequencies : ndarray, shape (2M - 2,)
+        From :func:`mode_frequencies`.
     bins : int
-        Histogram bins.
-    dpi : int
+        Equal bins on ``[0, max(omega)]``.
+    ax : matplotlib.axes.Axes, optional
 
     Returns
     -------
-    list of Path
-        The files written, in the order above.
+    matplotlib.axes.Axes
     """
-    # a bare Figure on the Agg canvas: no pyplot state, no global backend switch
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+    ax = _axes(ax)
+    _, density = frequency_density(frequencies, bins)
+    # frequency_density's int bins are equal on [0, max(omega)]: rebuild the edges
+    ax.stairs(density, np.linspace(0.0, float(np.max(frequencies)), bins + 1))
+    ax.set_xlim(0, None)
+    ax.set_ylim(0, None)
+    ax.set_xlabel(r"$\omega$")
+    ax.set_ylabel(r"$D(\omega)$")
+    ax.set_title(f"density of frequencies ({len(frequencies)} modes)", fontsize=9)
+    return ax
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    written = []
 
-    def new_axes():
-        fig = Figure(figsize=(4.5, 3.5))
-        FigureCanvasAgg(fig)
-        return fig, fig.add_subplot()
+def plot_single_bond_ipr(ipr: SingleBondIPR, *, bins: int = 30, ax=None):
+    """Histogram of ``IPR * M`` of the single-bond modes, median marked.
 
-    if frequencies is not None:
-        _, density = frequency_density(frequencies, bins)
-        fig, ax = new_axes()
-        # frequency_density's int bins are equal on [0, max(omega)]: rebuild the edges
-        ax.stairs(density, np.linspace(0.0, float(np.max(frequencies)), bins + 1))
-        ax.set_xlim(0, None)
-        ax.set_ylim(0, None)
-        ax.set_xlabel(r"$\omega$")
-        ax.set_ylabel(r"$D(\omega)$")
-        ax.set_title(f"density of frequencies ({len(frequencies)} modes)", fontsize=9)
-        written.append(save_figure(fig, out / "frequency_density.png", dpi=dpi))
+    Parameters
+    ----------
+    ipr : SingleBondIPR
+        From :func:`single_bond_ipr`.
+    bins : int
+        Logarithmic bins between the smallest and largest value.
+    ax : matplotlib.axes.Axes, optional
 
-    if ipr is not None:
-        scaled = ipr.scaled
-        fig, ax = new_axes()
-        lo, hi = float(scaled.min()), float(scaled.max())
-        ax.hist(scaled, bins=np.geomspace(lo, max(hi, 1.01 * lo), bins + 1), color="tab:green")
-        ax.set_xscale("log")
-        ax.axvline(float(np.median(scaled)), color="k", ls="--", lw=0.8, label="median")
-        ax.set_xlabel(r"IPR $\times M$")
-        ax.set_ylabel("single-bond modes")
-        ax.set_title(
-            f"single-bond modes, M = {ipr.n_backbone} ({ipr.convention} convention)", fontsize=9
-        )
-        ax.legend(fontsize=7)
-        written.append(save_figure(fig, out / "single_bond_ipr.png", dpi=dpi))
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    ax = _axes(ax)
+    scaled = ipr.scaled
+    lo, hi = float(scaled.min()), float(scaled.max())
+    ax.hist(scaled, bins=np.geomspace(lo, max(hi, 1.01 * lo), bins + 1), color="tab:green")
+    ax.set_xscale("log")
+    ax.axvline(float(np.median(scaled)), color="k", ls="--", lw=0.8, label="median")
+    ax.set_xlabel(r"IPR $\times M$")
+    ax.set_ylabel("single-bond modes")
+    ax.set_title(
+        f"single-bond modes, M = {ipr.n_backbone} ({ipr.convention} convention)", fontsize=9
+    )
+    ax.legend(fontsize=7)
+    return ax
 
-    if compression is not None:
-        c = compression
-        fig, ax = new_axes()
-        f = c.fitted
-        ax.loglog(c.delta_phi[f], c.delta_z[f], "o", color="tab:red", label="relaxed")
-        x = np.geomspace(c.delta_phi[f].min(), c.delta_phi[f].max(), 50)
-        ax.loglog(
-            x,
-            c.prefactor * x**c.exponent,
-            "-",
-            color="tab:red",
-            lw=0.8,
-            label=f"fit: slope {c.exponent:.3f} ± {c.exponent_stderr:.3f}",
-        )
-        # the reference passes through the geometric centre of the fitted points
-        x0 = np.exp(np.mean(np.log(c.delta_phi[f])))
-        y0 = np.exp(np.mean(np.log(c.delta_z[f])))
-        ax.loglog(x, y0 * (x / x0) ** 0.5, "--", color="k", lw=0.8, label="slope 1/2")
-        ax.set_xlabel(r"$\phi - \phi_c$")
-        ax.set_ylabel(r"$z - z_c$")
-        ax.set_title(rf"compression above jamming, $\phi_c$ = {c.phi_c:.5f}", fontsize=9)
-        ax.legend(fontsize=7)
-        written.append(save_figure(fig, out / "compression_scaling.png", dpi=dpi))
 
-    return written
+def plot_compression_scaling(compression: CompressionScaling, *, ax=None):
+    """``z - z_c`` against ``phi - phi_c`` on log-log axes, the fit and a slope-1/2 line.
+
+    Parameters
+    ----------
+    compression : CompressionScaling
+        From :func:`compression_scaling`.
+    ax : matplotlib.axes.Axes, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    ax = _axes(ax)
+    c = compression
+    f = c.fitted
+    ax.loglog(c.delta_phi[f], c.delta_z[f], "o", color="tab:red", label="relaxed")
+    x = np.geomspace(c.delta_phi[f].min(), c.delta_phi[f].max(), 50)
+    ax.loglog(
+        x,
+        c.prefactor * x**c.exponent,
+        "-",
+        color="tab:red",
+        lw=0.8,
+        label=f"fit: slope {c.exponent:.3f} ± {c.exponent_stderr:.3f}",
+    )
+    # the reference passes through the geometric centre of the fitted points
+    x0 = np.exp(np.mean(np.log(c.delta_phi[f])))
+    y0 = np.exp(np.mean(np.log(c.delta_z[f])))
+    ax.loglog(x, y0 * (x / x0) ** 0.5, "--", color="k", lw=0.8, label="slope 1/2")
+    ax.set_xlabel(r"$\phi - \phi_c$")
+    ax.set_ylabel(r"$z - z_c$")
+    ax.set_title(rf"compression above jamming, $\phi_c$ = {c.phi_c:.5f}", fontsize=9)
+    ax.legend(fontsize=7)
+    return ax

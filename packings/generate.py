@@ -22,7 +22,14 @@ from .rigidity import _square, self_stress, weakest_contact
 from .slp import JammingResult, jam_slp
 from .soft import soft_jamming_point
 
-__all__ = ["CONVENTIONS", "PROTOCOLS", "MaxwellCountError", "generate_packing", "random_start"]
+__all__ = [
+    "CONVENTIONS",
+    "PROTOCOLS",
+    "MaxwellCountError",
+    "generate_packing",
+    "random_start",
+    "to_paper_convention",
+]
 
 PROTOCOLS = ("slp", "soft", "paper")
 CONVENTIONS = ("jammed", "paper")
@@ -105,6 +112,76 @@ def _open_weakest_contact(position, radius, box, net: ContactNetwork):
     dr[bb] = lu.solve(rhs).reshape(-1, 2)
     box = box * (1.0 + eps)
     return np.mod(position * (1.0 + eps) + dr, box), box, k
+
+
+def _gap_attrs(net: ContactNetwork, *, opened: bool) -> dict:
+    return {
+        "contact_gap_tolerance": net.gap_tolerance,
+        "largest_contact_gap": net.largest_contact_gap,
+        "smallest_open_gap": net.smallest_open_gap,
+        "opened_contact_gap": OPEN_GAP if opened else 0.0,
+    }
+
+
+def to_paper_convention(packing: Packing) -> Packing:
+    """The paper convention (Nc = 2M - 2) of a jammed packing: its weakest contact opened.
+
+    The configuration just short of the weakest contact forming (see
+    :func:`_open_weakest_contact`), with the contacts found again. The same
+    realisation can so be analysed in both conventions.
+
+    Parameters
+    ----------
+    packing : Packing
+        At its jamming point (Nc = 2M - 1).
+
+    Returns
+    -------
+    Packing
+        With ``convention = "paper"`` and ``opened_contact_gap`` set; the other
+        attributes (seed, protocol, provenance) are kept.
+
+    Raises
+    ------
+    MaxwellCountError
+        If the packing is not at its jamming point, or the opened packing does
+        not count Nc = 2M - 2.
+    """
+    count = maxwell_count(packing.n_contacts, packing.n_backbone)
+    if count != "jammed":
+        raise MaxwellCountError(
+            f"Nc = {packing.n_contacts} with M = {packing.n_backbone} is {count}: only a "
+            "packing at its jamming point (2M - 1) can be opened to the paper convention"
+        )
+    net = ContactNetwork(
+        contact_i=packing.contact_i,
+        contact_j=packing.contact_j,
+        rattler=packing.rattler,
+        gap_tolerance=np.nan,
+        largest_contact_gap=np.nan,
+        smallest_open_gap=np.nan,
+    )
+    radius = packing.radius
+    position, box, _ = _open_weakest_contact(packing.position, radius, packing.box_length, net)
+    # the opened gap is OPEN_GAP and every other contact is at roundoff: the
+    # split lies below OPEN_GAP, whatever the open gaps beyond it
+    net = find_contacts(position, radius, box, search=0.1 * OPEN_GAP)
+    count = maxwell_count(net.n_contacts, net.n_backbone)
+    if count != "paper":
+        raise MaxwellCountError(
+            f"opening the weakest contact left Nc = {net.n_contacts} with "
+            f"M = {net.n_backbone} ({count}), not the paper convention"
+        )
+    attrs = {**packing.attrs, "convention": "paper", **_gap_attrs(net, opened=True)}
+    return Packing(
+        position=np.mod(position, box),
+        radius=radius,
+        box_length=box,
+        rattler=net.rattler,
+        contact_i=net.contact_i,
+        contact_j=net.contact_j,
+        attrs=attrs,
+    )
 
 
 def _jam(start: _Start, protocol: str, solver: str, callback, max_lps: int) -> JammingResult:
@@ -269,31 +346,16 @@ def _generate_once(*, n, aspect, gen, seed, protocol, convention, solver, max_lp
         position, box = _settle(polish, start.radius)
         net = find_contacts(position, start.radius, box)
         count = maxwell_count(net.n_contacts, net.n_backbone)
-    opened = -1
-    if convention == "paper" and count == "jammed":
-        position, box, opened = _open_weakest_contact(position, start.radius, box, net)
-        # the opened gap is OPEN_GAP and every other contact is at roundoff: the
-        # split lies below OPEN_GAP, whatever the open gaps beyond it
-        net = find_contacts(position, start.radius, box, search=0.1 * OPEN_GAP)
-        count = maxwell_count(net.n_contacts, net.n_backbone)
-    if count != convention:
-        raise MaxwellCountError(
-            f"seed {seed}: Nc = {net.n_contacts} with M = {net.n_backbone} is {count}, "
-            f"not the {convention} convention"
-        )
     attrs = {
         "protocol": protocol,
-        "convention": convention,
+        "convention": count,
         "seed": -1 if seed is None else int(seed),
         "aspect": float(aspect),
         "phi_start": PHI_START,
         "phi_soft": PHI_SOFT if protocol != "paper" else float("nan"),
         "n_lp": int(n_lp),
         "lp_solver": solver,
-        "contact_gap_tolerance": net.gap_tolerance,
-        "largest_contact_gap": net.largest_contact_gap,
-        "smallest_open_gap": net.smallest_open_gap,
-        "opened_contact_gap": OPEN_GAP if opened >= 0 else 0.0,
+        **_gap_attrs(net, opened=False),
         **provenance(call),
     }
     packing = Packing(
@@ -305,6 +367,14 @@ def _generate_once(*, n, aspect, gen, seed, protocol, convention, solver, max_lp
         contact_j=net.contact_j,
         attrs=attrs,
     )
+    if convention == "paper" and count == "jammed":
+        packing = to_paper_convention(packing)
+    count = maxwell_count(packing.n_contacts, packing.n_backbone)
+    if count != convention:
+        raise MaxwellCountError(
+            f"seed {seed}: Nc = {packing.n_contacts} with M = {packing.n_backbone} is {count}, "
+            f"not the {convention} convention"
+        )
     # timing is a measurement, not provenance: kept off the file so that the
     # same seed gives a bit-identical file
     packing.wall_seconds = time.perf_counter() - t0

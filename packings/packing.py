@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import os
-import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
+from .files import write_dataset
 from .geometry import packing_fraction, pair_geometry
 
 __all__ = ["Packing", "PackingFileError", "read_packing", "write_dataset", "write_packing"]
@@ -168,24 +168,6 @@ def _validate(ds: xr.Dataset, source: str) -> None:
                 f"contact ({ci[worst]}, {cj[worst]}) contradicts the positions: "
                 f"gap {geo.gap[worst]:.3g}",
             )
-
-
-def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> Path:
-    """Write a dataset to netCDF-4 (h5netcdf engine) atomically.
-
-    The file is written to a temporary name in the target directory and renamed
-    into place, so a failed write leaves any earlier file untouched.
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
-    try:
-        ds.to_netcdf(tmp, engine="h5netcdf")
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    return path
 
 
 def write_packing(packing: Packing, path: str | os.PathLike) -> Path:

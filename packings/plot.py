@@ -2,46 +2,53 @@
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
-
 import numpy as np
 
 from .geometry import minimum_image
 from .packing import Packing
 
-__all__ = ["plot_packing", "save_figure"]
+__all__ = ["plot_packing"]
 
 
-def plot_packing(packing: Packing, path: str | os.PathLike, *, dpi: int = 150) -> Path:
-    """Draw the disks (rattlers in grey), the backbone contacts and write a PNG atomically."""
-    import matplotlib
+def plot_packing(packing: Packing, ax=None):
+    """Draw the disks (rattlers in grey, marked x) and the backbone contacts.
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    Parameters
+    ----------
+    packing : Packing
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (default: a new figure sized to the box).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
     from matplotlib.collections import EllipseCollection, LineCollection
 
     lx, ly = packing.box_length
-    fig, ax = plt.subplots(figsize=(6 * lx / max(lx, ly) + 1, 6 * ly / max(lx, ly)))
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        _, ax = plt.subplots(figsize=(6 * lx / max(lx, ly) + 1, 6 * ly / max(lx, ly)))
     pos, rad = packing.position, packing.radius
     colors = np.where(packing.rattler, "0.8", "tab:blue")
     # periodic images near the edges so disks crossing the box are drawn whole
-    shifts = [(sx * lx, sy * ly) for sx in (-1, 0, 1) for sy in (-1, 0, 1)]
-    for sx, sy in shifts:
-        ax.add_collection(
-            EllipseCollection(
-                2 * rad,
-                2 * rad,
-                0,
-                units="xy",
-                offsets=pos + np.array([sx, sy]),
-                offset_transform=ax.transData,
-                facecolors=colors,
-                edgecolors="k",
-                linewidths=0.3,
-                alpha=0.6,
+    for sx in (-1, 0, 1):
+        for sy in (-1, 0, 1):
+            ax.add_collection(
+                EllipseCollection(
+                    2 * rad,
+                    2 * rad,
+                    0,
+                    units="xy",
+                    offsets=pos + np.array([sx * lx, sy * ly]),
+                    offset_transform=ax.transData,
+                    facecolors=colors,
+                    edgecolors="k",
+                    linewidths=0.3,
+                    alpha=0.6,
+                )
             )
-        )
     d = minimum_image(pos[packing.contact_j] - pos[packing.contact_i], packing.box_length)
     seg = np.stack([pos[packing.contact_i], pos[packing.contact_i] + d], axis=1)
     ax.add_collection(LineCollection(seg, colors="tab:red", linewidths=0.8))
@@ -55,21 +62,4 @@ def plot_packing(packing: Packing, path: str | os.PathLike, *, dpi: int = 150) -
         fontsize=9,
     )
     ax.legend(loc="upper right", fontsize=7)
-    return save_figure(fig, path, dpi=dpi)
-
-
-def save_figure(fig, path: str | os.PathLike, *, dpi: int = 150) -> Path:
-    """Save a matplotlib figure as PNG atomically (temporary file renamed into place)
-    and close it."""
-    import matplotlib.pyplot as plt
-
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.png")
-    try:
-        fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
-        os.replace(tmp, path)
-    finally:
-        plt.close(fig)
-        tmp.unlink(missing_ok=True)
-    return path
+    return ax

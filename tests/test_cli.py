@@ -5,7 +5,7 @@ import numpy as np
 import xarray as xr
 
 from packings import generate_packing, write_packing
-from packings.cli import main
+from transmissibility.cli import main
 
 
 def test_generate_and_inspect(tmp_path, capsys):
@@ -28,7 +28,7 @@ def test_bad_file_is_a_one_line_error(tmp_path, capsys):
 
 
 def test_demo_writes_packing_modes_figures_and_summary(tmp_path):
-    assert main(["demo", "--out", str(tmp_path), "--n", "64"]) == 0
+    assert main(["demo", "--out", str(tmp_path), "--n", "64", "--no-study"]) == 0
     for name in ("packing.nc", "packing.png", "summary.json", "modes.nc", "spectrum.nc"):
         assert (tmp_path / name).stat().st_size > 0
     for name in (
@@ -88,26 +88,34 @@ def test_spectrum_command_both(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "strips:" in text and "direct:" in text
     ds = xr.open_dataset(out, engine="h5netcdf")
-    assert ds["exponent"].dims == ("exponent_index",)
+    assert ds["kappa"].dims == ("rank",)
     for key in (
         "method",
         "width",
         "depth",
-        "layer",
+        "end_layer",
+        "shared_layer",
         "strip_width",
-        "n_finite_modes",
+        "n_free_modes",
+        "n_finite",
+        "n_vanishing_left",
+        "n_vanishing_right",
         "precision_floor",
     ):
         assert key in ds.attrs
-    # strips and direct agree where the direct values are trustworthy
-    assert np.nanmax(np.abs(ds["difference"].values)) < 1e-6
+    assert ds.sizes["rank"] + ds.attrs["n_finite"] == ds.attrs["n_free_modes"]
+    # strips and direct agree where the direct values are trustworthy, paired in
+    # the window below the direct floor (NaN beyond it)
+    paired = np.isfinite(ds["direct_kappa"].values)
+    assert paired.sum() >= 5
+    assert np.max(np.abs(ds["difference"].values[paired])) < 1e-6
     ds.close()
     assert (tmp_path / "spectrum_table.csv").read_text().startswith("p,")
 
 
 def test_spectrum_rejects_a_thin_layer(tmp_path, capsys):
     path = _packing_file(tmp_path)
-    argv = ["spectrum", str(path), "--out", str(tmp_path / "s.nc"), "--layer", "0.5"]
+    argv = ["spectrum", str(path), "--out", str(tmp_path / "s.nc"), "--shared-layer", "0.5"]
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "longest contact" in err

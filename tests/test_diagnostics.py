@@ -12,7 +12,9 @@ from packings.diagnostics import (
     frequency_density,
     inverse_participation_ratio,
     mode_frequencies,
-    plot_diagnostics,
+    plot_compression_scaling,
+    plot_frequency_density,
+    plot_single_bond_ipr,
     single_bond_ipr,
 )
 from packings.rigidity import SingularNetworkError
@@ -219,21 +221,25 @@ def test_dense_limit_names_the_size():
 # ---------------------------------------------------------------- figures
 
 
-def test_plot_diagnostics_writes_pngs(packings_by_kind, compressed, tmp_path):
+def test_diagnostic_plots_draw_on_given_axes(packings_by_kind, compressed):
+    """Each plot draws on the Axes it is given and returns it (no files, no backend
+    switch): the density as one step histogram over [0, max omega], the IPR
+    histogram with its median line, the compression points with the fit."""
+    import matplotlib.pyplot as plt
+
     p = packings_by_kind("slp", "jammed")
-    out = tmp_path / "fig"
-    paths = plot_diagnostics(
-        out_dir=out,
-        frequencies=mode_frequencies(p),
-        ipr=single_bond_ipr(p),
-        compression=compressed,
-    )
-    assert [q.name for q in paths] == [
-        "frequency_density.png",
-        "single_bond_ipr.png",
-        "compression_scaling.png",
-    ]
-    for q in paths:
-        assert q.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert sorted(q.name for q in out.iterdir()) == sorted(q.name for q in paths)
-    assert plot_diagnostics(out_dir=out) == []
+    omega = mode_frequencies(p)
+    fig, axes = plt.subplots(1, 3)
+    try:
+        assert plot_frequency_density(omega, bins=20, ax=axes[0]) is axes[0]
+        (stairs,) = axes[0].patches
+        assert np.isclose(stairs.get_data().edges[-1], omega.max())
+        ipr = single_bond_ipr(p)
+        assert plot_single_bond_ipr(ipr, ax=axes[1]) is axes[1]
+        assert np.isclose(axes[1].lines[0].get_xdata()[0], np.median(ipr.scaled))
+        assert plot_compression_scaling(compressed, ax=axes[2]) is axes[2]
+        x, y = axes[2].lines[0].get_data()
+        np.testing.assert_array_equal(x, compressed.delta_phi[compressed.fitted])
+        np.testing.assert_array_equal(y, compressed.delta_z[compressed.fitted])
+    finally:
+        plt.close(fig)

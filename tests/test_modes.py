@@ -49,7 +49,7 @@ def test_cut_removes_exactly_the_crossing_contacts(cuts, convention):
     end = p.position[i, 0] + d
     crossing = np.flatnonzero((end < 0) | (end >= lx))
     np.testing.assert_array_equal(cut.cut, crossing)
-    assert cut.m > 0
+    assert cut.n_cut > 0
     assert len(cut.cut) + len(cut.kept) == p.n_contacts
 
 
@@ -67,7 +67,7 @@ def test_sparse_and_dense_zero_modes_agree(cuts, convention):
     zs = zero_modes(cut, method="sparse")
     zd = zero_modes(cut, method="dense")
     # exact counts: m (paper) or m - 1 (jammed: the cut destroys the self-stress)
-    assert zs.n_modes == zd.n_modes == cut.m - (1 if convention == "jammed" else 0)
+    assert zs.n_modes == zd.n_modes == cut.n_cut - (1 if convention == "jammed" else 0)
     assert zd.n_self_stress == 0
     # the dense count was decided by a clear gap (roundoff threshold vs. the
     # smallest non-zero singular value)
@@ -114,7 +114,7 @@ def test_pessimistic_basis_construction(cuts):
     # that remained at its step has a smaller intensity on its side, i.e. its
     # intensity is the smallest eigenvalue of that space's side Gram matrix
     # (eigenvalues of O(1) matrices: roundoff ~1e-15, tested at 1e-12)
-    left, right = cut.side_particles(2 * cut.m)
+    left, right = cut.side_particles(2 * cut.n_cut)
     rows = {"L": dof_indices(left), "R": dof_indices(right)}
     own = {"L": b.intensity_left, "R": b.intensity_right}
     for step in range(n):
@@ -180,13 +180,16 @@ def test_transmission_spectrum_sparse_equals_dense(cuts, convention):
     cut = cuts[convention]
     zs, zd = zero_modes(cut), zero_modes(cut, method="dense")
     s1, s2 = transmission_spectrum(cut, zs), transmission_spectrum(cut, zd)
-    assert len(s1.rate) == zs.n_modes
-    assert np.all(np.diff(s1.rate) <= 0)
-    ok = np.abs(s1.rate) < min(s1.precision_floor, s2.precision_floor)
+    assert len(s1.kappa) == zs.n_modes
+    assert np.all(np.diff(s1.kappa) <= 0)
+    ok = np.abs(s1.kappa) < min(s1.precision_floor, s2.precision_floor)
     assert ok.sum() >= zs.n_modes // 2
     # a rate ln(c/s)/d inherits the modes' relative error eps*cond over d
     tol = 1e3 * EPS * max(zs.cond, zd.cond) / s1.distance
-    np.testing.assert_allclose(s1.rate[ok], s2.rate[ok], atol=tol, rtol=1e-6)
+    np.testing.assert_allclose(s1.kappa[ok], s2.kappa[ok], atol=tol, rtol=1e-6)
+    # the partition does not depend on the zero-mode path
+    for attr in ("n_finite", "n_vanishing_left", "n_vanishing_right", "n_sliding"):
+        assert getattr(s1, attr) == getattr(s2, attr), attr
 
 
 def test_modes_file_schema_round_trip(cuts, tmp_path):
@@ -201,13 +204,13 @@ def test_modes_file_schema_round_trip(cuts, tmp_path):
         "intensity_right": ("p",),
         "finite": ("p",),
         "kappa": ("p",),
-        "transmission_rate": ("mode",),
+        "transmission_kappa": ("mode",),
         "projection": ("particle",),
     }.items():
         assert back[name].dims == dims
     for key in ("cut_x", "n_cut", "n_self_stress", "width", "depth", "chi", "chi_stderr"):
         assert key in back.attrs
-    assert "precision_floor" in back["transmission_rate"].attrs
+    assert "precision_floor" in back["transmission_kappa"].attrs
     assert np.all(back["zero_mode"].values[:, res.cut.packing.rattler] == 0)
     xr.testing.assert_identical(back.load(), ds)
     back.close()

@@ -1,4 +1,5 @@
-"""The strip argument (issue 4): exactness, stability, invariants, the QR routine, bad input."""
+"""The strip product: exactness, stability, the partition of the free modes, invariants,
+the QR routine, bad input."""
 
 import dataclasses
 import json
@@ -8,8 +9,14 @@ import numpy as np
 import pytest
 
 from packings import read_packing
-from transfer import ZeroModeError, cut_packing, zero_modes
-from transfer.exponents import compare_exponents, direct_exponents, strip_exponents
+from transfer import (
+    ZeroModeError,
+    compare_decay_rates,
+    cut_packing,
+    direct_decay_rates,
+    strip_decay_rates,
+    zero_modes,
+)
 from transfer.lyapunov import lyapunov_spectrum
 from transfer.strips import StripError, longest_contact, slice_strips, strip_spectrum
 
@@ -24,32 +31,31 @@ def cuts(packings_by_kind):
 
 
 def _tolerance(direct):
-    """Direct exponents carry eps*cond*exp(|e| d)/d of rounding; the strips'
-    end problem is exact to far below that. A factor 100 covers the estimate's
-    constant."""
-    good = np.abs(direct.exponent) < direct.precision_floor
-    return 100 * direct.exponent_error[good] + 1e-12
+    """Direct rates carry eps*cond*exp(|kappa| d)/d of rounding (kappa_rounding);
+    the strips' end problem is exact to far below that. A factor 100 covers the
+    estimate's constant."""
+    return 100 * direct.kappa_rounding + 1e-12
 
 
 @pytest.mark.parametrize("convention", ["jammed", "paper"])
 def test_strips_equal_the_direct_spectrum(cuts, convention):
     cut = cuts[convention]
-    s = strip_exponents(cut)
-    d = direct_exponents(cut)
-    diff = compare_exponents(s, d)
+    s = strip_decay_rates(cut)
+    d = direct_decay_rates(cut)
+    diff = compare_decay_rates(s, d)
     assert len(diff) >= 5
     assert np.all(np.abs(diff) <= _tolerance(d))
-    assert np.all(np.diff(s.exponent) <= 0)
+    assert np.all(np.diff(s.kappa) <= 0)
 
 
 def test_strips_do_not_depend_on_the_slicing(cuts):
     """Exact composition: the strip width and the shared-layer thickness change
     nothing beyond rounding (the end layers are fixed)."""
     cut = cuts["paper"]
-    ref = strip_exponents(cut).exponent
+    ref = strip_decay_rates(cut).kappa
     ell = longest_contact(cut)
-    for kwargs in ({"strip_width": 10.0}, {"strip_width": 15.0}, {"overlap": ell + 2.0}):
-        other = strip_exponents(cut, **kwargs).exponent
+    for kwargs in ({"strip_width": 10.0}, {"strip_width": 15.0}, {"shared_layer": ell + 2.0}):
+        other = strip_decay_rates(cut, **kwargs).kappa
         np.testing.assert_allclose(other, ref, rtol=1e-9, atol=1e-12)
 
 
@@ -59,43 +65,82 @@ def test_mirrored_system_negates_the_spectrum(cuts):
     mirrored = p.position.copy()
     mirrored[:, 0] = np.mod(-mirrored[:, 0], p.box_length[0])
     q = dataclasses.replace(p, position=mirrored)
-    a = strip_exponents(cut).exponent
-    b = strip_exponents(cut_packing(q)).exponent
-    np.testing.assert_allclose(b, -a[::-1], rtol=1e-8, atol=1e-10)
+    a = strip_decay_rates(cut)
+    b = strip_decay_rates(cut_packing(q))
+    np.testing.assert_allclose(b.kappa, -a.kappa[::-1], rtol=1e-8, atol=1e-10)
+    # mirroring swaps the faces a mode vanishes on
+    assert (b.n_vanishing_left, b.n_vanishing_right) == (a.n_vanishing_right, a.n_vanishing_left)
 
 
-def test_mode_count_adds_up(cuts):
-    """Every free mode is accounted for: exponents (plus the two removed
-    translation directions) or deflated finite modes."""
-    cut = cuts["jammed"]
-    s = strip_spectrum(cut)
-    n_free = zero_modes(cut).n_modes
-    n_end = n_free + 2  # the end relation holds every free mode and the translations
-    assert len(s.exponent) <= n_end - 2
-    assert s.n_dying + (s.n_born - s.n_interior) <= n_end
-    # each layer carries at most the n + 2 global modes
-    assert max(s.layer_dims) <= n_end
+REFERENCES = json.loads((DATA / "references.json").read_text())
 
 
-def test_stable_against_a_120_digit_reference():
-    """Depth six widths. The 120-digit direct computation (tests/data) agrees
-    with the double-precision strips to 1e-6 relative or better for every
-    exponent; the double-precision direct method reports finite numbers where
-    the reference (and the strips) find modes that never reach the far face."""
-    ref = json.loads((DATA / "deep_reference.json").read_text())
-    cut = cut_packing(read_packing(DATA / ref["packing"]))
+@pytest.mark.parametrize("name", sorted(REFERENCES["packings"]))
+@pytest.mark.parametrize("quotient", ["translations", "finite"])
+def test_partition_and_rates_equal_the_high_precision_reference(name, quotient):
+    """On every reference packing (tests/data, 100-digit direct method) both
+    methods partition the free modes exactly as the reference does: the same
+    number of transmitting and finite modes, of modes vanishing on each face and
+    of rigid slidings; n_free = n_transmitting + n_finite. Their rates equal the
+    reference's within the direct method's own rounding bound
+    eps cond exp(|kappa| d)/d (the strips are measured to be ~1e-13 relative)."""
+    ref = REFERENCES["packings"][name]
+    key = "kappa" if quotient == "translations" else "kappa_quotient_finite"
+    kappa = np.array([float(v) for v in ref[key]])
+    cut = cut_packing(read_packing(DATA / name))
+    direct = direct_decay_rates(cut, quotient=quotient)
+    bound = direct.kappa_rounding
+    for spec in (strip_decay_rates(cut, quotient=quotient), direct):
+        counts = (
+            spec.n_free_modes,
+            spec.n_vanishing_left,
+            spec.n_vanishing_right,
+            spec.n_sliding,
+        )
+        assert counts == (
+            ref["n_free_modes"],
+            ref["n_vanishing_left"],
+            ref["n_vanishing_right"],
+            ref["n_sliding"],
+        ), spec.method
+        assert spec.n_transmitting == len(kappa), spec.method
+        assert spec.n_transmitting + spec.n_finite == spec.n_free_modes
+        if quotient == "translations":
+            assert spec.n_finite == ref["n_finite"], spec.method
+        assert np.all(np.abs(spec.kappa - kappa) <= bound), spec.method
+
+
+def test_deep_system_is_exact_where_double_direct_is_not():
+    """Depth six widths: the double strips equal the 100-digit reference
+    (rates to 1e-12 relative), while the double direct method's transmission
+    spectrum has values at its precision floor for the modes the reference finds
+    zero on one face to 80 digits (finite modes, not fast exponentials)."""
+    from transfer import transmission_spectrum
+
+    ref = REFERENCES["packings"]["deep_packing.nc"]
+    cut = cut_packing(read_packing(DATA / "deep_packing.nc"))
     assert cut.depth / cut.width > 5.5
-    r = np.array([float(v) for v in ref["exponent"]])
-    # the reference caps a vanishing layer amplitude at 1e-95: |r| at that cap is a finite mode
-    cap = np.log(1e95) / (cut.depth - ref["layer"])
-    finite = np.abs(r) > 0.99 * cap
-    s = strip_exponents(cut)
-    np.testing.assert_allclose(s.exponent, r[~finite], rtol=1e-6)
-    d = direct_exponents(cut)
-    assert np.count_nonzero(finite) > 0
-    # direct: its values for those modes are finite numbers, off by orders of magnitude
-    assert np.all(np.abs(d.exponent[[0, -1]]) < 0.5 * cap)
-    assert np.all(np.abs(d.exponent[[0, -1]]) >= d.precision_floor)
+    kappa = np.array([float(v) for v in ref["kappa"]])
+    s = strip_decay_rates(cut)
+    np.testing.assert_allclose(s.kappa, kappa, rtol=1e-12)
+    raw = transmission_spectrum(cut, zero_modes(cut))
+    beyond = ~raw.trusted
+    assert np.count_nonzero(beyond) == ref["n_finite"] > 0
+    # the double direct method reports finite numbers there, near its floor
+    assert np.all(np.isfinite(raw.kappa[beyond]))
+    assert np.all(np.abs(raw.kappa[beyond]) < 2 * raw.precision_floor)
+
+
+def test_translation_paired_modes_transmit_in_the_convention():
+    """A mode that vanishes on a face but has a non-zero mean on the other end
+    layer is transmitting (its representative orthogonal to the translations
+    moves the far layer uniformly): on the aspect-3 reference packings the
+    modes that vanish outnumber the finite ones, by at most two per face."""
+    for name in ("aspect3_jammed.nc", "aspect3_paper.nc", "square_jammed.nc"):
+        ref = REFERENCES["packings"][name]
+        s = strip_decay_rates(cut_packing(read_packing(DATA / name)))
+        assert 0 < s.n_paired <= 4
+        assert s.n_paired == s.n_vanishing - ref["n_finite"]
 
 
 def test_lorenz_spectrum():
@@ -140,7 +185,7 @@ def test_bad_slicing_is_refused(cuts):
     cut = cuts["jammed"]
     ell = longest_contact(cut)
     with pytest.raises(StripError, match="not thicker than the longest contact"):
-        slice_strips(cut, overlap=0.9 * ell)
+        slice_strips(cut, shared_layer=0.9 * ell)
     with pytest.raises(StripError, match="larger than the depth"):
         slice_strips(cut, strip_width=2 * cut.depth)
 
@@ -173,7 +218,7 @@ def test_cut_position_changes_nothing_beyond_ensemble_noise(packings_by_kind):
         p = packings_by_kind("slp", "jammed", n=256, seed=seed)
         for which, x in enumerate((0.0, 0.5 * p.box_length[0])):
             cut = cut_packing(p, cut_x=x)
-            e = strip_exponents(cut).exponent * cut.width
+            e = strip_decay_rates(cut).kappa * cut.width
             fast[which].append(e[0])
             slow[which].append(e[-1])
     for series in (fast, slow):
@@ -195,12 +240,18 @@ def test_strips_equal_direct_in_both_orientations(packings_by_kind, seed):
     problem can no longer resolve every direction of the end relation. Seed 0
     mirrored used to give exponents off by up to 20 % while its precision floor
     called them sound. The strips must agree with the direct method in both
-    orientations."""
+    orientations, with the same partition of the free modes."""
     for convention in ("jammed", "paper"):
         p = packings_by_kind("slp", convention, n=256, seed=seed)
         for q in (p, _mirrored(p)):
             cut = cut_packing(q)
-            d = direct_exponents(cut)
-            diff = compare_exponents(strip_exponents(cut), d)
+            d = direct_decay_rates(cut)
+            s = strip_decay_rates(cut)
+            diff = compare_decay_rates(s, d)
             assert len(diff) >= 5
             assert np.all(np.abs(diff) <= _tolerance(d)), (convention, q is p)
+            assert (s.n_finite, s.n_vanishing, s.n_sliding) == (
+                d.n_finite,
+                d.n_vanishing,
+                d.n_sliding,
+            ), (convention, q is p)

@@ -32,7 +32,6 @@ from theory import (
     projection_function,
     projection_midline,
     projection_midline_limit,
-    run_theory_cli,
     signal_capacity,
     strip_transmission,
     theory_table,
@@ -472,12 +471,16 @@ def test_reference_csv_errors(tmp_path, text, message):
     assert msg.startswith(f"{path}:")
 
 
-def test_run_theory_cli(tmp_path):
+def test_run_theory_writes_figure_and_table(tmp_path):
+    from transmissibility.cli import run_theory
+
     ref = write_reference_csv(
         tmp_path / "in" / "mid.csv",
         MidlineData(np.array([100.0, 400.0]), np.array([0.7, 0.4]), label="ex", source="test"),
     )
-    text = run_theory_cli([9, 17, 33, 91], 0.6, tmp_path / "out", reference_csv=ref)
+    text = run_theory(
+        m_values=[9, 17, 33, 91], a=0.6, out_dir=tmp_path / "out", reference_csv=[ref]
+    )
     assert (tmp_path / "out" / "fig_theory.png").stat().st_size > 10_000
     lines = (tmp_path / "out" / "theory_table.csv").read_text().splitlines()
     assert lines[0].startswith("m,N,f0_times_W")

@@ -12,21 +12,22 @@ path); the rest is numeric::
     signal_capacity, elastic_capacity, mode_capacity, precision_needed
                                           -- PHYSICS.md section 6
     fit_projection, compare_a_chi         -- a from a profile against chi W
-    theory_table, plot_theory, run_theory_cli -- the figure and table of
-                                             ``transmissibility theory``
+    theory_table, format_theory_table, theory_table_csv, plot_theory
+                                          -- the table and figure of ``transmissibility theory``
     load_reference_csv, write_reference_csv -- external reference data (format
                                              in theory.reference)
 """
 
 from .capacity import elastic_capacity, mode_capacity, precision_needed, signal_capacity
-from .cli import run_theory_cli
 from .compare import (
     AChiComparison,
     ProjectionFit,
     TheoryRow,
     compare_a_chi,
     fit_projection,
+    format_theory_table,
     theory_table,
+    theory_table_csv,
 )
 from .elastic import (
     StripTransmission,
@@ -72,6 +73,7 @@ __all__ = [
     "elastic_rates",
     "elastic_slope",
     "fit_projection",
+    "format_theory_table",
     "load_reference_csv",
     "midline_local_exponent",
     "midline_secant_exponent",
@@ -82,9 +84,9 @@ __all__ = [
     "projection_function",
     "projection_midline",
     "projection_midline_limit",
-    "run_theory_cli",
     "signal_capacity",
     "strip_transmission",
     "theory_table",
+    "theory_table_csv",
     "write_reference_csv",
 ]

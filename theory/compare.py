@@ -21,8 +21,10 @@ import numpy as np
 from .projection import (
     A_PAPER,
     midline_local_exponent,
+    midline_secant_exponent,
     projection_function,
     projection_midline,
+    projection_midline_limit,
 )
 
 __all__ = [
@@ -31,7 +33,9 @@ __all__ = [
     "TheoryRow",
     "compare_a_chi",
     "fit_projection",
+    "format_theory_table",
     "theory_table",
+    "theory_table_csv",
 ]
 
 # Gauss-Legendre nodes per bin for bin averages: exact for polynomials of degree
@@ -255,3 +259,34 @@ def theory_table(m_values, *, a: float = A_PAPER) -> list[TheoryRow]:
             TheoryRow(int(m), int(m) ** 2, f0, int(m) * f0, midline_local_exponent(m, a=a))
         )
     return rows
+
+
+def format_theory_table(rows, *, a: float = A_PAPER) -> str:
+    """The rows of :func:`theory_table` as aligned text, with the large-m limit of
+    ``m f(0) W`` and the mean exponent over the range of ``m``."""
+    lines = [f"projection function at the mid-line, a = {a:g}"]
+    lines.append(f"{'m':>6} {'N':>9} {'f(0) W':>12} {'m f(0) W':>12} {'dlnf0/dlnN':>11}")
+    for r in rows:
+        lines.append(
+            f"{r.m:>6d} {r.N:>9d} {r.f0_W:>12.6f} {r.m_f0_W:>12.6f} {r.local_exponent:>11.4f}"
+        )
+    lines.append(
+        f"m f(0) W -> {projection_midline_limit(a=a):.10g} (odd m), "
+        f"{projection_midline_limit(a=a, parity='even'):.10g} (even m); "
+        f"continuum pi^2/(2a) = {math.pi**2 / (2 * a):.10g}"
+    )
+    ms = sorted(r.m for r in rows)
+    if len(ms) >= 2 and ms[0] < ms[-1]:
+        lines.append(
+            f"mean exponent over N = {ms[0] ** 2}..{ms[-1] ** 2}: "
+            f"{midline_secant_exponent(ms[0], ms[-1], a=a):.4f} (asymptote -0.5)"
+        )
+    return "\n".join(lines)
+
+
+def theory_table_csv(rows, *, a: float = A_PAPER) -> str:
+    """The rows of :func:`theory_table` as CSV, one per m
+    (``m,N,f0_times_W,m_f0_times_W,local_exponent,a``)."""
+    return "m,N,f0_times_W,m_f0_times_W,local_exponent,a\n" + "".join(
+        f"{r.m},{r.N},{r.f0_W!r},{r.m_f0_W!r},{r.local_exponent!r},{a!r}\n" for r in rows
+    )

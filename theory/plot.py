@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import os
 from collections.abc import Sequence
-from pathlib import Path
 
 import numpy as np
 
@@ -38,20 +36,17 @@ def _tangent_m(a: float) -> float:
 
 
 def plot_theory(
-    path: str | os.PathLike,
     *,
     m_values: Sequence[int] = M_PAPER,
     a: float = A_PAPER,
     profiles: Sequence[ProfileData] = (),
     midlines: Sequence[MidlineData] = (),
-    dpi: int = 150,
-) -> Path:
+    ax=None,
+):
     """Theory curves ``f(x) W`` against ``x/W``, data beside them, and the mid-line inset.
 
     Parameters
     ----------
-    path : path-like
-        PNG written atomically (:func:`packings.plot.save_figure`).
     m_values : sequence of int
         Mode counts of the theory curves (the paper's 9, 17, 33, 91).
     a : float
@@ -59,21 +54,18 @@ def plot_theory(
         Measured or reference profiles, drawn as markers.
     midlines : sequence of MidlineData
         Measured or reference ``f(0) W`` against ``N``, drawn in the inset.
-    dpi : int
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (default: a new figure); the inset is placed inside it.
 
     Returns
     -------
-    Path
+    matplotlib.axes.Axes
+        The main axes (the inset is its child).
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    # here, not at the top: packings pulls in the LP stack, which theory never needs
-    from packings.plot import save_figure
-
-    fig, ax = plt.subplots(figsize=(7.0, 5.0))
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7.0, 5.0))
     xs = np.linspace(-0.5, 0.5, 801)
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for i, m in enumerate(m_values):
@@ -135,4 +127,4 @@ def plot_theory(
     ins.set_ylabel("f(0) W", fontsize=7)
     ins.tick_params(labelsize=6)
     ins.legend(fontsize=5.5, loc="upper right")
-    return save_figure(fig, path, dpi=dpi)
+    return ax

@@ -1,36 +1,60 @@
 """Transfer analysis of the cut packing: free modes, the pessimistic basis, decay spectra.
 
-The direct method (issue 3), each step callable on its own::
+The direct method, each step callable on its own::
 
     cut_packing          -- delete the contacts crossing x = X; CutSystem
     zero_modes           -- orthonormal free modes (sparse LU + QR, or dense SVD)
     pessimistic_basis    -- the paper's basis, labels p, side intensities
     fit_decay, fit_line  -- finite modes, kappa_p, chi and kappa_0
+    side_decay_rates     -- kappa_p from the side intensities alone
     transmission_spectrum-- basis-free decay rates from the end layers
     projection, projection_profile -- f_i and f(x)
     analyze_modes, modes_dataset   -- all of it, and the modes.nc dataset
+    chi_estimates, fit_rank_slope  -- chi by every estimator
 
-The strip argument (issue 4)::
+The strip argument::
 
     slice_strips, strip_relation, strip_spectrum -- strips, one strip's relation, the product
-    strip_exponents, direct_exponents, spectrum_dataset -- both methods and spectrum.nc
+    strip_decay_rates, direct_decay_rates, decay_rates -- both methods as DecaySpectrum
+    pair_decay_rates, compare_decay_rates, spectrum_dataset -- side by side, spectrum.nc
     lyapunov_spectrum, qr_positive -- Benettin's QR method on its own
+
+Every spectrum is reported as decay rates kappa (1/length, descending) with the
+paper's sign: kappa > 0 for modes that decay from left to right.
 """
 
-from .analysis import ModeAnalysis, analyze_modes, chi_fit, modes_dataset
-from .basis import PessimisticBasis, pessimistic_basis, side_intensity
+from .analysis import (
+    CHI_ESTIMATORS,
+    ModeAnalysis,
+    analyze_modes,
+    chi_estimates,
+    chi_fit,
+    modes_dataset,
+)
+from .basis import PessimisticBasis, pessimistic_basis, side_decay_rates, side_intensity
 from .cut import CutError, CutSystem, cut_packing
 from .exponents import (
-    Exponents,
-    compare_exponents,
-    direct_exponents,
+    DecaySpectrum,
+    compare_decay_rates,
+    decay_rates,
+    direct_decay_rates,
+    pair_decay_rates,
     spectrum_dataset,
-    strip_exponents,
+    strip_decay_rates,
 )
-from .fits import FINITE_FLOOR, DecayFit, LineFit, fit_decay, fit_line
+from .fits import (
+    FINITE_FLOOR,
+    DecayFit,
+    LineFit,
+    fit_decay,
+    fit_line,
+    fit_rank_slope,
+    rank_labels,
+    scaled_p_max,
+)
 from .lyapunov import lyapunov_spectrum, qr_positive
 from .projection import ProjectionProfile, projection, projection_profile
-from .spectrum import TransmissionSpectrum, transmission_spectrum
+from .spectrum import END_LAYER, TransmissionSpectrum, transmission_spectrum
 from .strips import (
     StripError,
     StripSlicing,
@@ -43,11 +67,13 @@ from .strips import (
 from .zero_modes import ZeroModeError, ZeroModes, translations, zero_modes
 
 __all__ = [
+    "CHI_ESTIMATORS",
+    "END_LAYER",
     "FINITE_FLOOR",
     "CutError",
     "CutSystem",
     "DecayFit",
-    "Exponents",
+    "DecaySpectrum",
     "LineFit",
     "ModeAnalysis",
     "PessimisticBasis",
@@ -59,23 +85,30 @@ __all__ = [
     "ZeroModeError",
     "ZeroModes",
     "analyze_modes",
+    "chi_estimates",
     "chi_fit",
-    "compare_exponents",
+    "compare_decay_rates",
     "cut_packing",
-    "direct_exponents",
+    "decay_rates",
+    "direct_decay_rates",
     "fit_decay",
     "fit_line",
+    "fit_rank_slope",
     "longest_contact",
     "lyapunov_spectrum",
     "modes_dataset",
+    "pair_decay_rates",
     "pessimistic_basis",
     "projection",
     "projection_profile",
     "qr_positive",
+    "rank_labels",
+    "scaled_p_max",
+    "side_decay_rates",
     "side_intensity",
     "slice_strips",
     "spectrum_dataset",
-    "strip_exponents",
+    "strip_decay_rates",
     "strip_relation",
     "strip_spectrum",
     "translations",

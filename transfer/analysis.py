@@ -15,14 +15,21 @@ import xarray as xr
 from packings import Packing
 from packings.provenance import provenance
 
-from .basis import PessimisticBasis, pessimistic_basis
+from .basis import PessimisticBasis, pessimistic_basis, side_decay_rates
 from .cut import CutSystem, cut_packing
-from .fits import DecayFit, LineFit, fit_decay, fit_line
+from .fits import DecayFit, LineFit, fit_decay, fit_line, fit_rank_slope, scaled_p_max
 from .projection import ProjectionProfile, projection, projection_profile
-from .spectrum import TransmissionSpectrum, transmission_spectrum
+from .spectrum import END_LAYER, TransmissionSpectrum, transmission_spectrum
 from .zero_modes import ZeroModes, zero_modes
 
-__all__ = ["ModeAnalysis", "analyze_modes", "chi_fit", "modes_dataset"]
+__all__ = [
+    "CHI_ESTIMATORS",
+    "ModeAnalysis",
+    "analyze_modes",
+    "chi_estimates",
+    "chi_fit",
+    "modes_dataset",
+]
 
 # chi and kappa_0 are fitted over |p| <= P_FIT, where kappa is linear in p
 # (PHYSICS.md section 3: "near p = 0").
@@ -44,13 +51,50 @@ class ModeAnalysis:
     p_max: int = P_FIT
 
 
-def chi_fit(p: np.ndarray, decay: DecayFit, *, p_max: int = P_FIT) -> LineFit | None:
+def chi_fit(
+    p: np.ndarray, decay: DecayFit, *, p_max: int = P_FIT, kappa: np.ndarray | None = None
+) -> LineFit | None:
     """``kappa = chi p + kappa_0`` over the exponential modes with ``|p| <= p_max``
-    (``None`` if fewer than three such modes)."""
-    ok = ~decay.finite & (np.abs(p) <= p_max) & np.isfinite(decay.kappa)
+    (``None`` if fewer than three such modes).
+
+    ``kappa`` (shape (n,)) replaces the least-squares rates of ``decay`` (for
+    example the side-intensity rates); ``decay`` still says which modes are finite.
+    """
+    kappa = decay.kappa if kappa is None else np.asarray(kappa, dtype=float)
+    ok = ~decay.finite & (np.abs(p) <= p_max) & np.isfinite(kappa)
     if np.count_nonzero(ok) < 3:
         return None
-    return fit_line(p[ok], decay.kappa[ok])
+    return fit_line(p[ok], kappa[ok])
+
+
+# Estimators of chi on one packing (chi_estimates), by the name a study stores:
+CHI_ESTIMATORS = {
+    "fit": "least-squares kappa_p of the pessimistic basis, |p| <= 5 (the paper's)",
+    "fit_scaled": "least-squares kappa_p of the pessimistic basis, |p| <= n/8",
+    "side": "kappa_p from the side intensities, ln(I_L/I_R)/(2 Delta), |p| <= 5",
+    "direct_spectrum": "slope of the sorted transmission spectrum at zero, |p| <= 5",
+}
+
+
+def chi_estimates(res: ModeAnalysis) -> dict[str, LineFit | None]:
+    """chi by every estimator the analysis allows (:data:`CHI_ESTIMATORS`).
+
+    The basis estimators need ``res.basis``; the spectrum estimator needs
+    ``res.spectrum`` (its rates below the precision floor, rank-labelled from
+    the slowest). Estimators whose input was skipped are absent; ``None`` means
+    too few modes in the window.
+    """
+    out: dict[str, LineFit | None] = {}
+    if res.basis is not None:
+        p, dec = res.basis.p, res.decay
+        n = res.zero.n_modes
+        out["fit"] = chi_fit(p, dec, p_max=P_FIT)
+        out["fit_scaled"] = chi_fit(p, dec, p_max=scaled_p_max(n))
+        out["side"] = chi_fit(p, dec, p_max=P_FIT, kappa=side_decay_rates(res.cut, res.basis))
+    if res.spectrum is not None:
+        spec = res.spectrum
+        out["direct_spectrum"] = fit_rank_slope(spec.kappa[spec.trusted], p_max=P_FIT)
+    return out
 
 
 def analyze_modes(
@@ -60,7 +104,7 @@ def analyze_modes(
     method: str = "sparse",
     basis: bool = True,
     spectrum: bool = True,
-    layer: float = 3.0,
+    end_layer: float = END_LAYER,
     p_max: int = P_FIT,
     fit_all: bool = True,
     bin_width: float = 2.0,
@@ -79,8 +123,8 @@ def analyze_modes(
         Build the pessimistic basis and fit its decay rates.
     spectrum : bool
         Compute the transmission spectrum.
-    layer : float
-        Layer thickness of the transmission spectrum.
+    end_layer : float
+        End-layer thickness of the transmission spectrum.
     p_max : int
         Range ``|p| <= p_max`` of the chi fit.
     fit_all : bool
@@ -99,9 +143,9 @@ def analyze_modes(
     if basis:
         pb = pessimistic_basis(cut, zero)
         which = None if fit_all else np.abs(pb.p) <= p_max
-        decay = fit_decay(cut.x[cut.particles], pb.modes, min_zero=2 * cut.m, which=which)
+        decay = fit_decay(cut.x[cut.particles], pb.modes, min_zero=2 * cut.n_cut, which=which)
         chi = chi_fit(pb.p, decay, p_max=p_max)
-    spec = transmission_spectrum(cut, zero, layer=layer) if spectrum else None
+    spec = transmission_spectrum(cut, zero, end_layer=end_layer) if spectrum else None
     f = projection(zero.Z)
     prof = projection_profile(cut, f, bin_width=bin_width)
     return ModeAnalysis(cut, zero, pb, decay, chi, spec, f, prof, p_max)
@@ -143,7 +187,7 @@ def modes_dataset(result: ModeAnalysis, *, call: str | None = None) -> xr.Datase
             kappa_stderr=(("p",), d.kappa_stderr),
         )
     if result.spectrum is not None:
-        data["transmission_rate"] = (("mode",), result.spectrum.rate)
+        data["transmission_kappa"] = (("mode",), result.spectrum.kappa)
     ds = xr.Dataset(data, coords=coords)
     units = {"units": "1 / largest radius"}
     ds["zero_mode"].attrs = {"long_name": "orthonormal free modes, orthogonal to translations"}
@@ -164,21 +208,30 @@ def modes_dataset(result: ModeAnalysis, *, call: str | None = None) -> xr.Datase
             "long_name": f"sum of |dr|^2 over the {result.basis.n_side} rightmost particles"
         }
         ds["finite"].attrs = {"long_name": "1: numerically zero over a layer or more"}
-        ds["kappa"].attrs = {"long_name": "decay rate, |dr| ~ exp(-kappa x)", **units}
+        ds["kappa"].attrs = {
+            "long_name": "decay rate, |dr| ~ exp(-kappa x) (least squares over the depth)",
+            "sign": "> 0 for left-concentrated modes (p > 0)",
+            **units,
+        }
         ds["kappa_stderr"].attrs = {"long_name": "standard error of kappa", **units}
     if result.spectrum is not None:
-        ds["transmission_rate"].attrs = {
-            "long_name": "ln(c/s)/d from the end layers' generalized singular values",
+        spec = result.spectrum
+        ds["transmission_kappa"].attrs = {
+            "long_name": "decay rate ln(c/s)/d from the end layers' generalized singular values",
+            "sign": "> 0 for modes that decay from left to right (left-concentrated)",
             **units,
-            "precision_floor": result.spectrum.precision_floor,
-            "layer": result.spectrum.layer,
-            "layer_distance": result.spectrum.distance,
+            "precision_floor": spec.precision_floor,
+            "end_layer": spec.end_layer,
+            "layer_distance": spec.distance,
+            "n_finite": spec.n_finite,
+            "n_vanishing_left": spec.n_vanishing_left,
+            "n_vanishing_right": spec.n_vanishing_right,
         }
     chi = result.chi
     nan = float("nan")
     ds.attrs = {
         "cut_x": cut.cut_x,
-        "n_cut": cut.m,
+        "n_cut": cut.n_cut,
         "n_free_modes": n,
         "n_self_stress": zero.n_self_stress,
         "zero_mode_method": zero.method,

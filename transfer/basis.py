@@ -1,6 +1,6 @@
 """The paper's "pessimistic" basis of the free modes (PHYSICS.md section 3).
 
-Intensity of a mode on a side: the sum of squared displacements of the ``2m``
+Intensity of a mode on a side: the sum of squared displacements of the ``2 n_cut``
 backbone particles farthest to that side. Mode 1L is the unit mode with the
 least intensity on the right, mode 1R the one orthogonal to it with the least
 intensity on the left; every next mode is orthogonal to all found and has the
@@ -27,7 +27,7 @@ from packings.compatibility import dof_indices
 from .cut import CutSystem
 from .zero_modes import ZeroModes
 
-__all__ = ["PessimisticBasis", "pessimistic_basis", "side_intensity"]
+__all__ = ["PessimisticBasis", "pessimistic_basis", "side_decay_rates", "side_intensity"]
 
 _EPS = np.finfo(float).eps
 
@@ -48,7 +48,7 @@ class PessimisticBasis:
     minimised : ndarray of str, shape (n,)
         The side ("L" or "R") whose intensity each mode minimises.
     n_side : int
-        Particles per side used for the intensities (2m by default).
+        Particles per side used for the intensities (``2 n_cut`` by default).
     """
 
     p: np.ndarray
@@ -64,7 +64,7 @@ def side_intensity(
     cut: CutSystem, modes: np.ndarray, *, n_side: int | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """Intensities (left, right) of each column of ``modes`` (shape (2M, k))."""
-    left, right = cut.side_particles(n_side or 2 * cut.m)
+    left, right = cut.side_particles(n_side or 2 * cut.n_cut)
     lr, rr = dof_indices(left), dof_indices(right)
     return np.sum(modes[lr] ** 2, axis=0), np.sum(modes[rr] ** 2, axis=0)
 
@@ -99,13 +99,13 @@ def pessimistic_basis(
     zero : ZeroModes
         Orthonormal free modes (any basis of the space; the result does not depend on it).
     n_side : int, optional
-        Particles per side in the intensity (default ``2 m``, the paper's choice).
+        Particles per side in the intensity (default ``2 n_cut``, the paper's 2m).
 
     Returns
     -------
     PessimisticBasis
     """
-    n_side = n_side or 2 * cut.m
+    n_side = n_side or 2 * cut.n_cut
     Z = zero.Z
     n = Z.shape[1]
     left, right = cut.side_particles(n_side)
@@ -151,3 +151,21 @@ def pessimistic_basis(
         minimised=np.array(minimised)[order],
         n_side=n_side,
     )
+
+
+def side_decay_rates(cut: CutSystem, basis: PessimisticBasis) -> np.ndarray:
+    """Decay rates from the side intensities alone, shape (n,).
+
+    For a mode ``|dr| ~ e^{-kappa x}`` the intensities of the two side groups
+    differ by ``e^{2 kappa Delta}``, ``Delta`` the distance between the groups'
+    mean positions, so ``kappa = ln(I_L / I_R) / (2 Delta)``: positive for
+    left-concentrated modes, as the least-squares rates. Unlike those it uses
+    only the two ends (what the basis construction itself minimises), not every
+    particle of a mode that is a sum of exponentials. ``+-inf`` where a side
+    intensity is exactly zero; finite modes should be excluded by the caller.
+    """
+    left, right = cut.side_particles(basis.n_side)
+    xb = cut.x[cut.particles]
+    delta = float(xb[right].mean() - xb[left].mean())
+    with np.errstate(divide="ignore"):
+        return (np.log(basis.intensity_left) - np.log(basis.intensity_right)) / (2.0 * delta)

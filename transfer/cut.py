@@ -37,9 +37,9 @@ class CutSystem:
         Unwrapped x coordinate of every particle, in ``[cut_x, cut_x + Lx)``.
     particles : ndarray of int, shape (M,)
         Backbone particles, the column order of :attr:`C` (``2 * k + dim``).
-    cut : ndarray of int, shape (m,)
+    cut : ndarray of int, shape (n_cut,)
         Indices (into the packing's contact list) of the deleted contacts.
-    kept : ndarray of int, shape (Nc - m,)
+    kept : ndarray of int, shape (Nc - n_cut,)
         Indices of the contacts that remain.
     """
 
@@ -51,8 +51,9 @@ class CutSystem:
     kept: np.ndarray
 
     @property
-    def m(self) -> int:
-        """Number of cut contacts."""
+    def n_cut(self) -> int:
+        """Number of cut contacts (the paper's m; the free modes number ``n_cut``
+        in the paper convention, ``n_cut - 1`` at the jamming point)."""
         return len(self.cut)
 
     @property

@@ -1,11 +1,12 @@
-"""Decay exponents of the cut system by either method, side by side, and ``spectrum.nc``.
+"""Decay spectra of the cut system by either method, side by side, and ``spectrum.nc``.
 
-Both methods answer the same question (PHYSICS.md section 3): the generalized
-singular values of the end layers' displacements over the zero-mode space, with
-the two rigid translations of the whole removed. Exponents are ``ln(s/c)/d``
-in 1/length, descending: positive for modes that grow from left to right
-(right-concentrated), the negatives of :func:`transfer.transmission_spectrum`'s
-decay rates.
+Both methods answer the same question (:mod:`transfer.spectrum`): the
+generalized singular values of the end layers' displacements over the zero-mode
+space, with the two rigid translations of the whole removed. Every spectrum is
+reported as decay rates ``kappa`` in 1/length, descending, with the paper's
+sign: ``kappa > 0`` for modes that decay from left to right (left-concentrated).
+Each also reports the partition of the free modes, ``n_free_modes =
+len(kappa) + n_finite``, and how many modes vanish on each face.
 """
 
 from __future__ import annotations
@@ -18,18 +19,19 @@ import xarray as xr
 from packings.provenance import provenance
 
 from .cut import CutSystem
-from .spectrum import transmission_spectrum
+from .spectrum import END_LAYER, transmission_spectrum
 from .strips import StripSpectrum, strip_spectrum
 from .zero_modes import ZeroModes, zero_modes
 
 __all__ = [
     "METHODS",
-    "Exponents",
-    "compare_exponents",
-    "direct_exponents",
-    "exponents",
+    "DecaySpectrum",
+    "compare_decay_rates",
+    "decay_rates",
+    "direct_decay_rates",
+    "pair_decay_rates",
     "spectrum_dataset",
-    "strip_exponents",
+    "strip_decay_rates",
 ]
 
 METHODS = ("strips", "direct")
@@ -37,82 +39,176 @@ _EPS = np.finfo(float).eps
 
 
 @dataclass
-class Exponents:
-    """A decay spectrum and how far it can be trusted.
+class DecaySpectrum:
+    """A decay spectrum, its partition of the free modes and how far it can be trusted.
 
     Attributes
     ----------
     method : str
-    exponent : ndarray, shape (n,)
-        Descending, 1/length.
-    exponent_error : ndarray, shape (n,)
-        Strips: strip-to-strip standard error. Direct: the rounding error,
-        ``eps cond exp(|exponent| d) / d`` (a value whose smaller layer
-        amplitude is ``exp(-|exponent| d)`` carries relative error eps*cond).
+        ``"strips"`` or ``"direct"``.
+    kappa : ndarray, shape (n_transmitting,)
+        Decay rates of the transmitting modes, descending, 1/length; ``> 0``
+        for left-concentrated modes. The direct method lists only values below
+        its precision floor.
+    kappa_stderr : ndarray, shape (n_transmitting,)
+        Strips: the strip-to-strip standard error of each rate (statistical;
+        falls as one over the square root of the depth). Direct: NaN.
+    kappa_rounding : ndarray, shape (n_transmitting,)
+        Direct: the rounding bound ``eps cond exp(|kappa| d) / d`` (a rate whose
+        smaller layer amplitude is ``exp(-|kappa| d)`` carries relative error
+        eps*cond). Strips: 0 in extended precision, else the same form with the
+        end problem's precision.
     precision_floor : float
-        ``|exponent|`` above which values are not trustworthy (inf: none).
-    n_finite_modes : int
-        Strips: finite modes deflated. Direct: values at or beyond the floor.
+        ``|kappa|`` at and beyond which values are not resolved (inf: all are).
+    n_free_modes : int
+    n_finite : int
+        Free modes finite on one face, ``n_free_modes - len(kappa)``.
+    n_vanishing_left, n_vanishing_right : int
+        Free modes that vanish on the left (right) face modulo a translation.
+    n_sliding : int
+        Free modes that vanish on both faces modulo a translation (a rigid
+        relative sliding of the faces; counted in both ``n_vanishing_*``).
+    quotient : str
+        ``"translations"`` (the convention) or ``"finite"``.
     attrs : dict
-        Method parameters (width, depth, layer, strip_width, ...).
+        Method parameters (end_layer, distance, strip_width, ...).
     """
 
     method: str
-    exponent: np.ndarray
-    exponent_error: np.ndarray
+    kappa: np.ndarray
+    kappa_stderr: np.ndarray
+    kappa_rounding: np.ndarray
     precision_floor: float
-    n_finite_modes: int
+    n_free_modes: int
+    n_finite: int
+    n_vanishing_left: int
+    n_vanishing_right: int
+    n_sliding: int
+    quotient: str = "translations"
     attrs: dict = field(default_factory=dict)
 
     @property
-    def trusted(self) -> np.ndarray:
-        """Mask of the exponents below the precision floor, shape (n,)."""
-        return np.abs(self.exponent) < self.precision_floor
+    def n_transmitting(self) -> int:
+        return len(self.kappa)
+
+    @property
+    def n_vanishing(self) -> int:
+        """Free modes that vanish on at least one face modulo a translation."""
+        return self.n_vanishing_left + self.n_vanishing_right - self.n_sliding
+
+    @property
+    def n_paired(self) -> int:
+        """Modes that vanish on a face but transmit in the convention: rigid slidings
+        and finite modes whose mean displacement pairs with a translation."""
+        if self.quotient == "finite":
+            return 0
+        return self.n_vanishing - self.n_finite
 
 
-def direct_exponents(
-    cut: CutSystem, *, layer: float = 3.0, method: str = "sparse", zero: ZeroModes | None = None
-) -> Exponents:
-    """Exponents from the whole-system zero modes (issue 3's transmission spectrum);
-    ``zero`` are this cut's modes if already computed."""
+def direct_decay_rates(
+    cut: CutSystem,
+    *,
+    end_layer: float = END_LAYER,
+    method: str = "sparse",
+    quotient: str = "translations",
+    zero: ZeroModes | None = None,
+) -> DecaySpectrum:
+    """The transmission spectrum of the whole-system zero modes, as a DecaySpectrum.
+
+    Parameters
+    ----------
+    cut : CutSystem
+    end_layer : float
+        End-layer thickness b.
+    method : {"sparse", "dense"}
+        Zero-mode path (ignored when ``zero`` is given).
+    quotient : {"translations", "finite"}
+        See :func:`transfer.transmission_spectrum`.
+    zero : ZeroModes, optional
+        This cut's free modes, if already computed.
+
+    Returns
+    -------
+    DecaySpectrum
+        Only the rates below the precision floor; the others count as finite.
+    """
     zero = zero if zero is not None else zero_modes(cut, method=method)
-    spec = transmission_spectrum(cut, zero, layer=layer)
-    exps = np.sort(-spec.rate)[::-1]
+    spec = transmission_spectrum(cut, zero, end_layer=end_layer, quotient=quotient)
+    kappa = spec.kappa[spec.trusted]
     with np.errstate(over="ignore"):
-        err = _EPS * zero.cond * np.exp(np.abs(exps) * spec.distance) / spec.distance
-    return Exponents(
+        rounding = _EPS * zero.cond * np.exp(np.abs(kappa) * spec.distance) / spec.distance
+    return DecaySpectrum(
         method="direct",
-        exponent=exps,
-        exponent_error=err,
+        kappa=kappa,
+        kappa_stderr=np.full(len(kappa), np.nan),
+        kappa_rounding=rounding,
         precision_floor=spec.precision_floor,
-        n_finite_modes=int(np.count_nonzero(np.abs(exps) >= spec.precision_floor)),
-        attrs={"end_layer": layer, "distance": spec.distance, "zero_mode_cond": zero.cond},
+        n_free_modes=spec.n_free_modes,
+        n_finite=spec.n_free_modes - len(kappa),
+        n_vanishing_left=spec.n_vanishing_left,
+        n_vanishing_right=spec.n_vanishing_right,
+        n_sliding=spec.n_sliding,
+        quotient=quotient,
+        attrs={
+            "end_layer": spec.end_layer,
+            "distance": spec.distance,
+            "zero_mode_cond": zero.cond,
+        },
     )
 
 
-def strip_exponents(
+def strip_decay_rates(
     cut: CutSystem,
     *,
-    layer: float = 3.0,
+    end_layer: float = END_LAYER,
     strip_width: float | None = None,
-    overlap: float | None = None,
-) -> Exponents:
-    """Exponents from the strip product (:func:`transfer.strips.strip_spectrum`).
+    shared_layer: float | None = None,
+    quotient: str = "translations",
+) -> DecaySpectrum:
+    """Decay rates from the strip product (:func:`transfer.strips.strip_spectrum`).
 
-    ``layer`` is the end-layer thickness, ``overlap`` the shared layers'.
+    Parameters
+    ----------
+    cut : CutSystem
+    end_layer : float
+        End-layer thickness b.
+    strip_width : float, optional
+    shared_layer : float, optional
+        Thickness t of the layers neighbouring strips share.
+    quotient : {"translations", "finite"}
+
+    Returns
+    -------
+    DecaySpectrum
     """
-    s: StripSpectrum = strip_spectrum(cut, strip_width=strip_width, overlap=overlap, layer=layer)
-    return Exponents(
+    s: StripSpectrum = strip_spectrum(
+        cut,
+        strip_width=strip_width,
+        shared_layer=shared_layer,
+        end_layer=end_layer,
+        quotient=quotient,
+    )
+    if np.isfinite(s.precision_floor):
+        rounding = 10.0 ** (2 - s.digits) * np.exp(np.abs(s.kappa) * s.distance) / s.distance
+    else:
+        rounding = np.zeros(len(s.kappa))
+    return DecaySpectrum(
         method="strips",
-        exponent=s.exponent,
-        exponent_error=s.exponent_error,
+        kappa=s.kappa,
+        kappa_stderr=s.kappa_stderr,
+        kappa_rounding=rounding,
         precision_floor=s.precision_floor,
-        n_finite_modes=s.n_finite_modes,
+        n_free_modes=s.n_free_modes,
+        n_finite=s.n_finite,
+        n_vanishing_left=s.n_vanishing_left,
+        n_vanishing_right=s.n_vanishing_right,
+        n_sliding=s.n_sliding,
+        quotient=quotient,
         attrs={
-            "end_layer": layer,
+            "end_layer": s.slicing.end_layer,
             "distance": s.distance,
             "strip_width": s.slicing.strip_width,
-            "layer": s.slicing.overlap,
+            "shared_layer": s.slicing.shared_layer,
             "n_strips": s.slicing.n_strips,
             "n_born": s.n_born,
             "n_dying": s.n_dying,
@@ -122,57 +218,110 @@ def strip_exponents(
     )
 
 
-def exponents(cut: CutSystem, *, method: str = "strips", **kwargs) -> Exponents:
-    """Exponents by ``method`` ("strips" or "direct")."""
+def decay_rates(cut: CutSystem, *, method: str = "strips", **kwargs) -> DecaySpectrum:
+    """Decay rates by ``method`` ("strips" or "direct"); keywords go to that method."""
     if method == "strips":
-        return strip_exponents(cut, **kwargs)
+        return strip_decay_rates(cut, **kwargs)
     if method == "direct":
-        return direct_exponents(cut, layer=kwargs.get("layer", 3.0))
+        return direct_decay_rates(cut, **kwargs)
     raise ValueError(f"unknown method {method!r}; choose from {METHODS}")
 
 
-def compare_exponents(strips: Exponents, direct: Exponents) -> np.ndarray:
-    """Strip minus direct exponents where both are trustworthy, shape (k,).
+def pair_decay_rates(strips: DecaySpectrum, direct: DecaySpectrum) -> np.ndarray:
+    """The direct rate paired with each strip rate, shape ``strips.kappa.shape``.
 
-    The direct values below the direct precision floor are matched by rank with
-    the strip values in the same window (strips solved in extended precision
-    resolve larger exponents too, which the direct method cannot check).
+    The direct rates (all below the direct precision floor) are matched by rank
+    with the strip rates in the same window ``|kappa| < direct.precision_floor``;
+    strip rates outside it (the strips resolve larger rates in extended
+    precision, which the direct method cannot check) get NaN.
+
+    Raises
+    ------
+    ValueError
+        If the window holds different numbers of rates: the methods disagree on
+        the spectrum itself, and pairing by rank would compare unrelated modes.
     """
-    d = direct.exponent[direct.trusted]
-    s = strips.exponent[strips.trusted & (np.abs(strips.exponent) < direct.precision_floor)]
-    if len(d) != len(s):
+    window = np.abs(strips.kappa) < direct.precision_floor
+    d = direct.kappa
+    if np.count_nonzero(window) != len(d):
         raise ValueError(
-            f"{len(s)} strip exponents against {len(d)} trustworthy direct ones "
+            f"{np.count_nonzero(window)} strip rates against {len(d)} direct ones "
             f"below the direct precision floor {direct.precision_floor:.3g}"
         )
-    return s - d
+    out = np.full(len(strips.kappa), np.nan)
+    out[window] = d
+    return out
 
 
-def spectrum_dataset(spec: Exponents, cut: CutSystem, *, call: str | None = None) -> xr.Dataset:
-    """The ``spectrum.nc`` dataset: dim ``exponent_index``, exponents and errors."""
-    n = len(spec.exponent)
+def compare_decay_rates(strips: DecaySpectrum, direct: DecaySpectrum) -> np.ndarray:
+    """Strip minus direct rates in the window where both resolve them, shape (k,)."""
+    paired = pair_decay_rates(strips, direct)
+    ok = np.isfinite(paired)
+    return strips.kappa[ok] - paired[ok]
+
+
+def spectrum_dataset(
+    spec: DecaySpectrum,
+    cut: CutSystem,
+    *,
+    direct: DecaySpectrum | None = None,
+    call: str | None = None,
+) -> xr.Dataset:
+    """The ``spectrum.nc`` dataset: dim ``rank``, decay rates, errors, the partition.
+
+    Parameters
+    ----------
+    spec : DecaySpectrum
+        The spectrum the file holds.
+    cut : CutSystem
+    direct : DecaySpectrum, optional
+        The direct method beside strips: adds ``direct_kappa`` and
+        ``difference`` (paired as :func:`pair_decay_rates` does, NaN where a
+        strip rate lies beyond the direct floor).
+    call : str, optional
+        Recorded in the provenance.
+
+    Returns
+    -------
+    xarray.Dataset
+    """
+    n = len(spec.kappa)
+    units = "1 / largest radius"
     ds = xr.Dataset(
         {
-            "exponent": (("exponent_index",), spec.exponent),
-            "exponent_error": (("exponent_index",), spec.exponent_error),
+            "kappa": (("rank",), spec.kappa),
+            "kappa_stderr": (("rank",), spec.kappa_stderr),
+            "kappa_rounding": (("rank",), spec.kappa_rounding),
         },
-        coords={"exponent_index": np.arange(n)},
+        coords={"rank": np.arange(n)},
     )
-    ds["exponent"].attrs = {
-        "long_name": "decay exponent ln(s/c)/d, > 0 for right-concentrated modes",
-        "units": "1 / largest radius",
+    ds["kappa"].attrs = {
+        "long_name": "decay rate ln(c/s)/d of a transmitting mode, descending",
+        "sign": "> 0 for modes that decay from left to right (left-concentrated)",
+        "units": units,
     }
-    ds["exponent_error"].attrs = {
-        "long_name": "error bar of the exponent",
-        "units": "1 / largest radius",
+    ds["kappa_stderr"].attrs = {
+        "long_name": "statistical error: strip-to-strip standard error (NaN for direct)",
+        "units": units,
+    }
+    ds["kappa_rounding"].attrs = {
+        "long_name": "rounding bound of the rate (0 for an extended-precision end problem)",
+        "units": units,
     }
     attrs = {
         "method": spec.method,
+        "quotient": spec.quotient,
         "width": cut.width,
         "depth": cut.depth,
         "cut_x": cut.cut_x,
-        "n_cut": cut.m,
-        "n_finite_modes": spec.n_finite_modes,
+        "n_cut": cut.n_cut,
+        "n_free_modes": spec.n_free_modes,
+        "n_transmitting": spec.n_transmitting,
+        "n_finite": spec.n_finite,
+        "n_vanishing_left": spec.n_vanishing_left,
+        "n_vanishing_right": spec.n_vanishing_right,
+        "n_sliding": spec.n_sliding,
+        "n_paired": spec.n_paired,
         "precision_floor": spec.precision_floor,
         "packing_seed": int(cut.packing.attrs.get("seed", -1)),
         "packing_protocol": str(cut.packing.attrs.get("protocol", "")),
@@ -180,7 +329,23 @@ def spectrum_dataset(spec: Exponents, cut: CutSystem, *, call: str | None = None
     }
     attrs.update(spec.attrs)
     # strips-only parameters are NaN for the direct method, so every file has them
-    attrs.setdefault("strip_width", float("nan"))
-    attrs.setdefault("layer", float("nan"))
+    for key in ("strip_width", "shared_layer"):
+        attrs.setdefault(key, float("nan"))
+    if direct is not None and direct is not spec:
+        try:
+            paired = pair_decay_rates(spec, direct)
+            attrs["pairing"] = "by rank below the direct precision floor"
+        except ValueError as exc:
+            paired = np.full(n, np.nan)
+            attrs["pairing"] = f"failed: {exc}"
+        ds["direct_kappa"] = (("rank",), paired)
+        ds["difference"] = (("rank",), spec.kappa - paired)
+        ds["direct_kappa"].attrs = {
+            "long_name": "the direct rate paired with this rate (NaN beyond the direct floor)",
+            "precision_floor": direct.precision_floor,
+            "units": units,
+        }
+        ds["difference"].attrs = {"long_name": f"{spec.method} minus direct", "units": units}
+        attrs["method"] = f"{spec.method}+direct"
     ds.attrs = {**attrs, **provenance(call)}
     return ds

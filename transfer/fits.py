@@ -1,7 +1,7 @@
 """Decay rates of the pessimistic basis: finite modes, kappa_p, chi and kappa_0.
 
 A mode is *finite* when it is numerically zero on a whole layer or more: at
-least ``2m`` backbone particles (about two layers of a width-W system) carry a
+least ``2 n_cut`` backbone particles (about two layers of a width-W system) carry a
 displacement below ``FINITE_FLOOR`` times the mode's largest one. The zero
 modes come from one LU and one QR, whose rounding errors are ~1e-14 relative
 to the largest component, so a finite mode's "zero" region sits at 1e-14 to
@@ -24,7 +24,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["FINITE_FLOOR", "DecayFit", "LineFit", "fit_decay", "fit_line"]
+__all__ = [
+    "FINITE_FLOOR",
+    "DecayFit",
+    "LineFit",
+    "fit_decay",
+    "fit_line",
+    "fit_rank_slope",
+    "rank_labels",
+    "scaled_p_max",
+]
 
 FINITE_FLOOR = 1e-10
 
@@ -101,7 +110,7 @@ def fit_decay(
         Modes in the ``2 * k + dim`` row order.
     min_zero : int
         Particles that must be numerically zero for a mode to count as finite
-        (``2 m`` in the toolkit).
+        (``2 n_cut`` in the toolkit).
     floor : float
         "Numerically zero", relative to the mode's largest displacement.
     which : ndarray of bool, shape (n,), optional
@@ -125,3 +134,38 @@ def fit_decay(
         line = fit_line(x[ok], np.log(rel[ok, k]))
         kappa[k], err[k] = -line.slope, line.slope_stderr
     return DecayFit(kappa=kappa, kappa_stderr=err, finite=finite)
+
+
+def rank_labels(kappa: np.ndarray) -> np.ndarray:
+    """Labels p of a list of decay rates: ``p = 0`` at the smallest ``|kappa|``, counting
+    up with ``kappa`` (so ``p > 0`` are the faster left-concentrated rates), shape (n,).
+
+    The spectra's counterpart of the pessimistic basis's construction labels.
+    """
+    kappa = np.asarray(kappa, dtype=float)
+    order = np.argsort(kappa, kind="stable")
+    p = np.empty(len(kappa), dtype=int)
+    zero = int(np.argmin(np.abs(kappa[order]))) if len(kappa) else 0
+    p[order] = np.arange(len(kappa)) - zero
+    return p
+
+
+def fit_rank_slope(kappa: np.ndarray, *, p_max: int) -> LineFit | None:
+    """``kappa = chi p + kappa_0`` over the rates with rank labels ``|p| <= p_max``.
+
+    The slope of a sorted spectrum near zero: the basis-free counterpart of the
+    pessimistic basis's chi. ``None`` if fewer than three rates fall in the window.
+    """
+    kappa = np.asarray(kappa, dtype=float)
+    kappa = kappa[np.isfinite(kappa)]
+    p = rank_labels(kappa)
+    ok = np.abs(p) <= p_max
+    if np.count_nonzero(ok) < 3:
+        return None
+    return fit_line(p[ok], kappa[ok])
+
+
+def scaled_p_max(n_modes: int) -> int:
+    """A chi-fit window that scales with the number of free modes: ``|p| <= n/8``
+    (at least 2), which is the paper's ``|p| <= 5`` at ``n = 40`` (N ~ 1000)."""
+    return max(2, round(n_modes / 8))

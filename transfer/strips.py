@@ -49,9 +49,21 @@ End relation and exponents
     dying alike) span more than 1e8, or when double precision cannot resolve
     every dimension of the relation, this small problem (about n x n) is solved
     in extended precision with mpmath, at ``log10(range) + 30`` digits;
-    otherwise in double. Exponents are
-    ``ln(s/c) / d``: positive for modes that grow from left to right
-    (right-concentrated), the negatives of the direct method's decay rates.
+    otherwise in double. The decay rates are ``kappa = ln(c/s) / d``, with the
+    sign of every spectrum of the toolkit: ``kappa > 0`` for modes that decay
+    from left to right (left-concentrated).
+
+The partition of the free modes
+    Exactly as for the direct method (:mod:`transfer.spectrum`): the end
+    problem has one pair (c, s) per free mode; those with c or s zero at its
+    precision are *finite*, the others *transmitting* (their rates are the
+    spectrum), ``n_free = n_transmitting + n_finite``. The deflation bookkeeping
+    counts the modes that *vanish on a face*: a dying column is a mode zero on
+    the right face, a born one that survives to R a mode zero on the left face.
+    A mode that vanishes on a face but has a non-zero mean displacement on the
+    other end layer pairs with a translation and is transmitting (at most two
+    per face, see :mod:`transfer.spectrum`), so
+    ``n_vanishing_left + n_vanishing_right >= n_finite``.
 """
 
 from __future__ import annotations
@@ -66,10 +78,11 @@ from packings.compatibility import dof_indices
 
 from .cut import CutSystem
 from .lyapunov import qr_positive
-from .spectrum import cs_rates, uniform_pair_basis
+from .spectrum import END_LAYER, QUOTIENTS, cs_rates, uniform_pair_basis
 from .zero_modes import ZeroModeError, _convention
 
 __all__ = [
+    "END_LAYER",
     "RANK_TOL",
     "StripError",
     "StripSlicing",
@@ -85,8 +98,12 @@ _EPS = np.finfo(float).eps
 # below this are zero. Roundoff there is ~1e-14 and a strip's genuine singular
 # values (its transmission over a few layers) are far above 1e-6.
 RANK_TOL = 1e-8
-# Strips per block in the error bars of the exponents (see _block_error).
+# Strips per block in the error bars of the rates (see _block_error).
 BLOCK = 5
+# A uniform direction lies in a span when its principal cosine with it is within
+# this of 1: data accurate to ~1e-14 gives 1 - cos ~ 1e-28, and a direction that
+# is not in the span has 1 - cos of order one.
+_SLIDING_TOL = 1e-10
 
 
 class StripError(ValueError):
@@ -103,9 +120,9 @@ class StripSlicing:
         ``[s_k, e_k)`` measured from the cut line.
     layers : ndarray, shape (K + 1, 2)
         ``I_0 = L``, the shared layers ``I_k = [s_k, e_{k-1})``, ``I_K = R``.
-    layer : float
+    end_layer : float
         End-layer thickness b.
-    overlap : float
+    shared_layer : float
         Shared-layer thickness t.
     strip_width : float
         Width of each strip.
@@ -113,8 +130,8 @@ class StripSlicing:
 
     strips: np.ndarray
     layers: np.ndarray
-    layer: float
-    overlap: float
+    end_layer: float
+    shared_layer: float
     strip_width: float
 
     @property
@@ -123,7 +140,7 @@ class StripSlicing:
 
 
 def longest_contact(cut: CutSystem) -> float:
-    """Largest |x_j - x_i| over the cut system's contacts (the layer must be thicker)."""
+    """Largest |x_j - x_i| over the cut system's contacts (every layer must be thicker)."""
     p = cut.packing
     i, j = p.contact_i[cut.kept], p.contact_j[cut.kept]
     return float(np.max(np.abs(cut.x[j] - cut.x[i]))) if len(i) else 0.0
@@ -133,8 +150,8 @@ def slice_strips(
     cut: CutSystem,
     *,
     strip_width: float | None = None,
-    overlap: float | None = None,
-    layer: float = 3.0,
+    shared_layer: float | None = None,
+    end_layer: float = END_LAYER,
 ) -> StripSlicing:
     """Slice the cut system into K equal overlapping strips.
 
@@ -142,11 +159,12 @@ def slice_strips(
     ----------
     cut : CutSystem
     strip_width : float, optional
-        Requested width (default ``3 * overlap``, about the fastest here; it is
-        adjusted so that K strips fit the depth exactly).
-    overlap : float, optional
-        Shared-layer thickness (default: the longest contact plus 1).
-    layer : float
+        Requested width (default ``3 * shared_layer``, about the fastest here;
+        it is adjusted so that K strips fit the depth exactly).
+    shared_layer : float, optional
+        Thickness t of the layers neighbouring strips share (default: the
+        longest contact plus 1).
+    end_layer : float
         End-layer thickness b (default 3, as the direct transmission spectrum).
 
     Raises
@@ -156,33 +174,34 @@ def slice_strips(
         is wider than the depth, or the end layers do not fit.
     """
     D = cut.depth
+    b = float(end_layer)
     ell = longest_contact(cut)
-    t = ell + 1.0 if overlap is None else float(overlap)
+    t = ell + 1.0 if shared_layer is None else float(shared_layer)
     if not t > ell:
         raise StripError(
             f"shared layer {t:g} is not thicker than the longest contact ({ell:.3f}): "
             "contacts would fall between strips"
         )
-    if not ell < layer:
-        raise StripError(f"end layer {layer:g} is thinner than the longest contact ({ell:.3f})")
+    if not ell < b:
+        raise StripError(f"end layer {b:g} is thinner than the longest contact ({ell:.3f})")
     w = 3.0 * t if strip_width is None else float(strip_width)
     if w > D:
         raise StripError(f"strip width {w:g} is larger than the depth {D:.3f}")
-    if w < t + layer:
-        raise StripError(f"strip width {w:g} must exceed overlap + layer = {t + layer:g}")
+    if w < t + b:
+        raise StripError(f"strip width {w:g} must exceed shared layer + end layer = {t + b:g}")
     K = max(1, round((D - t) / (w - t)))
     step = (D - t) / K
-    if step < layer:
-        raise StripError(f"strips of {step + t:.3f} leave no room for end layers of {layer:g}")
+    if step < b:
+        raise StripError(f"strips of {step + t:.3f} leave no room for end layers of {b:g}")
     s = step * np.arange(K)
     e = s + step + t
     e[-1] = D
-    layers = [(0.0, layer)] + [(s[k], e[k - 1]) for k in range(1, K)] + [(D - layer, D)]
+    layers = [(0.0, b)] + [(s[k], e[k - 1]) for k in range(1, K)] + [(D - b, D)]
     return StripSlicing(
         strips=np.stack([s, e], axis=1),
         layers=np.array(layers),
-        layer=float(layer),
-        overlap=float(t),
+        end_layer=b,
+        shared_layer=float(t),
         strip_width=float(step + t),
     )
 
@@ -275,32 +294,47 @@ class StripSpectrum:
 
     Attributes
     ----------
-    exponent : ndarray, shape (n,)
-        ``ln(s/c)/d`` in 1/length, descending; positive for right-concentrated modes.
-    exponent_error : ndarray, shape (n,)
-        Strip-to-strip standard error (falls as one over the square root of the depth).
-    first_strip, last_strip : ndarray of int, shape (n,)
-        The strips over which each exponent's frame column was carried.
-    n_finite_modes : int
-        Finite modes met and deflated (born + dying + interior).
+    kappa : ndarray, shape (n_transmitting,)
+        Decay rates ``ln(c/s)/d`` in 1/length, descending; ``> 0`` for
+        left-concentrated modes (decaying from left to right).
+    kappa_stderr : ndarray, shape (n_transmitting,)
+        Strip-to-strip standard error (falls as one over the square root of the
+        depth); NaN where a rate cannot be matched to a frame column.
+    n_free_modes : int
+        Free modes of the cut system (pairs of the end problem).
+    n_finite : int
+        Free modes finite on one face (c or s zero at the end problem's
+        precision); ``n_free_modes = len(kappa) + n_finite``.
+    n_vanishing_left, n_vanishing_right : int
+        Free modes that vanish on the left (right) face modulo a translation
+        (born columns that reach R; dying columns).
+    n_sliding : int
+        Free modes that vanish on both faces modulo a translation (each face
+        moves rigidly; counted in both ``n_vanishing_*``).
     n_born, n_dying, n_interior : int
+        Deflation bookkeeping of the frame (an interior column is born and dies
+        between the faces; a rigid network has none).
     precision_floor : float
-        ``|exponent|`` above which values are not trustworthy (inf when the
-        end problem was solved in extended precision at ample digits).
+        ``|kappa|`` above which values are not trustworthy (inf when the end
+        problem was solved in extended precision at ample digits).
     slicing : StripSlicing
     distance : float
         d = D - b, distance between the end layers' centres.
     digits : int
         Decimal digits of the end problem (16 for double).
+    quotient : str
+        What the end relation was taken modulo: ``"translations"`` or ``"finite"``.
     layer_dims : list of int
         dim W_k on each layer.
     """
 
-    exponent: np.ndarray
-    exponent_error: np.ndarray
-    first_strip: np.ndarray
-    last_strip: np.ndarray
-    n_finite_modes: int
+    kappa: np.ndarray
+    kappa_stderr: np.ndarray
+    n_free_modes: int
+    n_finite: int
+    n_vanishing_left: int
+    n_vanishing_right: int
+    n_sliding: int
     n_born: int
     n_dying: int
     n_interior: int
@@ -308,6 +342,7 @@ class StripSpectrum:
     slicing: StripSlicing
     distance: float
     digits: int
+    quotient: str
     layer_dims: list = field(default_factory=list)
 
 
@@ -360,8 +395,9 @@ def strip_spectrum(
     cut: CutSystem,
     *,
     strip_width: float | None = None,
-    overlap: float | None = None,
-    layer: float = 3.0,
+    shared_layer: float | None = None,
+    end_layer: float = END_LAYER,
+    quotient: str = "translations",
     extended_precision: bool | None = None,
 ) -> StripSpectrum:
     """Decay spectrum of the cut system by the exact, stable strip product.
@@ -369,8 +405,12 @@ def strip_spectrum(
     Parameters
     ----------
     cut : CutSystem
-    strip_width, overlap, layer : float, optional
+    strip_width, shared_layer, end_layer : float, optional
         See :func:`slice_strips`.
+    quotient : {"translations", "finite"}
+        Take the end relation modulo the translations of the whole (the
+        toolkit's convention) or also modulo every mode that vanishes on a face
+        (:mod:`transfer.spectrum`).
     extended_precision : bool, optional
         Solve the end problem with mpmath (default: when the scales span > 1e8
         or double precision cannot resolve the end relation). ``False`` forces
@@ -388,14 +428,18 @@ def strip_spectrum(
         If the network is floppy before the cut (a strip relation then carries
         more modes than the cut system can have).
     """
+    if quotient not in QUOTIENTS:
+        raise ValueError(f"unknown quotient {quotient!r}; choose from {QUOTIENTS}")
     # a network floppy before the cut has too few contacts for either convention
     _convention(cut.packing.n_contacts, 2 * cut.n_backbone)
-    slicing = slice_strips(cut, strip_width=strip_width, overlap=overlap, layer=layer)
+    slicing = slice_strips(
+        cut, strip_width=strip_width, shared_layer=shared_layer, end_layer=end_layer
+    )
     geo = _Geometry(cut)
     K = slicing.n_strips
     relations = [_strip_relation(geo, slicing, k) for k in range(K)]
     W = _admissible(geo, slicing, relations)
-    n_max = cut.m + 2  # free modes + translations of a rigid network after a cut
+    n_max = cut.n_cut + 2  # free modes + translations of a rigid network after a cut
     if W[0].shape[1] > n_max or W[-1].shape[1] > n_max:
         raise ZeroModeError(
             f"the end layers carry {max(W[0].shape[1], W[-1].shape[1])} zero modes, more than "
@@ -408,7 +452,7 @@ def strip_spectrum(
     Lhat = np.eye(r0)  # unit L-values (W_0 coordinates) of the regular columns
     Llog = np.zeros(r0)
     growth: list[list[float]] = [[] for _ in range(r0)]  # per-strip log R_jj
-    dead_hat, dead_log = [], []
+    dead: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []  # graded terms of L-values
     n_born = n_dying = n_interior = 0
     for k in range(K):
         X, Y = _pairs(*relations[k], W[k], W[k + 1])
@@ -440,9 +484,9 @@ def strip_spectrum(
                     v[:j] = -la.solve_triangular(R[:j, :j], R[:j, j])
                 regs = [i for i in range(j + 1) if ptr[i] >= 0]
                 idx = [ptr[i] for i in regs]
-                hat, lg = _graded_sum(Lhat[:, idx], Llog[idx], v[regs])
-                dead_hat.append(hat)
-                dead_log.append(lg)
+                # kept as its graded terms, not summed: the sum in double would
+                # lose every component below 1e-16 of the largest
+                dead.append((Lhat[:, idx].copy(), Llog[idx].copy(), v[regs].copy()))
             M = np.delete(M, j, axis=1)
             del ptr[j]
         else:
@@ -473,10 +517,10 @@ def strip_spectrum(
         n_born_cols=n_born_cols,
         Lhat=Lhat,
         Llog=Llog,
-        dead_hat=dead_hat,
-        dead_log=dead_log,
+        dead=dead,
         growth=growth,
         counts=(n_born, n_dying, n_interior),
+        quotient=quotient,
         extended_precision=extended_precision,
     )
 
@@ -490,34 +534,24 @@ def _end_problem(
     n_born_cols,
     Lhat,
     Llog,
-    dead_hat,
-    dead_log,
+    dead,
     growth,
     counts,
+    quotient,
     extended_precision,
 ):
-    """Generalized singular values of the end relation, translations of the whole removed."""
+    """Generalized singular values of the end relation, translations of the whole removed
+    (and, with ``quotient="finite"``, the modes that vanish on a face)."""
     WL, WR = W[0], W[-1]
     n_reg = Lhat.shape[1]
     born = frame[:, :n_born_cols]
     reg = frame[:, n_born_cols:]
-    # columns (L part in W_0 coords, R part in W_K coords) and their log scales:
-    # regular column j is (Lhat_j exp(Llog_j), reg_j); dead (dead_hat, 0); born (0, born)
-    cols_L = [Lhat[:, j] for j in range(n_reg)]
-    cols_R = [reg[:, j] for j in range(n_reg)]
-    logL = list(Llog)
-    logR = [0.0] * n_reg
-    for h, lg in zip(dead_hat, dead_log, strict=True):
-        cols_L.append(h)
-        cols_R.append(np.zeros(WR.shape[1]))
-        logL.append(lg)
-        logR.append(-np.inf)
-    for j in range(born.shape[1]):
-        cols_L.append(np.zeros(WL.shape[1]))
-        cols_R.append(born[:, j])
-        logL.append(-np.inf)
-        logR.append(0.0)
-    logL, logR = np.array(logL), np.array(logR)
+    n_dead, n_bc = len(dead), born.shape[1]
+    # columns: regular j is (Lhat_j exp(Llog_j), reg_j), then dead (L-value, 0),
+    # then born (0, born_j); each with the log scale of its L and R parts
+    dead_sums = [_graded_sum(*terms) for terms in dead]
+    logL = np.concatenate([Llog, [lg for _, lg in dead_sums], np.full(n_bc, -np.inf)])
+    logR = np.concatenate([np.zeros(n_reg), np.full(n_dead, -np.inf), np.zeros(n_bc)])
     top = np.maximum(logL, logR)
     # the scales of every column with an L part: regular and dying modes alike
     # (a mode that dies far from L can carry a much larger L-value than any
@@ -530,54 +564,73 @@ def _end_problem(
     nl = WL.shape[0]  # rows of the end layers (two per particle)
     U = uniform_pair_basis(nl, WR.shape[0])
     UW = np.vstack([WL.T @ U[:nl], WR.T @ U[nl:]])
-    d = cut.depth - slicing.layer
-    n_out = len(top) - 2
+    n_total = len(top)
+    n_free = n_total - 2
+    finite_q = quotient == "finite"
+    # the relation has n_total dimensions; the quotient removes 2 (translations)
+    # or 2 + every vanishing mode (counted below)
+    n_out = n_free
+    d = cut.depth - slicing.end_layer
+    rl = WL.shape[1]
     if not use_mp:
-        A = np.array(cols_L).T * np.exp(logL - top)
-        B = np.array(cols_R).T * np.exp(logR - top)
-        Y = np.vstack([A, B])
-        Y = Y - UW @ (UW.T @ Y)
+        cols_L = np.hstack([Lhat, np.array([h for h, _ in dead_sums]).reshape(-1, rl).T])
+        cols_L = np.hstack([cols_L, np.zeros((rl, n_bc))])
+        cols_R = np.hstack([reg, np.zeros((WR.shape[1], n_dead)), born])
+        Y = np.vstack([cols_L * np.exp(logL - top), cols_R * np.exp(logR - top)])
+        removed, resolved = UW, True
+        n_sliding = _sliding(cols_L[:, n_reg : n_reg + n_dead], UW[:rl])
+        if finite_q:
+            # unit columns with one part zero, and the translations: a basis of
+            # 2 + n_dead + n_born - n_sliding directions, which double must resolve
+            Uv, sv, _ = la.svd(np.hstack([UW, Y[:, n_reg:]]), full_matrices=False)
+            k = 2 + n_dead + n_bc - n_sliding
+            resolved = sv[k - 1] > 1e3 * _EPS * sv[0]
+            removed = Uv[:, :k]
+            Y = Y[:, :n_reg]
+            n_out = n_total - k
+        Y = Y - removed @ (removed.T @ Y)
         Qy, sv, _ = la.svd(Y, full_matrices=False)
-        # the relation has n_out dimensions; if double precision cannot resolve
-        # all of them (singular values at roundoff of the largest), its basis
-        # would take noise directions: solve it in extended precision instead
-        resolved = n_out == 0 or sv[n_out - 1] > 1e3 * _EPS * len(top) * sv[0]
+        # if double precision cannot resolve every dimension of the relation
+        # (singular values at roundoff of the largest), its basis would take
+        # noise directions: solve it in extended precision instead
+        resolved &= n_out == 0 or sv[n_out - 1] > 1e3 * _EPS * n_total * sv[0]
         if resolved or extended_precision is False:
             Qy = Qy[:, :n_out]
-            # ln(s/c)/d: growth from left to right, the negative of the decay rates
-            rates, digits = -cs_rates(Qy[: A.shape[0]], Qy[A.shape[0] :], d), 16
+            kappa, digits = cs_rates(Qy[:rl], Qy[rl:], d), 16
+            # pairs with c or s at roundoff of the end problem
+            finite = ~(np.abs(kappa) < np.log(10.0 ** (digits - 2)) / d)
         else:
             use_mp = True
     if use_mp:
-        rates, digits = _end_mp(cols_L, cols_R, logL, logR, top, UW, n_out, spread, d)
+        kappa, finite, digits, n_sliding = _end_mp(
+            Lhat, Llog, reg, dead, born, UW, top, spread, d, finite_q=finite_q
+        )
     n_born, n_dying, n_interior = counts
-    # finite modes: pairs with c or s at roundoff of the end problem
-    floor = np.log(10.0 ** (digits - 2)) / d
-    finite_rate = np.abs(rates) >= floor
-    exps = np.sort(rates[~finite_rate])[::-1]
-    # error bars and strip ranges of the regular columns, matched by rank
+    order = np.argsort(-kappa[~finite], kind="stable")
+    kappa_t = kappa[~finite][order]
+    # error bars of the regular columns, matched by rank: the fastest-growing
+    # column (largest mean log R_jj) is the most negative decay rate
     g = np.array([np.mean(x) if len(x) else np.nan for x in growth])
-    order = np.argsort(-g)
-    step = slicing.strip_width - slicing.overlap
-    errs = np.array([_block_error(growth[i]) / step for i in order])
-    n = len(exps)
-    pad = max(0, n - len(order))
-    err = np.concatenate([errs, np.full(pad, np.nan)])[:n]
+    step = slicing.strip_width - slicing.shared_layer
+    errs = np.array([_block_error(growth[i]) / step for i in np.argsort(g)])
+    n = len(kappa_t)
+    err = np.concatenate([errs, np.full(max(0, n - len(errs)), np.nan)])[:n]
     return StripSpectrum(
-        exponent=exps,
-        exponent_error=err,
-        # every exponent belongs to a mode driven from L and carried through
-        # all strips (born and dying modes are deflated, not exponents)
-        first_strip=np.zeros(n, dtype=int),
-        last_strip=np.full(n, slicing.n_strips - 1),
-        n_finite_modes=int(n_born + n_dying + n_interior),
+        kappa=kappa_t,
+        kappa_stderr=err,
+        n_free_modes=int(n_free),
+        n_finite=n_free - int(np.count_nonzero(~finite)),
+        n_vanishing_left=int(n_born - n_interior),
+        n_vanishing_right=int(n_dying),
+        n_sliding=int(n_sliding),
         n_born=int(n_born),
         n_dying=int(n_dying),
         n_interior=int(n_interior),
-        precision_floor=float(floor) if not use_mp else float("inf"),
+        precision_floor=float(np.log(10.0 ** (digits - 2)) / d) if not use_mp else float("inf"),
         slicing=slicing,
         distance=float(d),
         digits=int(digits),
+        quotient=quotient,
         layer_dims=[w.shape[1] for w in W],
     )
 
@@ -598,38 +651,100 @@ def _block_error(logs: list[float], block: int = BLOCK) -> float:
     return float(np.std(means, ddof=1) / np.sqrt(n_blocks))
 
 
-def _end_mp(cols_L, cols_R, logL, logR, top, UW, n_out, spread, d):
+def _end_mp(Lhat, Llog, reg, dead, born, UW, top, spread, d, *, finite_q):
+    """The end problem in extended precision: decay rates and which pairs are finite
+    (c or s below the working precision).
+
+    Every column is rebuilt from the double data it is exactly made of (unit
+    vectors, log scales and, for a dying mode, the coefficients of its graded
+    sum), so that no component below double's rounding of the largest is lost.
+    """
     import mpmath as mp
 
     digits = int(spread / np.log(10.0) + 30)
+    rl, rr = Lhat.shape[0], reg.shape[0]
+    n_reg, n_dead, n_bc = Lhat.shape[1], len(dead), born.shape[1]
     with mp.workdps(digits):
-        ncol = len(top)
-        rows_L, rows_R = len(cols_L[0]), len(cols_R[0])
-        Y = mp.matrix(rows_L + rows_R, ncol)
-        for j in range(ncol):
-            fl = mp.e ** (mp.mpf(float(logL[j] - top[j]))) if np.isfinite(logL[j]) else 0
-            fr = mp.e ** (mp.mpf(float(logR[j] - top[j]))) if np.isfinite(logR[j]) else 0
-            for i in range(rows_L):
-                Y[i, j] = mp.mpf(float(cols_L[j][i])) * fl
-            for i in range(rows_R):
-                Y[rows_L + i, j] = mp.mpf(float(cols_R[j][i])) * fr
-        Um = mp.matrix(UW.tolist())
-        Y = Y - Um * (Um.T * Y)
+
+        def scaled(log_value, j):
+            return mp.e ** mp.mpf(float(log_value - top[j])) if np.isfinite(log_value) else 0
+
+        Y = mp.matrix(rl + rr, n_reg + n_dead + n_bc)
+        for j in range(n_reg):
+            fl, fr = scaled(Llog[j], j), scaled(0.0, j)
+            for i in range(rl):
+                Y[i, j] = mp.mpf(float(Lhat[i, j])) * fl
+            for i in range(rr):
+                Y[rl + i, j] = mp.mpf(float(reg[i, j])) * fr
+        for k, (hat, logs, coef) in enumerate(dead):
+            j = n_reg + k
+            weights = [scaled(lg, j) * mp.mpf(float(c)) for lg, c in zip(logs, coef, strict=True)]
+            for i in range(rl):
+                Y[i, j] = mp.fsum(mp.mpf(float(hat[i, t])) * w for t, w in enumerate(weights))
+        for k in range(n_bc):
+            for i in range(rr):
+                Y[rl + i, n_reg + n_dead + k] = mp.mpf(float(born[i, k]))
+        removed = mp.matrix(UW.tolist())
+        # rigid slidings: uniform directions of the left layer that dying modes span
+        n_sliding = 0
+        if n_dead:
+            D = mp.matrix(rl, n_dead)
+            for i in range(rl):
+                for j in range(n_dead):
+                    D[i, j] = Y[i, n_reg + j]
+            Qd, _, _ = mp.svd_r(D, full_matrices=False)
+            uL = mp.matrix(UW[:rl].tolist())
+            for c in range(2):
+                nrm = mp.sqrt(sum(uL[i, c] ** 2 for i in range(rl)))
+                for i in range(rl):
+                    uL[i, c] = uL[i, c] / nrm
+            cosines = mp.svd_r(Qd.T * uL, compute_uv=False)
+            n_sliding = sum(1 for k in range(len(cosines)) if cosines[k] > 1 - _SLIDING_TOL)
+        n_out = n_reg + n_dead + n_bc - 2
+        if finite_q:
+            k = 2 + n_dead + n_bc - n_sliding
+            V = mp.matrix(rl + rr, 2 + n_dead + n_bc)
+            for i in range(rl + rr):
+                V[i, 0], V[i, 1] = removed[i, 0], removed[i, 1]
+                for j in range(n_dead + n_bc):
+                    V[i, 2 + j] = Y[i, n_reg + j]
+            Uv, _, _ = mp.svd_r(V, full_matrices=False)
+            removed = Uv[:, :k]
+            n_out = n_reg + n_dead + n_bc - k
+            Ykeep = mp.matrix(rl + rr, n_reg)
+            for i in range(rl + rr):
+                for j in range(n_reg):
+                    Ykeep[i, j] = Y[i, j]
+            Y = Ykeep
+        Y = Y - removed * (removed.T * Y)
         Uy, _, _ = mp.svd_r(Y, full_matrices=False)
         Q = Uy[:, :n_out]
-        c = mp.svd_r(Q[:rows_L, :], compute_uv=False)
-        s = mp.svd_r(Q[rows_L:, :], compute_uv=False)
+        c = mp.svd_r(Q[:rl, :], compute_uv=False)
+        s = mp.svd_r(Q[rl:, :], compute_uv=False)
         c = sorted([c[i] for i in range(len(c))], reverse=True)
         s = sorted([s[i] for i in range(len(s))], reverse=True)
         c = (c + [mp.mpf(0)] * n_out)[:n_out][::-1]
         s = (s + [mp.mpf(0)] * n_out)[:n_out]
-        rates = []
+        rates, finite = [], []
         tiny = mp.mpf(10) ** (-(digits - 2))
         for ci, si in zip(c, s, strict=True):
             if ci <= si:
                 cc, ss = ci, mp.sqrt(max(1 - ci**2, 0))
             else:
                 cc, ss = mp.sqrt(max(1 - si**2, 0)), si
+            finite.append(bool(cc <= tiny or ss <= tiny))
             cc, ss = max(cc, tiny), max(ss, tiny)
-            rates.append(float((mp.log(ss) - mp.log(cc)) / d))
-    return np.array(rates), digits
+            rates.append(float((mp.log(cc) - mp.log(ss)) / d))
+    return np.array(rates), np.array(finite, dtype=bool), digits, n_sliding
+
+
+def _sliding(dead_L: np.ndarray, uniform_L: np.ndarray) -> int:
+    """How many uniform directions of the left layer (columns of ``uniform_L``) lie in
+    the span of the dying modes' L-values (unit columns of ``dead_L``): the rigid
+    slidings of the faces."""
+    if dead_L.shape[1] == 0:
+        return 0
+    Qd = _orth(dead_L)
+    uL = uniform_L / np.linalg.norm(uniform_L, axis=0)
+    cosines = la.svdvals(Qd.T @ uL)
+    return int(np.count_nonzero(cosines > 1.0 - _SLIDING_TOL))

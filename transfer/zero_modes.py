@@ -8,18 +8,18 @@ Two paths that must agree (their subspace angles are tested):
     every other contact and the centre of mass unchanged: for the cut contacts
     these are zero modes of the cut system, orthogonal to the translations.
     In the paper convention (Nc = 2M - 2) the square matrix is C plus the two
-    centre-of-mass rows and all m cut contacts give a mode. In the jammed
+    centre-of-mass rows and all n_cut cut contacts give a mode. In the jammed
     convention (Nc = 2M - 1) the one state of self-stress ``s`` makes C's rows
     dependent; dropping the cut row ``r`` with the largest ``|s_r|`` removes that
-    dependence exactly (``s_r != 0``), and the other ``m - 1`` cut rows give the
+    dependence exactly (``s_r != 0``), and the other ``n_cut - 1`` cut rows give the
     modes. The cut then leaves no state of self-stress, so the count is exact:
-    ``m`` (paper) or ``m - 1`` (jammed) free modes besides the two translations.
+    ``n_cut`` (paper) or ``n_cut - 1`` (jammed) free modes besides the two translations.
     A Householder QR orthonormalises them.
 ``dense``
     The SVD of the cut C (small systems and tests). The null space is read off
     at the singular-value gap, the two uniform translations are projected out.
 
-Either way the free modes are counted against ``2M - (Nc - m) + N_S' - 2`` with
+Either way the free modes are counted against ``2M - (Nc - n_cut) + N_S' - 2`` with
 ``N_S'`` the surviving states of self-stress (rows of the cut C that are
 dependent), and the singular-value gap that decided the count is reported.
 """
@@ -62,7 +62,7 @@ class ZeroModes:
     n_self_stress : int
         States of self-stress that survive the cut, ``N_S'``.
     expected : int
-        ``2M - (Nc - m) + N_S' - 2``, the count the modes are checked against.
+        ``2M - (Nc - n_cut) + N_S' - 2``, the count the modes are checked against.
     gap : float
         The singular-value gap behind the count: for ``dense`` the ratio of the
         smallest non-zero to the largest zero singular value of the cut C; for
@@ -132,7 +132,7 @@ def _sparse(cut: CutSystem) -> ZeroModes:
     Q, R = np.linalg.qr(Y)
     d = np.abs(np.diag(R))
     gap = float(d.min() / d.max()) if len(d) else np.inf
-    expected = m2 - (nc - cut.m) - 2
+    expected = m2 - (nc - cut.n_cut) - 2
     inverse = spla.LinearOperator(
         S.shape, matvec=lu.solve, rmatvec=lambda v: lu.solve(v, trans="T"), dtype=float
     )
@@ -199,6 +199,7 @@ def zero_modes(cut: CutSystem, *, method: str = "sparse") -> ZeroModes:
     if modes.n_modes != modes.expected:
         raise ZeroModeError(
             f"{modes.n_modes} free modes found, {modes.expected} expected from the count "
-            f"(m = {cut.m}, surviving self-stress {modes.n_self_stress}, gap {modes.gap:.3g})"
+            f"(n_cut = {cut.n_cut}, surviving self-stress {modes.n_self_stress}, "
+            f"gap {modes.gap:.3g})"
         )
     return modes

@@ -51,7 +51,7 @@ W = res.cut.width
 print(json.dumps(dict(
     n=p.n_particles, seconds=min(times), first=times[0],
     peak_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-    m=res.cut.m, n_modes=res.zero.n_modes, n_finite=int(res.decay.finite.sum()),
+    m=res.cut.n_cut, n_modes=res.zero.n_modes, n_finite=int(res.decay.finite.sum()),
     chiW=res.chi.slope * W if res.chi else float("nan"), fW=res.profile.f_mid * W)))
 """
 

@@ -45,7 +45,7 @@ t0 = time.perf_counter(); s = strip_exponents(cut); ts = time.perf_counter() - t
 peak_s = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 t0 = time.perf_counter(); d = direct_exponents(cut); td = time.perf_counter() - t0
 good = int(np.count_nonzero(np.abs(d.exponent) < d.precision_floor))
-print(json.dumps(dict(W=cut.width, D=cut.depth, m=cut.m, strips_s=ts, strips_mb=peak_s,
+print(json.dumps(dict(W=cut.width, D=cut.depth, m=cut.n_cut, strips_s=ts, strips_mb=peak_s,
     n_exp=len(s.exponent), n_strips=s.attrs["n_strips"], digits=s.attrs["end_problem_digits"],
     finite=s.n_finite_modes, above_error=int(np.count_nonzero(np.abs(s.exponent) >
     np.nan_to_num(s.exponent_error, nan=np.inf))), direct_s=td, direct_good=good,

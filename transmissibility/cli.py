@@ -1,0 +1,431 @@
+"""The ``transmissibility`` command line: parse, call the library, print one line.
+
+Every command that draws figures renders them with matplotlib's Agg backend
+(chosen here, never in the library) and writes every file atomically.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shlex
+import sys
+from pathlib import Path
+
+
+def _call() -> str:
+    """The command line, for the provenance of what a command writes."""
+    return shlex.join(["transmissibility", *sys.argv[1:]])
+
+
+def _summary(p) -> str:
+    return (
+        f"N={p.n_particles} M={p.n_backbone} Nc={p.n_contacts} "
+        f"({p.attrs.get('convention')}) phi={p.packing_fraction:.6f} "
+        f"LPs={p.attrs.get('n_lp')} time={getattr(p, 'wall_seconds', float('nan')):.2f}s"
+    )
+
+
+def _cmd_generate(args) -> int:
+    from packings import generate_packing, write_packing
+
+    packing = generate_packing(
+        n=args.n,
+        aspect=args.aspect,
+        rng=args.seed,
+        protocol=args.protocol,
+        convention=args.convention,
+        strict=args.strict,
+        solver=args.solver,
+        call=_call(),
+    )
+    write_packing(packing, args.out)
+    print(f"wrote {args.out}: {_summary(packing)}")
+    return 0
+
+
+def _cmd_inspect(args) -> int:
+    from packings import inspect_packing, read_packing
+
+    info = inspect_packing(read_packing(args.file))
+    if args.json:
+        print(json.dumps(info, indent=2, default=str))
+        return 0
+    prov = info.pop("provenance")
+    for key, value in info.items():
+        print(f"{key:>20}: {value}")
+    for key, value in prov.items():
+        print(f"{key:>20}: {value}")
+    return 0
+
+
+def _modes_summary(ds) -> str:
+    a = ds.attrs
+    W = a["width"]
+    return (
+        f"m={a['n_cut']} free modes={a['n_free_modes']} "
+        f"chi W={a['chi'] * W:.3f}+-{a['chi_stderr'] * W:.3f} "
+        f"kappa_0 W={a['kappa0'] * W:.3f}+-{a['kappa0_stderr'] * W:.3f} "
+        f"f(0) W={a['f_mid'] * W:.3f}"
+    )
+
+
+def save_mode_figures(res, out_dir) -> list[Path]:
+    """Figures 4, 5 and 6 of the direct analysis ``res`` into ``out_dir``."""
+    from transfer.plot import plot_basis_modes, plot_cut_mode, plot_decay_rates
+
+    from .figures import save_figure
+
+    out = Path(out_dir)
+    paths = [save_figure(plot_cut_mode(res), out / "fig4_cut_mode.png", dpi=130)]
+    if res.basis is not None:
+        paths.append(save_figure(plot_basis_modes(res), out / "fig5_basis_modes.png", dpi=130))
+        paths.append(save_figure(plot_decay_rates(res), out / "fig6_decay_rates.png", dpi=130))
+    return paths
+
+
+def run_modes(packing, *, out: Path, cut_x, method: str, plot_dir, call: str):
+    """The direct method, modes.nc and its figures; returns (summary line, analysis)."""
+    from packings import write_dataset
+    from transfer import analyze_modes, modes_dataset
+
+    res = analyze_modes(packing, cut_x=cut_x, method=method)
+    ds = modes_dataset(res, call=call)
+    write_dataset(ds, out)
+    if plot_dir is not None:
+        save_mode_figures(res, plot_dir)
+    return _modes_summary(ds), res
+
+
+def _cmd_modes(args) -> int:
+    from packings import read_packing
+
+    packing = read_packing(args.file)
+    summary, _ = run_modes(
+        packing,
+        out=Path(args.out),
+        cut_x=args.cut_x,
+        method=args.method,
+        plot_dir=args.plot,
+        call=_call(),
+    )
+    print(f"wrote {args.out}: {summary}")
+    return 0
+
+
+def _cmd_diagnose(args) -> int:
+    import numpy as np
+
+    from packings import (
+        compression_scaling,
+        mode_frequencies,
+        plot_compression_scaling,
+        plot_frequency_density,
+        plot_single_bond_ipr,
+        read_packing,
+        single_bond_ipr,
+    )
+
+    from .figures import save_figure
+
+    packing = read_packing(args.file)
+    omega = mode_frequencies(packing)
+    ipr = single_bond_ipr(packing)
+    comp = compression_scaling(packing)
+    low = float(np.mean(omega < 0.1 * omega.max()))
+    if args.plot is not None:
+        out = Path(args.plot)
+        save_figure(plot_frequency_density(omega), out / "frequency_density.png")
+        save_figure(plot_single_bond_ipr(ipr), out / "single_bond_ipr.png")
+        save_figure(plot_compression_scaling(comp), out / "compression_scaling.png")
+    print(
+        f"{args.file}: {len(omega)} frequencies ({100 * low:.1f}% below max/10), "
+        f"median IPR*M = {np.median(ipr.scaled):.2f}, "
+        f"z - z_c ~ (phi - phi_c)^{comp.exponent:.3f}+-{comp.exponent_stderr:.3f} "
+        "(O'Hern et al.: 0.5)"
+    )
+    return 0
+
+
+def save_spectrum_figures(cut, results: dict, out_dir, *, modes=None) -> list[Path]:
+    """``fig_spectrum.png`` and ``spectrum_table.csv`` of the spectra ``results``."""
+    from packings import write_text
+    from transfer import analyze_modes
+    from transfer.plot import plot_spectrum, spectrum_table
+
+    from .figures import save_figure
+
+    out = Path(out_dir)
+    if modes is None:
+        modes = analyze_modes(cut.packing, cut_x=cut.cut_x, spectrum=False)
+    fig = save_figure(plot_spectrum(cut, results, modes=modes), out / "fig_spectrum.png", dpi=130)
+    table = write_text(out / "spectrum_table.csv", spectrum_table(cut, results, modes=modes))
+    return [fig, table]
+
+
+def _cmd_spectrum(args) -> int:
+    from packings import read_packing, write_dataset
+    from transfer import cut_packing, direct_decay_rates, spectrum_dataset, strip_decay_rates
+
+    packing = read_packing(args.file)
+    cut = cut_packing(packing, cut_x=args.cut_x)
+    W = cut.width
+    results = {}
+    if args.method in ("strips", "both"):
+        results["strips"] = strip_decay_rates(
+            cut,
+            end_layer=args.end_layer,
+            strip_width=args.strip_width,
+            shared_layer=args.shared_layer,
+            quotient=args.quotient,
+        )
+    if args.method in ("direct", "both"):
+        results["direct"] = direct_decay_rates(
+            cut, end_layer=args.end_layer, quotient=args.quotient
+        )
+    main_spec = results.get("strips") or results["direct"]
+    ds = spectrum_dataset(main_spec, cut, call=_call(), direct=results.get("direct"))
+    write_dataset(ds, args.out)
+    for name, spec in results.items():
+        vals = " ".join(f"{v * W:.3f}" for v in spec.kappa)
+        print(
+            f"{name}: {spec.n_transmitting} transmitting + {spec.n_finite} finite of "
+            f"{spec.n_free_modes} free modes; kappa W = {vals}"
+        )
+    if "pairing" in ds.attrs and ds.attrs["pairing"].startswith("failed"):
+        print(f"warning: strips and direct not paired: {ds.attrs['pairing']}", file=sys.stderr)
+    if args.plot is not None:
+        save_spectrum_figures(cut, results, args.plot)
+    print(f"wrote {args.out}")
+    return 0
+
+
+def run_theory(*, m_values, a: float, out_dir, reference_csv=()) -> str:
+    """``fig_theory.png`` and ``theory_table.csv`` into ``out_dir``; returns the printable text."""
+    from packings import write_text
+    from theory import (
+        MidlineData,
+        ProfileData,
+        format_theory_table,
+        load_reference_csv,
+        plot_theory,
+        theory_table,
+        theory_table_csv,
+    )
+
+    from .figures import save_figure
+
+    if not m_values:
+        raise ValueError("need at least one m")
+    out = Path(out_dir)
+    refs = [load_reference_csv(p) for p in reference_csv]
+    profiles = [r for r in refs if isinstance(r, ProfileData)]
+    midlines = [r for r in refs if isinstance(r, MidlineData)]
+    rows = theory_table(m_values, a=a)
+    ax = plot_theory(m_values=m_values, a=a, profiles=profiles, midlines=midlines)
+    fig = save_figure(ax, out / "fig_theory.png")
+    table = write_text(out / "theory_table.csv", theory_table_csv(rows, a=a))
+    text = [format_theory_table(rows, a=a)]
+    for r in refs:
+        kind = "profile" if isinstance(r, ProfileData) else "f(0) W against N"
+        text.append(f"reference: {r.label} ({kind}; source: {r.source})")
+    text.append(f"wrote {fig} and {table}")
+    return "\n".join(text)
+
+
+def _cmd_theory(args) -> int:
+    print(run_theory(m_values=args.m, a=args.a, out_dir=args.plot, reference_csv=args.reference))
+    return 0
+
+
+def _cmd_demo(args) -> int:
+    from .demo import run_demo
+
+    return run_demo(
+        out=Path(args.out), n=args.n, seed=args.seed, call=_call(), study=not args.no_study
+    )
+
+
+def _cmd_study(args) -> int:
+    from . import study
+
+    if args.study_command == "run":
+        spec = study.load_spec(args.spec)
+        summary = study.run_study(
+            spec,
+            args.out,
+            cache=args.cache,
+            scheduler=args.scheduler,
+            workers=args.workers,
+            call=_call(),
+        )
+        print(summary.line())
+    elif args.study_command == "status":
+        print(study.study_status(args.store))
+    else:
+        for path in study.save_study_figures(args.store, args.out):
+            print(f"wrote {path}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from packings.generate import CONVENTIONS, PROTOCOLS
+
+    parser = argparse.ArgumentParser(
+        prog="transmissibility",
+        description="Signal transmissibility in marginally jammed disk packings.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    g = sub.add_parser("generate", help="generate a marginally jammed packing")
+    g.add_argument("--n", type=int, required=True, help="number of disks")
+    g.add_argument("--aspect", type=float, default=1.0, help="box aspect Lx/Ly")
+    g.add_argument("--seed", type=int, default=0)
+    g.add_argument("--protocol", choices=PROTOCOLS, default="slp")
+    g.add_argument("--convention", choices=CONVENTIONS, default="jammed")
+    g.add_argument("--strict", action="store_true", help="retry with the next seed on a bad count")
+    g.add_argument("--solver", choices=("ipm", "simplex"), default="ipm", help="HiGHS solver")
+    g.add_argument("--out", required=True, help="output netCDF file")
+    g.set_defaults(func=_cmd_generate)
+
+    i = sub.add_parser("inspect", help="summarise a packing file")
+    i.add_argument("file")
+    i.add_argument("--json", action="store_true")
+    i.set_defaults(func=_cmd_inspect)
+
+    md = sub.add_parser("modes", help="free modes of the cut packing (direct method)")
+    md.add_argument("file", help="packing netCDF file")
+    md.add_argument("--out", required=True, help="output modes netCDF file")
+    md.add_argument("--cut-x", type=float, default=None, help="cut line x (default 0)")
+    md.add_argument("--method", choices=("sparse", "dense"), default="sparse")
+    md.add_argument("--plot", default=None, help="directory for figures 4, 5 and 6")
+    md.set_defaults(func=_cmd_modes)
+
+    sp = sub.add_parser("spectrum", help="decay exponents by the strip product or directly")
+    sp.add_argument("file", help="packing netCDF file")
+    sp.add_argument("--method", choices=("strips", "direct", "both"), default="strips")
+    sp.add_argument("--out", required=True, help="output spectrum netCDF file")
+    sp.add_argument("--cut-x", type=float, default=None, help="cut line x (default 0)")
+    sp.add_argument(
+        "--end-layer",
+        type=float,
+        default=3.0,
+        help="thickness b of the end layers where displacements are imposed and measured "
+        "(largest radii; default 3)",
+    )
+    sp.add_argument(
+        "--shared-layer",
+        type=float,
+        default=None,
+        help="thickness t of the layers neighbouring strips share (largest radii; "
+        "default: the longest contact + 1)",
+    )
+    sp.add_argument(
+        "--strip-width",
+        type=float,
+        default=None,
+        help="strip width (largest radii; default 3 x the shared layer)",
+    )
+    sp.add_argument(
+        "--quotient",
+        choices=("translations", "finite"),
+        default="translations",
+        help="remove the translations of the whole from the end relation (default), or "
+        "also every mode that vanishes on a face",
+    )
+    sp.add_argument("--plot", default=None, help="directory for the spectrum figure and table")
+    sp.set_defaults(func=_cmd_spectrum)
+
+    th = sub.add_parser("theory", help="the projection-function theory: figure and table")
+    th.add_argument("--m", type=int, nargs="+", default=[9, 17, 33, 91], help="mode counts")
+    th.add_argument("--a", type=float, default=0.6, help="decay constant a (paper: 0.6)")
+    th.add_argument("--plot", default=".", help="directory for fig_theory.png and the table")
+    th.add_argument(
+        "--reference", nargs="*", default=[], help="reference CSV files to overlay (see README)"
+    )
+    th.set_defaults(func=_cmd_theory)
+
+    dg = sub.add_parser("diagnose", help="the uncut packing's checks against the literature")
+    dg.add_argument("file", help="packing netCDF file")
+    dg.add_argument("--plot", default=None, help="directory for figures 2 and 3")
+    dg.set_defaults(func=_cmd_diagnose)
+
+    d = sub.add_parser("demo", help="the end-to-end demo: packing, file and figure")
+    d.add_argument("--out", default="results")
+    d.add_argument("--n", type=int, default=256)
+    d.add_argument("--seed", type=int, default=0)
+    d.add_argument(
+        "--no-study", action="store_true", help="skip the small ensemble study at the end"
+    )
+    d.set_defaults(func=_cmd_demo)
+
+    st = sub.add_parser("study", help="ensemble studies over widths, depths and realisations")
+    ss = st.add_subparsers(dest="study_command", required=True)
+    r = ss.add_parser("run", help="run (or resume) a study into a zarr store")
+    r.add_argument("spec", help="a spec TOML file, or the name of a shipped spec (paper, ...)")
+    r.add_argument("--out", required=True, help="the study's zarr store (a directory)")
+    r.add_argument(
+        "--cache",
+        default=None,
+        help="directory of cached packing files (default: 'packings' beside the store)",
+    )
+    r.add_argument(
+        "--scheduler", default=None, help="address of a running dask scheduler (tcp://HOST:PORT)"
+    )
+    r.add_argument(
+        "--workers", type=int, default=None, help="local worker processes (default: the cores)"
+    )
+    r.set_defaults(func=_cmd_study)
+    s2 = ss.add_parser("status", help="what a study store holds: done, failed, missing")
+    s2.add_argument("store")
+    s2.set_defaults(func=_cmd_study)
+    pl = ss.add_parser("plot", help="figures 6, 7, 8 (inset) and the mode counts of a study")
+    pl.add_argument("store")
+    pl.add_argument("--out", required=True, help="directory for the figures")
+    pl.set_defaults(func=_cmd_study)
+    return parser
+
+
+def _expected_errors() -> tuple[type[BaseException], ...]:
+    """The errors a command reports as one line: every layer's own, and bad values."""
+    from packings import (
+        ContactDetectionError,
+        LPError,
+        MaxwellCountError,
+        PackingFileError,
+        SingularNetworkError,
+    )
+
+    return (
+        PackingFileError,
+        MaxwellCountError,
+        LPError,
+        ContactDetectionError,
+        SingularNetworkError,
+        ValueError,
+        RuntimeError,
+        OSError,
+    )
+
+
+# commands that always draw figures (the others only with --plot)
+_DRAWING = ("theory", "demo", "study")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run one command; expected errors print one line on stderr and return 2."""
+    args = build_parser().parse_args(argv)
+    if args.command in _DRAWING or getattr(args, "plot", None) is not None:
+        # figures are files here, never windows: the CLI alone chooses the backend
+        import matplotlib
+
+        matplotlib.use("Agg")
+    try:
+        return args.func(args)
+    except _expected_errors() as exc:
+        print(f"transmissibility {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

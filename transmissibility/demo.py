@@ -1,0 +1,93 @@
+"""The end-to-end demo: a packing, the direct method, the strips, the theory and a tiny study."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+__all__ = ["run_demo"]
+
+
+def _demo_theory(res, out: Path) -> str:
+    """The theory figure with the demo's measured profile, and a fitted against chi W
+    (``res``: the demo's direct analysis)."""
+    from theory import compare_a_chi, fit_projection, plot_theory
+    from theory.reference import profile_data
+
+    from .figures import save_figure
+
+    cut = res.cut
+    prof = res.profile
+    fit = fit_projection(
+        prof.x, prof.f, m=res.zero.n_modes, W=cut.width, depth=cut.depth, edges=prof.edges
+    )
+    measured = profile_data(prof.x, prof.f, W=cut.width, label="this packing")
+    save_figure(plot_theory(profiles=[measured]), out / "fig_theory.png")
+    if res.chi is None:
+        return f"a = {fit.a:.3f} +- {fit.a_stderr:.3f} (no chi fit)"
+    cmp_ = compare_a_chi(fit, chi=res.chi.slope, chi_stderr=res.chi.slope_stderr)
+    return cmp_.summary()
+
+
+def run_demo(*, out: Path, n: int = 256, seed: int = 0, call: str = "", study: bool = True) -> int:
+    """Generate a packing, analyse it every way, write files and figures into ``out``.
+
+    Parameters
+    ----------
+    out : Path
+        Output directory (created).
+    n : int
+        Disks in the demo packing.
+    seed : int
+    call : str
+        The command line, for the provenance.
+    study : bool
+        Also run the shipped ``small`` study on two local workers and draw its figures.
+
+    Returns
+    -------
+    int
+        0 (errors raise).
+    """
+    from packings import generate_packing, inspect_packing, plot_packing, write_packing, write_text
+    from packings.files import write_dataset
+    from transfer import direct_decay_rates, spectrum_dataset, strip_decay_rates
+
+    from .cli import run_modes, save_spectrum_figures
+    from .figures import save_figure
+
+    out = Path(out)
+    packing = generate_packing(
+        n=n, aspect=1.0, rng=seed, protocol="slp", convention="jammed", call=call
+    )
+    write_packing(packing, out / "packing.nc")
+    save_figure(plot_packing(packing), out / "packing.png")
+    modes, res = run_modes(
+        packing, out=out / "modes.nc", cut_x=None, method="sparse", plot_dir=out, call=call
+    )
+    # the strips and the figures reuse the direct analysis of the same cut
+    cut = res.cut
+    spectra = {"strips": strip_decay_rates(cut), "direct": direct_decay_rates(cut, zero=res.zero)}
+    write_dataset(
+        spectrum_dataset(spectra["strips"], cut, call=call, direct=spectra["direct"]),
+        out / "spectrum.nc",
+    )
+    save_spectrum_figures(cut, spectra, out, modes=res)
+    theory = _demo_theory(res, out)
+    write_text(out / "summary.json", json.dumps(inspect_packing(packing), indent=2, default=str))
+    W = cut.width
+    print(f"packing: N={packing.n_particles} M={packing.n_backbone} Nc={packing.n_contacts}")
+    print(f"modes: {modes}")
+    print(
+        "strip decay rates kappa W: " + " ".join(f"{v * W:.3f}" for v in spectra["strips"].kappa)
+    )
+    print(f"theory: {theory}")
+    if study:
+        from .study import load_spec, run_study, save_study_figures
+
+        summary = run_study(load_spec("small"), out / "study.zarr", workers=2, call=call)
+        print(f"study: {summary.line()}")
+        save_study_figures(out / "study.zarr", out / "study_figures")
+    written = sorted(x.name for x in out.iterdir() if not x.name.startswith("."))
+    print(f"wrote {out}/: {', '.join(written)}")
+    return 0

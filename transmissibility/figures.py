@@ -1,0 +1,38 @@
+"""Saving figures: atomically, and closing them (the application layer's job, not the plots')."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from packings.files import atomic_path
+
+__all__ = ["save_figure"]
+
+
+def save_figure(fig, path: str | os.PathLike, *, dpi: int = 150) -> Path:
+    """Save a matplotlib figure (or the figure of an Axes, or of an array of Axes)
+    atomically and close it.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure or matplotlib.axes.Axes or array of Axes
+    path : path-like
+        The format follows the suffix (``.png``, ``.pdf``, ``.svg``).
+    dpi : int
+
+    Returns
+    -------
+    Path
+    """
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    if not hasattr(fig, "savefig"):
+        fig = np.ravel(fig)[0].figure
+    try:
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
+    finally:
+        plt.close(fig)
+    return Path(path)
