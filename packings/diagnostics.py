@@ -34,6 +34,7 @@ from .contacts import backbone, maxwell_count
 from .geometry import near_pairs
 from .harmonic import minimize_harmonic
 from .packing import Packing
+from .regression import fit_line
 from .rigidity import DENSE_LIMIT, SingularNetworkError, _splu, weakest_contact
 
 __all__ = [
@@ -395,7 +396,6 @@ def compression_scaling(
     RuntimeError
         If a minimisation does not converge.
     """
-    from scipy import stats
     from tqdm.auto import tqdm
 
     count = maxwell_count(packing.n_contacts, packing.n_backbone)
@@ -452,7 +452,7 @@ def compression_scaling(
             f"compression_scaling: only {np.count_nonzero(fitted)} of {k_pts} strains give "
             "z > z_c; use larger strains"
         )
-    fit = stats.linregress(np.log(delta_phi[fitted]), np.log(delta_z[fitted]))
+    fit = fit_line(np.log(delta_phi[fitted]), np.log(delta_z[fitted]))
     return CompressionScaling(
         strain=strain,
         delta_phi=delta_phi,
@@ -466,7 +466,7 @@ def compression_scaling(
         fitted=fitted,
         phi_c=float(phi_c),
         exponent=float(fit.slope),
-        exponent_stderr=float(fit.stderr),
+        exponent_stderr=float(fit.slope_stderr),
         prefactor=float(np.exp(fit.intercept)),
     )
 

@@ -40,12 +40,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from transfer.fits import LineFit
+from packings.regression import LineFit, fit_line
 
 __all__ = [
     "StripTransmission",
@@ -163,9 +161,6 @@ def elastic_slope_deviation(n_max: int) -> float:
 
 def elastic_slope(n_max: int, *, W: float) -> LineFit:
     """Least-squares line ``kappa = chi p + kappa_0`` through :func:`elastic_rates`."""
-    # here, not at the top: importing transfer loads the whole mode-analysis stack
-    from transfer.fits import fit_line
-
     p, kappa = elastic_rates(n_max, W=W)
     return fit_line(p, kappa)
 
