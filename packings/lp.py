@@ -18,6 +18,9 @@ LPs of the paper protocol keep it.
 
 from __future__ import annotations
 
+import contextlib
+import os
+import sys
 import time
 from dataclasses import dataclass
 
@@ -69,6 +72,31 @@ class LPSolution:
     iterations: int
 
 
+@contextlib.contextmanager
+def _stdout_to_devnull():
+    """Send file descriptor 1 to /dev/null (C++ code writes there, past Python's sys.stdout)."""
+    sys.stdout.flush()
+    try:
+        saved = os.dup(1)
+    except OSError:  # no file descriptor 1 (an embedded interpreter): nothing to silence
+        yield
+        return
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+def _new_highs():
+    """A ``highspy.Highs`` instance without the banner it prints to stdout on creation
+    (the first one per process), which no option can switch off before it exists."""
+    with _stdout_to_devnull():
+        return highspy.Highs()
+
+
 class LPSolver:
     """A reusable HiGHS instance with the options every LP of a protocol shares.
 
@@ -98,7 +126,7 @@ class LPSolver:
         if solver not in ("ipm", "simplex"):
             raise ValueError(f"unknown LP solver {solver!r}; use 'ipm' or 'simplex'")
         self.solver = solver
-        self._h = highspy.Highs()
+        self._h = _new_highs()
         h = self._h
         h.setOptionValue("output_flag", False)
         h.setOptionValue("threads", int(threads))

@@ -38,6 +38,25 @@ def _square(C: sp.spmatrix, drop: int | None) -> sp.csc_matrix:
     return sp.vstack([C[keep], com], format="csc")
 
 
+def condition_1norm(A: sp.spmatrix, lu) -> float:
+    """1-norm condition number of a square sparse ``A`` from its LU, estimated.
+
+    Higham's block estimator (``scipy.sparse.linalg.onenormest``) for ``|A|_1``
+    and ``|A^-1|_1``. It draws random sign vectors from numpy's *global* random
+    state; that state is seeded here and restored afterwards, so the estimate,
+    and every precision floor derived from it, is the same on every run.
+    """
+    inv = spla.LinearOperator(
+        A.shape, matvec=lu.solve, rmatvec=lambda b: lu.solve(b, trans="T"), dtype=float
+    )
+    state = np.random.get_state()  # noqa: NPY002 - onenormest draws from the legacy state
+    try:
+        np.random.seed(0)  # noqa: NPY002
+        return float(spla.onenormest(A) * spla.onenormest(inv))
+    finally:
+        np.random.set_state(state)  # noqa: NPY002
+
+
 def _splu(A: sp.spmatrix, what: str):
     try:
         return spla.splu(sp.csc_matrix(A))
@@ -169,10 +188,7 @@ def rigidity_report(C: sp.spmatrix) -> RigidityReport:
             cond = float(sv[0] / sv[-1]) if sv[-1] > 0 else float("inf")
         else:
             lu = _splu(square, "C plus the centre-of-mass rows")
-            inv = spla.LinearOperator(
-                square.shape, matvec=lu.solve, rmatvec=lambda b: lu.solve(b, trans="T")
-            )
-            cond = float(spla.onenormest(square) * spla.onenormest(inv))
+            cond = condition_1norm(square, lu)
     return RigidityReport(
         n_dof=m2,
         n_contacts=nc,

@@ -37,6 +37,7 @@ from .exponents import (
     DecaySpectrum,
     compare_decay_rates,
     decay_rates,
+    decay_spectra,
     direct_decay_rates,
     pair_decay_rates,
     spectrum_dataset,
@@ -54,7 +55,7 @@ from .fits import (
 )
 from .lyapunov import lyapunov_spectrum, qr_positive
 from .projection import ProjectionProfile, projection, projection_profile
-from .spectrum import END_LAYER, TransmissionSpectrum, transmission_spectrum
+from .spectrum import END_LAYER, QUOTIENTS, TransmissionSpectrum, transmission_spectrum
 from .strips import (
     StripError,
     StripSlicing,
@@ -70,6 +71,7 @@ __all__ = [
     "CHI_ESTIMATORS",
     "END_LAYER",
     "FINITE_FLOOR",
+    "QUOTIENTS",
     "CutError",
     "CutSystem",
     "DecayFit",
@@ -90,6 +92,7 @@ __all__ = [
     "compare_decay_rates",
     "cut_packing",
     "decay_rates",
+    "decay_spectra",
     "direct_decay_rates",
     "fit_decay",
     "fit_line",

@@ -19,7 +19,7 @@ import xarray as xr
 from packings.provenance import provenance
 
 from .cut import CutSystem
-from .spectrum import END_LAYER, transmission_spectrum
+from .spectrum import END_LAYER, QUOTIENTS, transmission_spectrum
 from .strips import StripSpectrum, strip_spectrum
 from .zero_modes import ZeroModes, zero_modes
 
@@ -28,6 +28,7 @@ __all__ = [
     "DecaySpectrum",
     "compare_decay_rates",
     "decay_rates",
+    "decay_spectra",
     "direct_decay_rates",
     "pair_decay_rates",
     "spectrum_dataset",
@@ -181,13 +182,17 @@ def strip_decay_rates(
     -------
     DecaySpectrum
     """
-    s: StripSpectrum = strip_spectrum(
+    s = strip_spectrum(
         cut,
         strip_width=strip_width,
         shared_layer=shared_layer,
         end_layer=end_layer,
         quotient=quotient,
     )
+    return _from_strips(s)
+
+
+def _from_strips(s: StripSpectrum) -> DecaySpectrum:
     if np.isfinite(s.precision_floor):
         rounding = 10.0 ** (2 - s.digits) * np.exp(np.abs(s.kappa) * s.distance) / s.distance
     else:
@@ -203,7 +208,7 @@ def strip_decay_rates(
         n_vanishing_left=s.n_vanishing_left,
         n_vanishing_right=s.n_vanishing_right,
         n_sliding=s.n_sliding,
-        quotient=quotient,
+        quotient=s.quotient,
         attrs={
             "end_layer": s.slicing.end_layer,
             "distance": s.distance,
@@ -216,6 +221,34 @@ def strip_decay_rates(
             "end_problem_digits": s.digits,
         },
     )
+
+
+def decay_spectra(
+    cut: CutSystem,
+    *,
+    methods: tuple[str, ...] = METHODS,
+    quotients: tuple[str, ...] = QUOTIENTS,
+    end_layer: float = END_LAYER,
+    zero: ZeroModes | None = None,
+) -> dict[tuple[str, str], DecaySpectrum]:
+    """Every requested spectrum of one cut, each costly step done once.
+
+    The strips sweep once for all quotients, the direct method computes the
+    zero modes once (or takes ``zero``).
+
+    Returns
+    -------
+    dict of (method, quotient) to DecaySpectrum
+    """
+    out = {}
+    if "strips" in methods:
+        for q, s in strip_spectrum(cut, end_layer=end_layer, quotient=quotients).items():
+            out["strips", q] = _from_strips(s)
+    if "direct" in methods:
+        zero = zero if zero is not None else zero_modes(cut)
+        for q in quotients:
+            out["direct", q] = direct_decay_rates(cut, end_layer=end_layer, quotient=q, zero=zero)
+    return out
 
 
 def decay_rates(cut: CutSystem, *, method: str = "strips", **kwargs) -> DecaySpectrum:

@@ -397,9 +397,9 @@ def strip_spectrum(
     strip_width: float | None = None,
     shared_layer: float | None = None,
     end_layer: float = END_LAYER,
-    quotient: str = "translations",
+    quotient: str | tuple[str, ...] = "translations",
     extended_precision: bool | None = None,
-) -> StripSpectrum:
+) -> StripSpectrum | dict[str, StripSpectrum]:
     """Decay spectrum of the cut system by the exact, stable strip product.
 
     Parameters
@@ -407,10 +407,11 @@ def strip_spectrum(
     cut : CutSystem
     strip_width, shared_layer, end_layer : float, optional
         See :func:`slice_strips`.
-    quotient : {"translations", "finite"}
+    quotient : {"translations", "finite"} or tuple of them
         Take the end relation modulo the translations of the whole (the
         toolkit's convention) or also modulo every mode that vanishes on a face
-        (:mod:`transfer.spectrum`).
+        (:mod:`transfer.spectrum`). A tuple returns a dict by quotient from one
+        sweep (the end problems are small; the sweep is the cost).
     extended_precision : bool, optional
         Solve the end problem with mpmath (default: when the scales span > 1e8
         or double precision cannot resolve the end relation). ``False`` forces
@@ -418,7 +419,7 @@ def strip_spectrum(
 
     Returns
     -------
-    StripSpectrum
+    StripSpectrum or dict of str to StripSpectrum
 
     Raises
     ------
@@ -428,8 +429,9 @@ def strip_spectrum(
         If the network is floppy before the cut (a strip relation then carries
         more modes than the cut system can have).
     """
-    if quotient not in QUOTIENTS:
-        raise ValueError(f"unknown quotient {quotient!r}; choose from {QUOTIENTS}")
+    for q in (quotient,) if isinstance(quotient, str) else quotient:
+        if q not in QUOTIENTS:
+            raise ValueError(f"unknown quotient {q!r}; choose from {QUOTIENTS}")
     # a network floppy before the cut has too few contacts for either convention
     _convention(cut.packing.n_contacts, 2 * cut.n_backbone)
     slicing = slice_strips(
@@ -509,10 +511,7 @@ def strip_spectrum(
             Lhat, Llog, growth = np.zeros((r0, 0)), np.zeros(0), []
         frame = Q
         n_born_cols = nb
-    return _end_problem(
-        cut,
-        slicing,
-        W,
+    sweep = dict(
         frame=frame,
         n_born_cols=n_born_cols,
         Lhat=Lhat,
@@ -520,9 +519,11 @@ def strip_spectrum(
         dead=dead,
         growth=growth,
         counts=(n_born, n_dying, n_interior),
-        quotient=quotient,
         extended_precision=extended_precision,
     )
+    quotients = (quotient,) if isinstance(quotient, str) else tuple(quotient)
+    out = {q: _end_problem(cut, slicing, W, quotient=q, **sweep) for q in quotients}
+    return out[quotient] if isinstance(quotient, str) else out
 
 
 def _end_problem(

@@ -33,7 +33,7 @@ import scipy.linalg as la
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from packings.rigidity import _square, self_stress
+from packings.rigidity import _square, condition_1norm, self_stress
 
 from .cut import CutSystem
 
@@ -133,10 +133,7 @@ def _sparse(cut: CutSystem) -> ZeroModes:
     d = np.abs(np.diag(R))
     gap = float(d.min() / d.max()) if len(d) else np.inf
     expected = m2 - (nc - cut.n_cut) - 2
-    inverse = spla.LinearOperator(
-        S.shape, matvec=lu.solve, rmatvec=lambda v: lu.solve(v, trans="T"), dtype=float
-    )
-    cond = float(spla.onenormest(S) * spla.onenormest(inverse))
+    cond = condition_1norm(S, lu)
     return ZeroModes(Z=Q, method="sparse", n_self_stress=0, expected=expected, gap=gap, cond=cond)
 
 

@@ -1,0 +1,252 @@
+"""Studies: specs, the dask engine against a serial run, resumption after kill -9, aggregation."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from transmissibility.study import (
+    SHIPPED_SPECS,
+    SpecError,
+    depth_averaged,
+    depth_dependence,
+    ensemble,
+    load_spec,
+    open_study,
+    parse_spec,
+    run_study,
+)
+from transmissibility.study.store import MEASUREMENTS, read_status
+
+GOOD = """
+[grid]
+width = [14.0]
+depth = [14.0, 18.0]
+seeds = 3
+protocol = "slp"
+convention = "jammed"
+
+[analyses]
+basis = true
+projection = true
+direct_spectrum = true
+strips = true
+comparison = true
+"""
+
+
+def _physics(ds):
+    """The store without what measures the run (timings, cache hits, threads) or its call."""
+    ds = ds.drop_vars([v for v in MEASUREMENTS if v in ds])
+    ds.attrs = {k: v for k, v in ds.attrs.items() if k not in ("created", "call")}
+    return ds
+
+
+@pytest.fixture(scope="module")
+def serial(tmp_path_factory):
+    """The small spec run in this process, without dask."""
+    root = tmp_path_factory.mktemp("serial")
+    summary = run_study(parse_spec(GOOD), root / "s.zarr", cache=root / "cache", workers=0)
+    return root / "s.zarr", summary
+
+
+def test_shipped_specs_parse_and_load_by_name():
+    for name in SHIPPED_SPECS:
+        spec = load_spec(name)
+        assert spec.seeds and spec.width and any(spec.analyses.values())
+    paper = load_spec("paper")
+    assert paper.width == (22.2, 73.5) and paper.depth == (29.5, 59.0)
+    assert len(paper.seeds) >= 20
+    # N from the packing fraction 0.842: the paper's N ~ 300, 600, 1000, 2000
+    assert [paper.n_particles(w, d) for w in paper.width for d in paper.depth] == [
+        301,
+        602,
+        996,
+        1992,
+    ]
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (("seeds = 3", "seeds = 3\ncolour = 1"), "unknown key 'grid.colour'"),
+        (("[analyses]", "[analysis]"), "unknown table [analysis]"),
+        (("width = [14.0]", "width = [-14.0]"), "grid.width must be positive"),
+        (("seeds = 3", "seeds = 0"), "at least one realisation"),
+        (("seeds = 3", "seeds = []"), "grid.seeds must be a positive count"),
+        (("direct_spectrum = true", "direct_spectrum = false"), "comparison needs"),
+        (('protocol = "slp"', 'protocol = "fast"'), "grid.protocol 'fast'"),
+        (("width = [14.0]", "width = [4.0]"), "too small"),
+        (("depth = [14.0, 18.0]", "aspect = [1.0]\ndepth = [14.0]"), "exactly one of"),
+        (("basis = true", "basis = 1"), "analyses.basis must be true or false"),
+        (("[grid]", "[grid\n"), "not valid TOML"),
+    ],
+)
+def test_bad_spec_is_a_one_line_error_before_any_task(tmp_path, edit, message):
+    text = GOOD.replace(*edit)
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(SpecError) as err:
+        load_spec(path)
+    assert message in str(err.value) and "\n" not in str(err.value)
+    assert str(err.value).startswith(str(path))
+
+
+def test_bad_spec_from_the_cli_writes_nothing(tmp_path, capsys):
+    from transmissibility.cli import main
+
+    path = tmp_path / "bad.toml"
+    path.write_text(GOOD.replace("seeds = 3", "seeds = 0"))
+    assert main(["study", "run", str(path), "--out", str(tmp_path / "s.zarr")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "at least one realisation" in err
+    assert not (tmp_path / "s.zarr").exists()
+
+
+def test_serial_study_fills_every_realisation(serial):
+    path, summary = serial
+    assert (summary.n_done, summary.n_failed, summary.n_lost) == (6, 0, 0)
+    ds = open_study(path)
+    assert np.all(ds["status"].values == 1)
+    assert np.all(ds["blas_threads"].values == 1)
+    # the partition in the store: transmitting + finite = free, for both methods
+    free = ds["n_free_modes"]
+    total = ds["n_transmitting"] + ds["n_finite"]
+    assert np.all(total.sel(quotient="translations") == free)
+    # strips and direct agree on every realisation, to rounding
+    assert np.all(ds["n_compared"].values >= 3)
+    assert np.nanmax(ds["max_difference"].values) < 1e-9
+    # the paper's estimator is what the basis gives on each realisation
+    assert np.all(np.isfinite(ds["chi"].sel(estimator="fit").values))
+    assert ds.attrs["protocol"] == "slp" and "version_numpy" in ds.attrs
+
+
+def test_two_workers_equal_the_serial_run_exactly(serial, tmp_path):
+    path, _ = serial
+    summary = run_study(parse_spec(GOOD), tmp_path / "d.zarr", cache=tmp_path / "c", workers=2)
+    assert (summary.n_done, summary.workers) == (6, 2)
+    a, b = open_study(path), open_study(tmp_path / "d.zarr")
+    assert np.all(b["packing_cached"].values == 0)  # generated on the workers
+    xr.testing.assert_identical(_physics(a), _physics(b))
+
+
+def test_rerun_computes_nothing_and_another_spec_is_refused(serial, tmp_path):
+    path, _ = serial
+    again = run_study(parse_spec(GOOD), path, workers=0)
+    assert (again.n_already, again.n_done) == (6, 0)
+    with pytest.raises(ValueError, match="holds another study"):
+        run_study(parse_spec(GOOD.replace("seeds = 3", "seeds = 4")), path, workers=0)
+
+
+def test_a_failed_task_is_recorded_and_the_others_go_on(tmp_path, monkeypatch):
+    from transmissibility.study import tasks
+
+    real = tasks._analyse
+
+    def flaky(task, packing, values):
+        if task.index == (0, 1, 2):
+            raise RuntimeError("the count is wrong")
+        real(task, packing, values)
+
+    monkeypatch.setattr(tasks, "_analyse", flaky)
+    summary = run_study(parse_spec(GOOD), tmp_path / "f.zarr", cache=tmp_path / "c", workers=0)
+    assert (summary.n_done, summary.n_failed) == (5, 1)
+    ds = open_study(tmp_path / "f.zarr")
+    assert ds["status"].values[0, 1, 2] == 2
+    assert "RuntimeError: the count is wrong" in str(ds["error"].values[0, 1, 2])
+    assert np.isnan(ds["chi"].values[0, 1, 2]).all()
+    from transmissibility.study import study_status
+
+    assert "5 done, 1 failed, 0 pending" in study_status(tmp_path / "f.zarr")
+
+
+def test_killed_run_resumes_without_recomputing(tmp_path):
+    """kill -9 a study (client and workers) after some tasks have landed; the rerun
+    computes only the rest, and the store equals an uninterrupted run."""
+    spec = GOOD.replace("depth = [14.0, 18.0]", "depth = [14.0]").replace("seeds = 3", "seeds = 8")
+    (tmp_path / "spec.toml").write_text(spec)
+    store = tmp_path / "k.zarr"
+    cmd = [sys.executable, "-m", "transmissibility", "study", "run", str(tmp_path / "spec.toml")]
+    cmd += ["--out", str(store), "--workers", "1"]
+    proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    done = 0
+    try:
+        while time.monotonic() < deadline and proc.poll() is None:
+            if (store / "status" / "zarr.json").exists():
+                done = int(np.sum(read_status(store) == 1))
+                if done >= 2:
+                    break
+            time.sleep(0.05)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    done = int(np.sum(read_status(store) == 1))
+    assert 2 <= done < 8, "the run was not interrupted mid-way"
+    resumed = run_study(parse_spec(spec), store, workers=0)
+    assert resumed.n_already == done
+    assert resumed.n_done == 8 - done
+    full = run_study(parse_spec(spec), tmp_path / "full.zarr", cache=tmp_path / "c2", workers=0)
+    assert full.n_done == 8
+    xr.testing.assert_identical(
+        _physics(open_study(store)), _physics(open_study(tmp_path / "full.zarr"))
+    )
+
+
+def test_aggregation_against_a_hand_computation():
+    """Means, standard errors and depth averages on a fixed small dataset."""
+    values = np.array(
+        [
+            [[1.0, 2.0, 3.0, np.nan], [2.0, 4.0, 6.0, 8.0]],
+            [[0.5, 0.5, 0.5, 0.5], [np.nan, np.nan, 1.0, 3.0]],
+        ]
+    )
+    da = xr.DataArray(
+        values,
+        dims=("width", "depth", "seed"),
+        coords={"width": [20.0, 40.0], "depth": [20.0, 40.0], "seed": [0, 1, 2, 3]},
+    )
+    st = ensemble(da)
+    assert st["mean"].sel(width=20.0, depth=20.0) == 2.0
+    assert st["count"].sel(width=20.0, depth=20.0) == 3
+    # std(ddof=1) of 1, 2, 3 is 1: stderr 1/sqrt(3)
+    assert st["stderr"].sel(width=20.0, depth=20.0) == pytest.approx(1 / np.sqrt(3))
+    assert st["stderr"].sel(width=40.0, depth=20.0) == 0.0
+    # 2, 4, 6, 8: mean 5, std sqrt(20/3), stderr sqrt(20/3)/2
+    assert st["stderr"].sel(width=20.0, depth=40.0) == pytest.approx(np.sqrt(20 / 3) / 2)
+    pooled = depth_averaged(da)
+    # width 20: 1, 2, 3, 2, 4, 6, 8 -> mean 26/7
+    assert pooled["mean"].sel(width=20.0) == pytest.approx(26 / 7)
+    assert pooled["count"].sel(width=20.0) == 7
+    x = np.array([1, 2, 3, 2, 4, 6, 8.0])
+    assert pooled["stderr"].sel(width=20.0) == pytest.approx(x.std(ddof=1) / np.sqrt(7))
+    # width 40: 0.5 x 4, 1, 3 -> mean 6/6 = 1
+    assert pooled["mean"].sel(width=40.0) == pytest.approx(1.0)
+    dep = depth_dependence(da)
+    assert dep["difference"].sel(width=20.0) == pytest.approx(3.0)
+    se = np.sqrt(1 / 3 + 20 / 3 / 4)
+    assert dep["z"].sel(width=20.0) == pytest.approx(3.0 / se)
+
+
+def test_study_plot_writes_every_figure(serial, tmp_path):
+    from transmissibility.cli import main
+
+    path, _ = serial
+    assert main(["study", "plot", str(path), "--out", str(tmp_path / "figs")]) == 0
+    names = sorted(p.name for p in (tmp_path / "figs").iterdir())
+    for name in (
+        "fig6_decay_rates.png",
+        "fig7_chi_width.png",
+        "fig8_midline.png",
+        "mode_counts.png",
+        "chi_estimators.png",
+    ):
+        assert name in names
+        assert (tmp_path / "figs" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    table = (tmp_path / "figs" / "chi_table.md").read_text()
+    assert table.startswith("| W | depth | N | fit |")

@@ -1,0 +1,62 @@
+"""Ensemble studies: the paper's results over widths, depths and realisations.
+
+A study is a spec (:mod:`~transmissibility.study.spec`: the grid and the
+analyses, TOML), run on dask.distributed into one zarr store
+(:mod:`~transmissibility.study.store`) one realisation at a time, with packings
+cached as packing files. The public surface::
+
+    load_spec, parse_spec, StudySpec, SpecError -- specs (shipped ones by name)
+    run_study, StudySummary, study_status       -- run or resume; what a store holds
+    open_study                                  -- the store as an xarray Dataset
+    ensemble, depth_averaged, depth_dependence, chi_W, estimator_table
+                                                -- ensemble statistics
+    plot_decay_rates_by_shape, plot_chi_against_inverse_width,
+    plot_midline_projection, plot_mode_counts, plot_chi_estimators,
+    fit_midline_a, save_study_figures           -- figures 6, 7 and 8 (inset)
+    ESTIMATORS                                  -- the chi estimators a store holds
+"""
+
+from .aggregate import chi_W, depth_averaged, depth_dependence, ensemble, estimator_table
+from .engine import StudySummary, run_study, study_status, study_tasks
+from .plot import (
+    fit_midline_a,
+    plot_chi_against_inverse_width,
+    plot_chi_estimators,
+    plot_decay_rates_by_shape,
+    plot_midline_projection,
+    plot_mode_counts,
+    save_study_figures,
+)
+from .spec import SHIPPED_SPECS, SpecError, StudySpec, load_spec, n_particles, parse_spec
+from .store import open_study
+from .tasks import ESTIMATORS, Task, packing_seed, run_task
+
+__all__ = [
+    "ESTIMATORS",
+    "SHIPPED_SPECS",
+    "SpecError",
+    "StudySpec",
+    "StudySummary",
+    "Task",
+    "chi_W",
+    "depth_averaged",
+    "depth_dependence",
+    "ensemble",
+    "estimator_table",
+    "fit_midline_a",
+    "load_spec",
+    "n_particles",
+    "open_study",
+    "packing_seed",
+    "parse_spec",
+    "plot_chi_against_inverse_width",
+    "plot_chi_estimators",
+    "plot_decay_rates_by_shape",
+    "plot_midline_projection",
+    "plot_mode_counts",
+    "run_study",
+    "run_task",
+    "save_study_figures",
+    "study_status",
+    "study_tasks",
+]

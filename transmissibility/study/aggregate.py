@@ -1,0 +1,106 @@
+"""Ensemble statistics of a study: means with standard errors, depth averages, tables.
+
+Every statistic is over the realisations that finished and have the value
+(NaN-skipping): the mean, the standard error ``std(ddof=1) / sqrt(n)`` and the
+count n. "Averaged over depths" pools the realisations of every depth at a
+width, each with weight one, as the paper averages "over different system
+depths and different realisations".
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "chi_W",
+    "depth_averaged",
+    "depth_dependence",
+    "depth_dim",
+    "done",
+    "ensemble",
+    "estimator_table",
+]
+
+
+def depth_dim(obj) -> str:
+    """The grid dimension besides width and seed: ``depth`` or ``aspect``."""
+    dims = obj["status"].dims if hasattr(obj, "data_vars") else obj.dims
+    return next(d for d in dims if d not in ("width", "seed"))
+
+
+def done(ds, da):
+    """``da`` where the realisation finished (NaN elsewhere)."""
+    return da.where(ds["status"] == 1)
+
+
+def chi_W(ds, estimator: str = "fit"):
+    """chi times the realisation's own width, dims (width, depth, seed); NaN where absent."""
+    return done(ds, ds["chi"].sel(estimator=estimator) * ds["box_width"])
+
+
+def ensemble(da, *, over=("seed",)):
+    """Mean, standard error and count of ``da`` over the dims ``over``.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``mean``, ``stderr`` (NaN with fewer than two values) and ``count``.
+    """
+    import xarray as xr
+
+    count = da.notnull().sum(over)
+    mean = da.mean(over, skipna=True)
+    std = da.std(over, ddof=1, skipna=True)
+    stderr = (std / np.sqrt(count)).where(count > 1)
+    return xr.Dataset({"mean": mean, "stderr": stderr, "count": count})
+
+
+def depth_averaged(da):
+    """Statistics per width with the depths pooled (every realisation weight one)."""
+    return ensemble(da, over=(depth_dim(da), "seed"))
+
+
+def depth_dependence(da):
+    """Per width: the deepest minus the shallowest depth's mean, its standard error
+    and their ratio z (a depth dependence is significant where |z| >> 1)."""
+    import xarray as xr
+
+    depth = depth_dim(da)
+    stats = ensemble(da)
+    deep, shallow = stats.isel({depth: -1}), stats.isel({depth: 0})
+    diff = deep["mean"] - shallow["mean"]
+    err = np.sqrt(deep["stderr"] ** 2 + shallow["stderr"] ** 2)
+    return xr.Dataset({"difference": diff, "stderr": err, "z": diff / err})
+
+
+def _cell(mean, stderr, count) -> str:
+    if not np.isfinite(mean):
+        return "-"
+    return f"{mean:.3f} ± {stderr:.3f} ({int(count)})" if np.isfinite(stderr) else f"{mean:.3f}"
+
+
+def estimator_table(ds, estimators=None) -> str:
+    """Markdown: chi W by estimator (columns) for each shape and pooled over depths."""
+    names = list(ds["estimator"].values) if estimators is None else list(estimators)
+    names = [e for e in names if np.isfinite(chi_W(ds, e).values).any()]
+    depth = depth_dim(ds)
+    per = {e: ensemble(chi_W(ds, e)) for e in names}
+    pooled = {e: depth_averaged(chi_W(ds, e)) for e in names}
+    head = f"| W | {depth} | N | " + " | ".join(names) + " |"
+    lines = [head, "|" + "---|" * (3 + len(names))]
+    for w in ds["width"].values:
+        for d in ds[depth].values:
+            sel = {"width": w, depth: d}
+            done = ds["n_particles"].sel(sel).where(ds["status"].sel(sel) == 1).values
+            n = f"{int(np.nanmedian(done))}" if np.isfinite(done).any() else "-"
+            cells = [
+                _cell(*(float(per[e][k].sel(sel)) for k in ("mean", "stderr", "count")))
+                for e in names
+            ]
+            lines.append(f"| {w:g} | {d:g} | {n} | " + " | ".join(cells) + " |")
+        cells = [
+            _cell(*(float(pooled[e][k].sel(width=w)) for k in ("mean", "stderr", "count")))
+            for e in names
+        ]
+        lines.append(f"| {w:g} | all | | " + " | ".join(cells) + " |")
+    return "\n".join(lines)

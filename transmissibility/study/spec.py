@@ -1,0 +1,290 @@
+"""Study specifications: a TOML file naming the grid and the analyses, validated up front.
+
+A spec has a ``[grid]`` table and an ``[analyses]`` table, and an optional
+``[study]`` table with a ``name`` and a ``description``::
+
+    [grid]
+    width = [22.2, 73.5]      # W, the periodic side, in largest radii
+    depth = [29.5, 59.0]      # D, the cut-to-cut distance (or: aspect = [1.0, 2.0], D / W)
+    seeds = 20                # a count (realisations 0 .. 19) or a list of realisation ids
+    protocol = "slp"          # slp, soft or paper
+    convention = "jammed"     # jammed (Nc = 2M - 1) or paper (Nc = 2M - 2)
+    cut_x = 0.0               # optional: the cut line
+
+    [analyses]
+    basis = true              # pessimistic basis, its decay fits, chi
+    projection = true         # the projection function f(x) and f(0)
+    direct_spectrum = true    # the transmission spectrum of the whole-system modes
+    strips = false            # the strip product
+    comparison = false        # strips against direct, per realisation (needs both)
+
+N follows from the packing fraction: ``N = round(phi_J W D / (pi <a^2>))`` with
+``phi_J = 0.842`` and ``<a^2> = 7/12`` for radii uniform in [0.5, 1]. Every
+problem (an unknown key, a negative width, no seeds, an analysis whose input is
+skipped) is a :class:`SpecError` with a one-line message, raised before any
+task starts.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+__all__ = [
+    "ANALYSES",
+    "PHI_JAMMING",
+    "SHIPPED_SPECS",
+    "SpecError",
+    "StudySpec",
+    "load_spec",
+    "n_particles",
+    "parse_spec",
+]
+
+# Packing fraction at jamming for radii uniform in [0.5, 1] (Meer et al.; the
+# toolkit's packings give 0.842 +- 0.002 at N = 256 to 4096).
+PHI_JAMMING = 0.842
+_MEAN_SQUARED_RADIUS = 7.0 / 12.0
+# Smallest side: the minimum-image convention needs every pair reach
+# (two diameters plus the LP's trust region) below half the box.
+_MIN_SIDE = 8.0
+# Smallest system the generator accepts.
+_MIN_N = 16
+
+# analysis: the analyses it needs
+ANALYSES = {
+    "basis": (),
+    "projection": (),
+    "direct_spectrum": (),
+    "strips": (),
+    "comparison": ("direct_spectrum", "strips"),
+}
+_KEYS = {
+    "study": {"name", "description"},
+    "grid": {"width", "depth", "aspect", "seeds", "protocol", "convention", "cut_x"},
+    "analyses": set(ANALYSES),
+}
+SHIPPED_SPECS = (
+    "paper",
+    "paper_convention",
+    "widths",
+    "deep",
+    "protocol_paper",
+    "protocol_slp",
+    "small",
+)
+
+
+class SpecError(ValueError):
+    """A study spec is not valid; the message names the key and the problem."""
+
+
+@dataclass(frozen=True)
+class StudySpec:
+    """A validated study specification.
+
+    Attributes
+    ----------
+    name : str
+    description : str
+    width : tuple of float
+        W in largest radii.
+    depth : tuple of float
+        D in largest radii, or D / W when ``depth_kind == "aspect"``.
+    depth_kind : {"depth", "aspect"}
+        Which the spec gave; it names the second grid dimension of the store.
+    seeds : tuple of int
+        Realisation ids.
+    protocol, convention : str
+    cut_x : float or None
+    analyses : dict of str to bool
+    text : str
+        The spec as written (kept in the store's attributes).
+    """
+
+    name: str
+    description: str
+    width: tuple[float, ...]
+    depth: tuple[float, ...]
+    depth_kind: str
+    seeds: tuple[int, ...]
+    protocol: str
+    convention: str
+    cut_x: float | None
+    analyses: dict = field(default_factory=dict)
+    text: str = ""
+
+    def box(self, width: float, depth: float) -> tuple[float, float]:
+        """(W, D) of a grid point (``depth`` is D or D / W as the spec gives it)."""
+        return width, depth * width if self.depth_kind == "aspect" else depth
+
+    def n_particles(self, width: float, depth: float) -> int:
+        """N of a grid point."""
+        return n_particles(*self.box(width, depth))
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        return len(self.width), len(self.depth), len(self.seeds)
+
+
+def n_particles(width: float, depth: float) -> int:
+    """Disks that fill a W x D box at the jamming fraction (radii uniform in [0.5, 1])."""
+    return round(PHI_JAMMING * width * depth / (math.pi * _MEAN_SQUARED_RADIUS))
+
+
+def _fail(source: str, message: str):
+    raise SpecError(f"{source}: {message}")
+
+
+def _numbers(source, key, value) -> tuple[float, ...]:
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        value = [value]
+    if not isinstance(value, list) or not value:
+        _fail(source, f"grid.{key} must be a non-empty list of numbers")
+    out = []
+    for v in value:
+        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+            _fail(source, f"grid.{key} must hold finite numbers, got {v!r}")
+        if v <= 0:
+            _fail(source, f"grid.{key} must be positive, got {v!r}")
+        out.append(float(v))
+    if len(set(out)) != len(out):
+        _fail(source, f"grid.{key} lists a value twice")
+    return tuple(out)
+
+
+def _seeds(source, value) -> tuple[int, ...]:
+    if isinstance(value, bool):
+        _fail(source, "grid.seeds must be a count or a list of integers")
+    if isinstance(value, int):
+        if value < 1:
+            _fail(source, f"grid.seeds is {value}: at least one realisation is needed")
+        return tuple(range(value))
+    if not isinstance(value, list) or not value:
+        _fail(source, "grid.seeds must be a positive count or a non-empty list of integers")
+    if not all(isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in value):
+        _fail(source, "grid.seeds must list non-negative integers")
+    if len(set(value)) != len(value):
+        _fail(source, "grid.seeds lists a realisation twice")
+    return tuple(value)
+
+
+def parse_spec(text: str, *, source: str = "spec") -> StudySpec:
+    """Validate a spec given as TOML text.
+
+    Raises
+    ------
+    SpecError
+        With a one-line message naming the problem.
+    """
+    from packings.generate import CONVENTIONS, PROTOCOLS
+
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        _fail(source, f"not valid TOML ({exc})")
+    for table, value in raw.items():
+        if table not in _KEYS:
+            _fail(source, f"unknown table [{table}] (known: {', '.join(sorted(_KEYS))})")
+        if not isinstance(value, dict):
+            _fail(source, f"'{table}' must be a table")
+        unknown = set(value) - _KEYS[table]
+        if unknown:
+            _fail(
+                source,
+                f"unknown key '{table}.{sorted(unknown)[0]}' "
+                f"(known: {', '.join(sorted(_KEYS[table]))})",
+            )
+    for table in ("grid", "analyses"):
+        if table not in raw:
+            _fail(source, f"missing table [{table}]")
+    grid, analyses, study = raw["grid"], raw["analyses"], raw.get("study", {})
+    for key in ("width", "seeds", "protocol", "convention"):
+        if key not in grid:
+            _fail(source, f"missing key 'grid.{key}'")
+    if ("depth" in grid) == ("aspect" in grid):
+        _fail(source, "give exactly one of 'grid.depth' and 'grid.aspect'")
+    depth_kind = "depth" if "depth" in grid else "aspect"
+    width = _numbers(source, "width", grid["width"])
+    depth = _numbers(source, depth_kind, grid[depth_kind])
+    seeds = _seeds(source, grid["seeds"])
+    protocol, convention = grid["protocol"], grid["convention"]
+    if protocol not in PROTOCOLS:
+        _fail(source, f"grid.protocol {protocol!r} is not one of {', '.join(PROTOCOLS)}")
+    if convention not in CONVENTIONS:
+        _fail(source, f"grid.convention {convention!r} is not one of {', '.join(CONVENTIONS)}")
+    cut_x = grid.get("cut_x")
+    if cut_x is not None and (
+        isinstance(cut_x, bool) or not isinstance(cut_x, int | float) or not math.isfinite(cut_x)
+    ):
+        _fail(source, f"grid.cut_x must be a finite number, got {cut_x!r}")
+    flags = {}
+    for key in ANALYSES:
+        value = analyses.get(key, False)
+        if not isinstance(value, bool):
+            _fail(source, f"analyses.{key} must be true or false, got {value!r}")
+        flags[key] = value
+    if not any(flags.values()):
+        _fail(source, "no analysis is switched on in [analyses]")
+    for key, needs in ANALYSES.items():
+        for need in needs:
+            if flags[key] and not flags[need]:
+                _fail(source, f"analyses.{key} needs analyses.{need}, which the spec skips")
+    for key in ("name", "description"):
+        if key in study and not isinstance(study[key], str):
+            _fail(source, f"study.{key} must be a string")
+    spec = StudySpec(
+        name=study.get("name", Path(source).stem),
+        description=study.get("description", ""),
+        width=width,
+        depth=depth,
+        depth_kind=depth_kind,
+        seeds=seeds,
+        protocol=protocol,
+        convention=convention,
+        cut_x=None if cut_x is None else float(cut_x),
+        analyses=flags,
+        text=text,
+    )
+    for w in spec.width:
+        for d in spec.depth:
+            W, D = spec.box(w, d)
+            if min(W, D) < _MIN_SIDE:
+                _fail(
+                    source,
+                    f"a {W:g} x {D:g} box is too small: both sides must be at least "
+                    f"{_MIN_SIDE:g} (four largest diameters)",
+                )
+            if spec.n_particles(w, d) < _MIN_N:
+                _fail(source, f"a {W:g} x {D:g} box holds fewer than {_MIN_N} disks")
+    return spec
+
+
+def load_spec(spec: str | Path) -> StudySpec:
+    """A spec from a TOML file, or one shipped with the toolkit by name.
+
+    Parameters
+    ----------
+    spec : str or path-like
+        A path to a TOML file, or the name of a shipped spec
+        (:data:`SHIPPED_SPECS`: ``paper``, ``widths``, ``small``, ...).
+
+    Raises
+    ------
+    SpecError
+        If the file is missing or not a valid spec.
+    """
+    path = Path(spec)
+    if path.suffix != ".toml" and str(spec) in SHIPPED_SPECS:
+        text = resources.files(__package__).joinpath("specs", f"{spec}.toml").read_text()
+        return parse_spec(text, source=f"{spec}.toml")
+    if not path.is_file():
+        raise SpecError(f"{spec}: no such spec file (shipped specs: {', '.join(SHIPPED_SPECS)})")
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SpecError(f"{spec}: cannot be read ({type(exc).__name__})") from exc
+    return parse_spec(text, source=str(path))

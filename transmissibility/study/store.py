@@ -1,0 +1,297 @@
+"""The study store: one xarray Dataset in a zarr store, written one realisation at a time.
+
+Dims ``width``, ``depth`` (or ``aspect``) and ``seed`` span the grid; padded
+axes hold what varies in length: ``p`` (pessimistic-basis labels, -P..P),
+``rank`` (sorted decay rates), ``x_bin`` (projection profile), with ``spectrum``
+(direct, strips), ``quotient`` (translations, finite) and ``estimator`` (the chi
+estimators) as small coordinate axes. Every variable is chunked one realisation
+per chunk, so each finished task is a region write of its own chunks: tasks
+never rewrite each other's results, and a chunk is written atomically (zarr
+writes a temporary file and renames it). ``status`` is written last, after
+the data of the realisation; a task killed mid-write has no status and is
+computed again on resume.
+
+``xarray.open_zarr(path, consolidated=False)`` is all a user needs; the store
+works on object storage too (an ``s3://`` or ``gs://`` URL with the matching
+fsspec package installed), with the packing cache on a shared file system.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .spec import StudySpec
+from .tasks import ESTIMATORS, METHODS, QUOTIENTS
+
+__all__ = [
+    "MEASUREMENTS",
+    "STATUS",
+    "create_store",
+    "empty_record",
+    "open_study",
+    "read_status",
+    "store_sizes",
+    "write_record",
+]
+
+STATUS = {"pending": 0, "done": 1, "failed": 2}
+_GRID = ("width", "seed")  # plus the spec's depth dim between them
+_UNITS = "1 / largest radius"
+# Variables that measure the run, not the physics: they differ between runs of
+# the same task (timings, cache hits, threads) and are left out of equality checks.
+MEASUREMENTS = (
+    "seconds_packing",
+    "seconds_analysis",
+    "seconds_total",
+    "packing_cached",
+    "blas_threads",
+)
+
+# name: (extra dims, dtype, fill, attrs)
+_SCALARS = {
+    "packing_seed": (
+        "int64",
+        -1,
+        "generator seed of the packing (SeedSequence of seed, N, aspect)",
+    ),
+    "n_particles": ("int32", -1, "N, disks"),
+    "n_backbone": ("int32", -1, "M, backbone disks (rattlers removed)"),
+    "n_contacts": ("int32", -1, "Nc, backbone contacts"),
+    "n_lp": ("int32", -1, "linear programs the protocol solved"),
+    "packing_fraction": ("float64", np.nan, "phi"),
+    "box_width": ("float64", np.nan, "W = Ly of the packing (largest radii)"),
+    "box_depth": ("float64", np.nan, "D = Lx of the packing (largest radii)"),
+    "n_cut": ("int32", -1, "contacts deleted by the cut"),
+    "n_free_modes": ("int32", -1, "free modes of the cut system (translations excluded)"),
+    "n_finite_basis": ("int32", -1, "pessimistic-basis modes numerically zero over a layer"),
+    "n_exponential_basis": ("int32", -1, "pessimistic-basis modes fitted as exponentials"),
+    "f_mid_W": ("float64", np.nan, "f(0) W: the projection profile at the mid-line times W"),
+    "packing_cached": ("int8", -1, "1 if the packing was read from the cache"),
+    "blas_threads": ("int16", -1, "BLAS threads inside the task (pinned to 1)"),
+    "seconds_packing": ("float64", np.nan, "generating the packing (0 if cached)"),
+    "seconds_analysis": ("float64", np.nan, "the analyses"),
+    "seconds_total": ("float64", np.nan, "the whole task"),
+}
+
+
+def store_sizes(spec: StudySpec) -> dict[str, int]:
+    """Lengths of the padded axes, bounds on what any realisation of the spec needs.
+
+    The cut contacts number about 0.85 to 1.0 per unit width (measured at N =
+    1024 to 16384); the axes allow twice that. Profile bins are one largest
+    diameter wide across the depth.
+    """
+    w_max = max(spec.width)
+    d_max = max(spec.box(w, d)[1] for w in spec.width for d in spec.depth)
+    n_max = math.ceil(2.0 * w_max + 20)
+    return {"p": 2 * n_max + 1, "rank": n_max, "x_bin": math.ceil(0.55 * d_max) + 4}
+
+
+def _layout(spec: StudySpec) -> dict:
+    """Every variable: (extra dims, dtype, fill, long_name, units)."""
+    sizes = store_sizes(spec)
+    out = {name: ((), dt, fill, ln, "") for name, (dt, fill, ln) in _SCALARS.items()}
+    for name in ("box_width", "box_depth"):
+        out[name] = (*out[name][:4], "largest radius")
+    out["f_mid_W"] = (*out["f_mid_W"][:4], "1")
+    out.update(
+        {
+            "chi": (
+                ("estimator",),
+                "float64",
+                np.nan,
+                "kappa = chi p + kappa_0: the slope",
+                _UNITS,
+            ),
+            "chi_stderr": (("estimator",), "float64", np.nan, "standard error of chi", _UNITS),
+            "kappa_0": (("estimator",), "float64", np.nan, "the intercept kappa_0", _UNITS),
+            "kappa_0_stderr": (("estimator",), "float64", np.nan, "its standard error", _UNITS),
+            "chi_points": (("estimator",), "int32", -1, "modes in the chi window", ""),
+            "kappa": (
+                ("p",),
+                "float64",
+                np.nan,
+                "least-squares decay rate of pessimistic-basis mode p (> 0: left-concentrated)",
+                _UNITS,
+            ),
+            "kappa_stderr": (("p",), "float64", np.nan, "its standard error", _UNITS),
+            "kappa_side": (
+                ("p",),
+                "float64",
+                np.nan,
+                "decay rate of mode p from the side intensities",
+                _UNITS,
+            ),
+            "mode_kind": (("p",), "int8", -1, "-1 no mode, 0 exponential, 1 finite", ""),
+            "profile": (("x_bin",), "float64", np.nan, "projection profile f(x)", _UNITS),
+            "profile_x": (("x_bin",), "float64", np.nan, "bin centre from the mid-line", ""),
+            "spectrum_kappa": (
+                ("spectrum", "quotient", "rank"),
+                "float64",
+                np.nan,
+                "decay rates of the transmitting modes, descending (> 0: decay left to right)",
+                _UNITS,
+            ),
+            "spectrum_kappa_stderr": (
+                ("spectrum", "quotient", "rank"),
+                "float64",
+                np.nan,
+                "strip-to-strip standard error (strips only)",
+                _UNITS,
+            ),
+            "n_transmitting": (("spectrum", "quotient"), "int32", -1, "transmitting modes", ""),
+            "n_finite": (("spectrum", "quotient"), "int32", -1, "finite modes", ""),
+            "n_vanishing_left": (("spectrum",), "int32", -1, "modes zero on the left face", ""),
+            "n_vanishing_right": (("spectrum",), "int32", -1, "modes zero on the right face", ""),
+            "n_sliding": (("spectrum",), "int32", -1, "modes zero on both faces", ""),
+            "precision_floor": (("spectrum",), "float64", np.nan, "|kappa| resolved", _UNITS),
+            "max_difference": (
+                ("quotient",),
+                "float64",
+                np.nan,
+                "largest |strips - direct| below the direct floor",
+                _UNITS,
+            ),
+            "n_compared": (("quotient",), "int32", -1, "rates compared (-1: counts differ)", ""),
+        }
+    )
+    out["profile_x"] = (*out["profile_x"][:4], "largest radius")
+    return out, sizes
+
+
+def _extra_shape(dims, sizes) -> tuple[int, ...]:
+    axes = {
+        "estimator": len(ESTIMATORS),
+        "spectrum": len(METHODS),
+        "quotient": len(QUOTIENTS),
+        **sizes,
+    }
+    return tuple(axes[d] for d in dims)
+
+
+def empty_record(spec: StudySpec) -> dict[str, np.ndarray]:
+    """One realisation's variables, filled with their fill values (what a task fills in)."""
+    layout, sizes = _layout(spec)
+    return {
+        name: np.full(_extra_shape(dims, sizes), fill, dtype=dt)
+        for name, (dims, dt, fill, _, _) in layout.items()
+    }
+
+
+def _grid_dims(spec: StudySpec) -> tuple[str, str, str]:
+    return ("width", spec.depth_kind, "seed")
+
+
+def _template(spec: StudySpec, attrs: dict):
+    import xarray as xr
+
+    layout, sizes = _layout(spec)
+    grid = _grid_dims(spec)
+    shape = spec.shape
+    data = {}
+    for name, (dims, dt, fill, long_name, units) in layout.items():
+        arr = np.full(shape + _extra_shape(dims, sizes), fill, dtype=dt)
+        data[name] = xr.Variable(grid + dims, arr, {"long_name": long_name, "units": units})
+        if name in MEASUREMENTS:
+            data[name].attrs["measurement"] = "of the run, not the physics"
+    data["status"] = xr.Variable(
+        grid,
+        np.zeros(shape, dtype=np.int8),
+        {
+            "long_name": "0 pending, 1 done, 2 failed",
+            "flag_values": [0, 1, 2],
+            "flag_meanings": "pending done failed",
+        },
+    )
+    data["error"] = xr.Variable(
+        grid, np.full(shape, "", dtype=object), {"long_name": "why a task failed"}
+    )
+    P = (sizes["p"] - 1) // 2
+    coords = {
+        "width": (
+            "width",
+            np.array(spec.width),
+            {"long_name": "nominal W", "units": "largest radius"},
+        ),
+        spec.depth_kind: (
+            spec.depth_kind,
+            np.array(spec.depth),
+            {"long_name": "nominal D", "units": "largest radius"}
+            if spec.depth_kind == "depth"
+            else {"long_name": "nominal D / W", "units": "1"},
+        ),
+        "seed": ("seed", np.array(spec.seeds, dtype=np.int64), {"long_name": "realisation id"}),
+        "p": ("p", np.arange(-P, P + 1), {"long_name": "pessimistic-basis label"}),
+        "rank": ("rank", np.arange(sizes["rank"]), {"long_name": "index of a sorted rate"}),
+        "x_bin": ("x_bin", np.arange(sizes["x_bin"]), {"long_name": "profile bin"}),
+        "spectrum": (
+            "spectrum",
+            np.array(METHODS, dtype=object),
+            {"long_name": "the method of the spectrum"},
+        ),
+        "quotient": ("quotient", np.array(QUOTIENTS, dtype=object)),
+        "estimator": ("estimator", np.array(list(ESTIMATORS), dtype=object)),
+    }
+    ds = xr.Dataset(data, coords=coords, attrs=attrs)
+    ds["estimator"].attrs["description"] = json.dumps({k: v[1] for k, v in ESTIMATORS.items()})
+    return ds
+
+
+def _encoding(ds) -> dict:
+    grid = {"width", "depth", "aspect", "seed"}
+    return {
+        name: {"chunks": tuple(1 if d in grid else ds.sizes[d] for d in ds[name].dims)}
+        for name in ds.data_vars
+    }
+
+
+def create_store(path: str | Path, spec: StudySpec, attrs: dict) -> None:
+    """Write the empty store of ``spec`` (every task pending)."""
+    ds = _template(spec, attrs)
+    ds.to_zarr(str(path), mode="w", encoding=_encoding(ds), consolidated=False)
+
+
+def open_study(path: str | Path, *, load: bool = True):
+    """The study store as an ``xarray.Dataset`` (loaded into memory by default)."""
+    import xarray as xr
+
+    try:
+        ds = xr.open_zarr(str(path), consolidated=False)
+    except (FileNotFoundError, KeyError, ValueError) as exc:
+        raise ValueError(f"{path}: not a study store ({type(exc).__name__})") from exc
+    if "status" not in ds or "spec" not in ds.attrs:
+        raise ValueError(f"{path}: not a study store (no status or spec)")
+    return ds.load() if load else ds
+
+
+def read_status(path: str | Path) -> np.ndarray:
+    """The status of every task, shape (width, depth, seed)."""
+    import zarr
+
+    return np.asarray(zarr.open_array(str(Path(path) / "status"), mode="r")[...])
+
+
+def write_record(path: str | Path, spec: StudySpec, record: dict) -> None:
+    """Write one task's record into its region; its status last."""
+    import xarray as xr
+
+    grid = _grid_dims(spec)
+    iw, idp, isd = record["index"]
+    region = {
+        grid[0]: slice(iw, iw + 1),
+        grid[1]: slice(idp, idp + 1),
+        grid[2]: slice(isd, isd + 1),
+    }
+    layout, _ = _layout(spec)
+    data = {
+        name: (grid + layout[name][0], np.asarray(value)[None, None, None])
+        for name, value in record["values"].items()
+    }
+    data["error"] = (grid, np.array([[[record["error"]]]], dtype=object))
+    xr.Dataset(data).to_zarr(str(path), region=region, consolidated=False)
+    status = xr.Dataset({"status": (grid, np.array([[[record["status"]]]], dtype=np.int8))})
+    status.to_zarr(str(path), region=region, consolidated=False)
