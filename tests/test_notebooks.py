@@ -8,8 +8,9 @@ NOTEBOOKS = {p.stem: p for p in sorted((Path(__file__).parents[1] / "notebooks")
 
 
 @pytest.fixture(scope="module")
-def executed(tmp_path_factory):
-    """Each notebook executed once, by a fresh ipykernel of this interpreter."""
+def executed():
+    """Each notebook executed once, by a fresh ipykernel of this interpreter, in the
+    notebooks directory (as a reader runs it: its data are in notebooks/data)."""
     import nbformat
     from nbclient import NotebookClient
 
@@ -17,11 +18,14 @@ def executed(tmp_path_factory):
 
     def run(name):
         if name not in cache:
-            nb = nbformat.read(NOTEBOOKS[name], as_version=4)
-            cwd = tmp_path_factory.mktemp(name)
+            path = NOTEBOOKS[name]
+            nb = nbformat.read(path, as_version=4)
             # any cell error raises CellExecutionError, which fails the test
             NotebookClient(
-                nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(cwd)}}
+                nb,
+                timeout=600,
+                kernel_name="python3",
+                resources={"metadata": {"path": str(path.parent)}},
             ).execute()
             cache[name] = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs]
         return cache[name]

@@ -70,6 +70,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import gmpy2
 import numpy as np
 import scipy.linalg as la
 
@@ -522,11 +523,11 @@ def strip_spectrum(
         extended_precision=extended_precision,
     )
     quotients = (quotient,) if isinstance(quotient, str) else tuple(quotient)
-    out = {q: _end_problem(cut, slicing, W, quotient=q, **sweep) for q in quotients}
+    out = _end_problems(cut, slicing, W, quotients=quotients, **sweep)
     return out[quotient] if isinstance(quotient, str) else out
 
 
-def _end_problem(
+def _end_problems(
     cut,
     slicing,
     W,
@@ -538,11 +539,12 @@ def _end_problem(
     dead,
     growth,
     counts,
-    quotient,
+    quotients,
     extended_precision,
 ):
     """Generalized singular values of the end relation, translations of the whole removed
-    (and, with ``quotient="finite"``, the modes that vanish on a face)."""
+    (and, for the ``"finite"`` quotient, the modes that vanish on a face), for each
+    quotient; the extended-precision ones share one orthonormal basis of the relation."""
     WL, WR = W[0], W[-1]
     n_reg = Lhat.shape[1]
     born = frame[:, :n_born_cols]
@@ -566,74 +568,74 @@ def _end_problem(
     U = uniform_pair_basis(nl, WR.shape[0])
     UW = np.vstack([WL.T @ U[:nl], WR.T @ U[nl:]])
     n_total = len(top)
-    n_free = n_total - 2
-    finite_q = quotient == "finite"
-    # the relation has n_total dimensions; the quotient removes 2 (translations)
-    # or 2 + every vanishing mode (counted below)
-    n_out = n_free
     d = cut.depth - slicing.end_layer
     rl = WL.shape[1]
+    results = {}
     if not use_mp:
         cols_L = np.hstack([Lhat, np.array([h for h, _ in dead_sums]).reshape(-1, rl).T])
         cols_L = np.hstack([cols_L, np.zeros((rl, n_bc))])
         cols_R = np.hstack([reg, np.zeros((WR.shape[1], n_dead)), born])
-        Y = np.vstack([cols_L * np.exp(logL - top), cols_R * np.exp(logR - top)])
-        removed, resolved = UW, True
+        Y0 = np.vstack([cols_L * np.exp(logL - top), cols_R * np.exp(logR - top)])
         n_sliding = _sliding(cols_L[:, n_reg : n_reg + n_dead], UW[:rl])
-        if finite_q:
-            # unit columns with one part zero, and the translations: a basis of
-            # 2 + n_dead + n_born - n_sliding directions, which double must resolve
-            Uv, sv, _ = la.svd(np.hstack([UW, Y[:, n_reg:]]), full_matrices=False)
-            k = 2 + n_dead + n_bc - n_sliding
-            resolved = sv[k - 1] > 1e3 * _EPS * sv[0]
-            removed = Uv[:, :k]
-            Y = Y[:, :n_reg]
-            n_out = n_total - k
-        Y = Y - removed @ (removed.T @ Y)
-        Qy, sv, _ = la.svd(Y, full_matrices=False)
-        # if double precision cannot resolve every dimension of the relation
-        # (singular values at roundoff of the largest), its basis would take
-        # noise directions: solve it in extended precision instead
-        resolved &= n_out == 0 or sv[n_out - 1] > 1e3 * _EPS * n_total * sv[0]
-        if resolved or extended_precision is False:
+        for q in quotients:
+            Y, removed, resolved = Y0, UW, True
+            if q == "finite":
+                # unit columns with one part zero, and the translations: a basis of
+                # 2 + n_dead + n_born - n_sliding directions, which double must resolve
+                Uv, sv, _ = la.svd(np.hstack([UW, Y0[:, n_reg:]]), full_matrices=False)
+                k = 2 + n_dead + n_bc - n_sliding
+                resolved = sv[k - 1] > 1e3 * _EPS * sv[0]
+                removed, Y = Uv[:, :k], Y0[:, :n_reg]
+            n_out = n_total - removed.shape[1]
+            Y = Y - removed @ (removed.T @ Y)
+            Qy, sv, _ = la.svd(Y, full_matrices=False)
+            # if double precision cannot resolve every dimension of the relation
+            # (singular values at roundoff of the largest), its basis would take
+            # noise directions: solve it in extended precision instead
+            resolved &= n_out == 0 or sv[n_out - 1] > 1e3 * _EPS * n_total * sv[0]
+            if not (resolved or extended_precision is False):
+                use_mp = True
+                break
             Qy = Qy[:, :n_out]
-            kappa, digits = cs_rates(Qy[:rl], Qy[rl:], d), 16
+            kappa = cs_rates(Qy[:rl], Qy[rl:], d)
             # pairs with c or s at roundoff of the end problem
-            finite = ~(np.abs(kappa) < np.log(10.0 ** (digits - 2)) / d)
-        else:
-            use_mp = True
+            finite = ~(np.abs(kappa) < np.log(1e14) / d)
+            results[q] = (kappa, finite, 16)
     if use_mp:
-        kappa, finite, digits, n_sliding = _end_mp(
-            Lhat, Llog, reg, dead, born, UW, top, spread, d, finite_q=finite_q
+        mp_results, n_sliding = _end_mp(
+            Lhat, Llog, reg, dead, born, UW, top, spread, d, quotients=quotients
         )
+        results = mp_results
     n_born, n_dying, n_interior = counts
-    order = np.argsort(-kappa[~finite], kind="stable")
-    kappa_t = kappa[~finite][order]
     # error bars of the regular columns, matched by rank: the fastest-growing
     # column (largest mean log R_jj) is the most negative decay rate
     g = np.array([np.mean(x) if len(x) else np.nan for x in growth])
     step = slicing.strip_width - slicing.shared_layer
     errs = np.array([_block_error(growth[i]) / step for i in np.argsort(g)])
-    n = len(kappa_t)
-    err = np.concatenate([errs, np.full(max(0, n - len(errs)), np.nan)])[:n]
-    return StripSpectrum(
-        kappa=kappa_t,
-        kappa_stderr=err,
-        n_free_modes=int(n_free),
-        n_finite=n_free - int(np.count_nonzero(~finite)),
-        n_vanishing_left=int(n_born - n_interior),
-        n_vanishing_right=int(n_dying),
-        n_sliding=int(n_sliding),
-        n_born=int(n_born),
-        n_dying=int(n_dying),
-        n_interior=int(n_interior),
-        precision_floor=float(np.log(10.0 ** (digits - 2)) / d) if not use_mp else float("inf"),
-        slicing=slicing,
-        distance=float(d),
-        digits=int(digits),
-        quotient=quotient,
-        layer_dims=[w.shape[1] for w in W],
-    )
+    out = {}
+    for q, (kappa, finite, digits) in results.items():
+        kappa_t = np.sort(kappa[~finite])[::-1]
+        n = len(kappa_t)
+        err = np.concatenate([errs, np.full(max(0, n - len(errs)), np.nan)])[:n]
+        out[q] = StripSpectrum(
+            kappa=kappa_t,
+            kappa_stderr=err,
+            n_free_modes=int(n_total - 2),
+            n_finite=int(n_total - 2 - n),
+            n_vanishing_left=int(n_born - n_interior),
+            n_vanishing_right=int(n_dying),
+            n_sliding=int(n_sliding),
+            n_born=int(n_born),
+            n_dying=int(n_dying),
+            n_interior=int(n_interior),
+            precision_floor=float(np.log(10.0 ** (digits - 2)) / d) if digits == 16 else np.inf,
+            slicing=slicing,
+            distance=float(d),
+            digits=int(digits),
+            quotient=q,
+            layer_dims=[w.shape[1] for w in W],
+        )
+    return out
 
 
 def _block_error(logs: list[float], block: int = BLOCK) -> float:
@@ -652,91 +654,86 @@ def _block_error(logs: list[float], block: int = BLOCK) -> float:
     return float(np.std(means, ddof=1) / np.sqrt(n_blocks))
 
 
-def _end_mp(Lhat, Llog, reg, dead, born, UW, top, spread, d, *, finite_q):
-    """The end problem in extended precision: decay rates and which pairs are finite
-    (c or s below the working precision).
+def _end_mp(Lhat, Llog, reg, dead, born, UW, top, spread, d, *, quotients):
+    """The end problems in extended precision (:mod:`transfer._extended`): for each
+    quotient the decay rates, which pairs are finite (c or s below the working
+    precision) and the digits; and the rigid slidings.
 
     Every column is rebuilt from the double data it is exactly made of (unit
     vectors, log scales and, for a dying mode, the coefficients of its graded
     sum), so that no component below double's rounding of the largest is lost.
+    One Householder QR of the relation serves every quotient; what a quotient
+    removes is taken out in coefficient space (a pivoted QR of its projection).
     """
-    import mpmath as mp
+    from . import _extended as X
 
     digits = int(spread / np.log(10.0) + 30)
     rl, rr = Lhat.shape[0], reg.shape[0]
     n_reg, n_dead, n_bc = Lhat.shape[1], len(dead), born.shape[1]
-    with mp.workdps(digits):
+    ncol = n_reg + n_dead + n_bc
+    with X.precision(digits):
 
-        def scaled(log_value, j):
-            return mp.e ** mp.mpf(float(log_value - top[j])) if np.isfinite(log_value) else 0
+        def scale(log_value, j):
+            return gmpy2.exp(gmpy2.mpfr(float(log_value - top[j])))
 
-        Y = mp.matrix(rl + rr, n_reg + n_dead + n_bc)
-        for j in range(n_reg):
-            fl, fr = scaled(Llog[j], j), scaled(0.0, j)
-            for i in range(rl):
-                Y[i, j] = mp.mpf(float(Lhat[i, j])) * fl
-            for i in range(rr):
-                Y[rl + i, j] = mp.mpf(float(reg[i, j])) * fr
+        Y = np.empty((rl + rr, ncol), dtype=object)
+        Y[:] = gmpy2.mpfr(0)
+        Y[:rl, :n_reg] = X.from_float(Lhat) * np.array(
+            [scale(Llog[j], j) for j in range(n_reg)], dtype=object
+        )
+        Y[rl:, :n_reg] = X.from_float(reg) * np.array(
+            [scale(0.0, j) for j in range(n_reg)], dtype=object
+        )
         for k, (hat, logs, coef) in enumerate(dead):
             j = n_reg + k
-            weights = [scaled(lg, j) * mp.mpf(float(c)) for lg, c in zip(logs, coef, strict=True)]
-            for i in range(rl):
-                Y[i, j] = mp.fsum(mp.mpf(float(hat[i, t])) * w for t, w in enumerate(weights))
-        for k in range(n_bc):
-            for i in range(rr):
-                Y[rl + i, n_reg + n_dead + k] = mp.mpf(float(born[i, k]))
-        removed = mp.matrix(UW.tolist())
+            weights = np.array(
+                [scale(lg, j) * gmpy2.mpfr(float(c)) for lg, c in zip(logs, coef, strict=True)],
+                dtype=object,
+            )
+            Y[:rl, j] = X.from_float(hat) @ weights
+        Y[rl:, n_reg + n_dead :] = X.from_float(born)
+        UWx = X.from_float(UW)
         # rigid slidings: uniform directions of the left layer that dying modes span
         n_sliding = 0
         if n_dead:
-            D = mp.matrix(rl, n_dead)
-            for i in range(rl):
-                for j in range(n_dead):
-                    D[i, j] = Y[i, n_reg + j]
-            Qd, _, _ = mp.svd_r(D, full_matrices=False)
-            uL = mp.matrix(UW[:rl].tolist())
-            for c in range(2):
-                nrm = mp.sqrt(sum(uL[i, c] ** 2 for i in range(rl)))
-                for i in range(rl):
-                    uL[i, c] = uL[i, c] / nrm
-            cosines = mp.svd_r(Qd.T * uL, compute_uv=False)
-            n_sliding = sum(1 for k in range(len(cosines)) if cosines[k] > 1 - _SLIDING_TOL)
-        n_out = n_reg + n_dead + n_bc - 2
-        if finite_q:
-            k = 2 + n_dead + n_bc - n_sliding
-            V = mp.matrix(rl + rr, 2 + n_dead + n_bc)
-            for i in range(rl + rr):
-                V[i, 0], V[i, 1] = removed[i, 0], removed[i, 1]
-                for j in range(n_dead + n_bc):
-                    V[i, 2 + j] = Y[i, n_reg + j]
-            Uv, _, _ = mp.svd_r(V, full_matrices=False)
-            removed = Uv[:, :k]
-            n_out = n_reg + n_dead + n_bc - k
-            Ykeep = mp.matrix(rl + rr, n_reg)
-            for i in range(rl + rr):
-                for j in range(n_reg):
-                    Ykeep[i, j] = Y[i, j]
-            Y = Ykeep
-        Y = Y - removed * (removed.T * Y)
-        Uy, _, _ = mp.svd_r(Y, full_matrices=False)
-        Q = Uy[:, :n_out]
-        c = mp.svd_r(Q[:rl, :], compute_uv=False)
-        s = mp.svd_r(Q[rl:, :], compute_uv=False)
-        c = sorted([c[i] for i in range(len(c))], reverse=True)
-        s = sorted([s[i] for i in range(len(s))], reverse=True)
-        c = (c + [mp.mpf(0)] * n_out)[:n_out][::-1]
-        s = (s + [mp.mpf(0)] * n_out)[:n_out]
-        rates, finite = [], []
-        tiny = mp.mpf(10) ** (-(digits - 2))
-        for ci, si in zip(c, s, strict=True):
-            if ci <= si:
-                cc, ss = ci, mp.sqrt(max(1 - ci**2, 0))
-            else:
-                cc, ss = mp.sqrt(max(1 - si**2, 0)), si
-            finite.append(bool(cc <= tiny or ss <= tiny))
-            cc, ss = max(cc, tiny), max(ss, tiny)
-            rates.append(float((mp.log(cc) - mp.log(ss)) / d))
-    return np.array(rates), np.array(finite, dtype=bool), digits, n_sliding
+            Qd, _, _ = X.householder_qr(Y[:rl, n_reg : n_reg + n_dead])
+            uL = UWx[:rl]
+            uL = uL / np.array([gmpy2.sqrt(np.dot(uL[:, c], uL[:, c])) for c in range(2)])
+            cosines = np.exp(X.log_singular_values(Qd.T @ uL))
+            n_sliding = int(np.count_nonzero(cosines > 1.0 - _SLIDING_TOL))
+        # an orthonormal basis of the relation (its columns are a basis: full rank)
+        Qy, _, _ = X.householder_qr(Y)
+        log_tiny = -(digits - 2) * np.log(10.0)
+        results = {}
+        for q in quotients:
+            removed, k = UWx, 2
+            if q == "finite":
+                removed = np.hstack([UWx, Y[:, n_reg:]])
+                k = 2 + n_dead + n_bc - n_sliding
+            # the complement of what is removed, in the relation's coefficient space
+            Qc, _, _ = X.householder_qr(Qy.T @ removed, pivot=True, steps=k, full=True)
+            Q = Qy @ Qc[:, k:]
+            n_out = ncol - k
+            log_c = _padded(X.log_singular_values(Q[:rl]), n_out)  # ascending
+            log_s = _padded(X.log_singular_values(Q[rl:]), n_out)[::-1]  # descending
+            # the small member of each pair is as computed; the large one is
+            # sqrt(1 - small^2)
+            small_c = log_c <= log_s
+            small = np.where(small_c, log_c, log_s)
+            with np.errstate(divide="ignore"):
+                large = 0.5 * np.log1p(-np.exp(2.0 * np.minimum(small, 0.0)))
+            lc = np.where(small_c, small, large)
+            ls = np.where(small_c, large, small)
+            finite = small <= log_tiny
+            kappa = (np.maximum(lc, log_tiny) - np.maximum(ls, log_tiny)) / d
+            results[q] = (kappa, finite, digits)
+    return results, n_sliding
+
+
+def _padded(log_values: np.ndarray, n: int) -> np.ndarray:
+    """Ascending log singular values with the zeros (-inf) of a block with fewer
+    rows than n columns put first, length n."""
+    return np.concatenate([np.full(max(n - len(log_values), 0), -np.inf), log_values])[-n:]
 
 
 def _sliding(dead_L: np.ndarray, uniform_L: np.ndarray) -> int:

@@ -7,7 +7,7 @@ cached as packing files. The public surface::
 
     load_spec, parse_spec, StudySpec, SpecError -- specs (shipped ones by name)
     run_study, StudySummary, study_status       -- run or resume; what a store holds
-    open_study                                  -- the store as an xarray Dataset
+    open_study, export_study                    -- the store as an xarray Dataset; one file
     ensemble, depth_averaged, depth_dependence, chi_W, estimator_table
                                                 -- ensemble statistics
     plot_decay_rates_by_shape, plot_chi_against_inverse_width,
@@ -28,7 +28,7 @@ from .plot import (
     save_study_figures,
 )
 from .spec import SHIPPED_SPECS, SpecError, StudySpec, load_spec, n_particles, parse_spec
-from .store import open_study
+from .store import export_study, open_study
 from .tasks import ESTIMATORS, Task, packing_seed, run_task
 
 __all__ = [
@@ -43,6 +43,7 @@ __all__ = [
     "depth_dependence",
     "ensemble",
     "estimator_table",
+    "export_study",
     "fit_midline_a",
     "load_spec",
     "n_particles",

@@ -8,10 +8,10 @@ the store and the packing cache on a file system (or object store) they share
 with the client. ``workers=0`` runs the tasks one after another in this process,
 without dask; the results are bit-identical.
 
-Finished tasks are written by the client, one region write per task, as they
-complete; a run that is interrupted (Ctrl-C, ``kill -9``, a lost worker) loses
-no finished task, and running the same spec into the same store again computes
-only what is missing.
+Each task writes its own region of the store as it finishes (on the worker that
+ran it: the client only counts), so a run that is interrupted (Ctrl-C,
+``kill -9``, a lost worker) loses no finished task, and running the same spec
+into the same store again computes only what is missing.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from .spec import StudySpec
-from .store import STATUS, create_store, empty_record, open_study, read_status, write_record
+from .store import STATUS, StoreWriter, create_store, empty_record, open_study, read_status
 from .tasks import Task, run_task
 
 __all__ = ["StudySummary", "run_study", "study_status", "study_tasks"]
@@ -50,6 +50,9 @@ class StudySummary:
         Not finished: the worker was lost or the run interrupted (computed on the
         next run).
     seconds : float
+        Wall time of the run.
+    compute_seconds : float
+        From the first task started to the last landed (without starting the cluster).
     workers : int
         Worker processes (0: in this process).
     """
@@ -61,6 +64,7 @@ class StudySummary:
     n_failed: int
     n_lost: int
     seconds: float
+    compute_seconds: float
     workers: int
 
     def line(self) -> str:
@@ -214,20 +218,30 @@ def run_study(
     n_workers = 0 if workers == 0 and scheduler is None else (workers or os.cpu_count() or 1)
     counts = {"done": 0, "failed": 0}
     bar = _progress(int(status.size), n_already, progress)
+    clock = {"first": None, "last": None}
 
-    def land(record):
-        write_record(out, spec, record)
-        counts["done" if record["status"] == STATUS["done"] else "failed"] += 1
+    def start():
+        clock["first"] = time.perf_counter()
+
+    def land(landed):
+        clock["last"] = time.perf_counter()
+        counts["done" if landed["status"] == STATUS["done"] else "failed"] += 1
         bar.update(1)
 
     try:
         if not tasks:
             pass
         elif n_workers == 0:
+            writer = StoreWriter(out)
+            start()
             for task in tasks:
-                land(run_task(task, template))
+                record = run_task(task, template)
+                writer.write(record)
+                land(record)
         else:
-            n_workers = _run_distributed(tasks, template, land, scheduler, n_workers)
+            n_workers = _run_distributed(
+                tasks, template, str(out), start, land, scheduler, n_workers
+            )
     finally:
         bar.close()
     n_lost = len(tasks) - counts["done"] - counts["failed"]
@@ -239,11 +253,26 @@ def run_study(
         n_failed=counts["failed"],
         n_lost=n_lost,
         seconds=time.perf_counter() - t0,
+        compute_seconds=(clock["last"] - clock["first"]) if clock["last"] else 0.0,
         workers=n_workers,
     )
 
 
-def _run_distributed(tasks, template, land, scheduler, n_workers) -> int:
+# one writer per store in each worker process (a cluster lives for one run)
+_WRITERS: dict[str, StoreWriter] = {}
+
+
+def _run_and_write(task: Task, template: dict, store: str) -> dict:
+    """Run one task and write its record into the store, on the worker that runs it;
+    return the index and status (all the client needs)."""
+    record = run_task(task, template)
+    if store not in _WRITERS:
+        _WRITERS[store] = StoreWriter(store)
+    _WRITERS[store].write(record)
+    return {"index": record["index"], "status": record["status"]}
+
+
+def _run_distributed(tasks, template, store, start, land, scheduler, n_workers) -> int:
     """Submit every task, land each result as it completes; the worker count used."""
     from distributed import Client, LocalCluster, as_completed
 
@@ -261,8 +290,11 @@ def _run_distributed(tasks, template, land, scheduler, n_workers) -> int:
         if cluster is None:
             n_workers = len(client.scheduler_info()["workers"])
         shared = client.scatter(template, broadcast=True)
+        start()
         # the tasks are pure functions of their Task, each distinct: dask may key them
-        futures = [client.submit(run_task, task, shared, pure=False) for task in tasks]
+        futures = [
+            client.submit(_run_and_write, task, shared, store, pure=False) for task in tasks
+        ]
         for fut in as_completed(futures):
             try:
                 record = fut.result()

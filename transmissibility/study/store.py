@@ -30,8 +30,10 @@ from .tasks import ESTIMATORS, METHODS, QUOTIENTS
 __all__ = [
     "MEASUREMENTS",
     "STATUS",
+    "StoreWriter",
     "create_store",
     "empty_record",
+    "export_study",
     "open_study",
     "read_status",
     "store_sizes",
@@ -47,6 +49,7 @@ MEASUREMENTS = (
     "seconds_packing",
     "seconds_analysis",
     "seconds_total",
+    "peak_memory_mb",
     "packing_cached",
     "blas_threads",
 )
@@ -75,6 +78,7 @@ _SCALARS = {
     "seconds_packing": ("float64", np.nan, "generating the packing (0 if cached)"),
     "seconds_analysis": ("float64", np.nan, "the analyses"),
     "seconds_total": ("float64", np.nan, "the whole task"),
+    "peak_memory_mb": ("float64", np.nan, "peak resident memory of the process, after the task"),
 }
 
 
@@ -256,12 +260,17 @@ def create_store(path: str | Path, spec: StudySpec, attrs: dict) -> None:
 
 
 def open_study(path: str | Path, *, load: bool = True):
-    """The study store as an ``xarray.Dataset`` (loaded into memory by default)."""
+    """A study as an ``xarray.Dataset``: a zarr store, or a netCDF file written by
+    :func:`export_study` (loaded into memory by default)."""
     import xarray as xr
 
+    path = Path(path)
     try:
-        ds = xr.open_zarr(str(path), consolidated=False)
-    except (FileNotFoundError, KeyError, ValueError) as exc:
+        if path.suffix == ".nc":
+            ds = xr.open_dataset(path, engine="h5netcdf")
+        else:
+            ds = xr.open_zarr(str(path), consolidated=False)
+    except (FileNotFoundError, KeyError, ValueError, OSError) as exc:
         raise ValueError(f"{path}: not a study store ({type(exc).__name__})") from exc
     if "status" not in ds or "spec" not in ds.attrs:
         raise ValueError(f"{path}: not a study store (no status or spec)")
@@ -275,23 +284,55 @@ def read_status(path: str | Path) -> np.ndarray:
     return np.asarray(zarr.open_array(str(Path(path) / "status"), mode="r")[...])
 
 
-def write_record(path: str | Path, spec: StudySpec, record: dict) -> None:
-    """Write one task's record into its region; its status last."""
-    import xarray as xr
+class StoreWriter:
+    """Writes task records into an existing store, one region (chunk) per variable.
 
-    grid = _grid_dims(spec)
-    iw, idp, isd = record["index"]
-    region = {
-        grid[0]: slice(iw, iw + 1),
-        grid[1]: slice(idp, idp + 1),
-        grid[2]: slice(isd, isd + 1),
-    }
-    layout, _ = _layout(spec)
-    data = {
-        name: (grid + layout[name][0], np.asarray(value)[None, None, None])
-        for name, value in record["values"].items()
-    }
-    data["error"] = (grid, np.array([[[record["error"]]]], dtype=object))
-    xr.Dataset(data).to_zarr(str(path), region=region, consolidated=False)
-    status = xr.Dataset({"status": (grid, np.array([[[record["status"]]]], dtype=np.int8))})
-    status.to_zarr(str(path), region=region, consolidated=False)
+    The zarr arrays are opened once; each record is a handful of chunk writes,
+    about a millisecond each, with ``status`` written last.
+    """
+
+    def __init__(self, path: str | Path):
+        import zarr
+
+        group = zarr.open_group(str(path), mode="r+")
+        self._arrays = {name: arr for name, arr in group.arrays()}
+
+    def write(self, record: dict) -> None:
+        at = tuple(int(i) for i in record["index"])
+        for name, value in record["values"].items():
+            self._arrays[name][at] = value
+        self._arrays["error"][at] = record["error"]
+        self._arrays["status"][at] = record["status"]
+
+
+def write_record(path: str | Path, record: dict) -> None:
+    """Write one task's record into its region; its status last."""
+    StoreWriter(path).write(record)
+
+
+def export_study(store: str | Path, path: str | Path) -> Path:
+    """Write a study as one compact netCDF file (h5netcdf, compressed).
+
+    The padded axes are cut to what any realisation uses, so that a finished
+    study can be shipped or archived as a single small file; :func:`open_study`
+    reads it back.
+    """
+    from packings import write_dataset
+
+    ds = open_study(store)
+    cut = {}
+    for dim, var in (("p", "mode_kind"), ("rank", "spectrum_kappa"), ("x_bin", "profile")):
+        used = ds[var] >= 0 if var == "mode_kind" else ds[var].notnull()
+        other = [d for d in used.dims if d != dim]
+        idx = np.flatnonzero(used.any(other).values)
+        if len(idx):
+            cut[dim] = slice(int(idx[0]), int(idx[-1]) + 1)
+    small = ds.isel(cut)
+    small.attrs = dict(ds.attrs)
+    for name in ("error", "estimator", "spectrum", "quotient"):
+        # numpy's StringDType (what zarr's strings read as) to the object strings
+        # netCDF's variable-length strings take
+        small[name] = small[name].copy(data=np.array(small[name].values.tolist(), dtype=object))
+    for name in small.data_vars:
+        small[name].encoding = {} if small[name].dtype.kind == "O" else {"zlib": True}
+    return write_dataset(small, path)

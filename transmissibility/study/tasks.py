@@ -264,6 +264,15 @@ def _put_row(values: dict, name: str, at: tuple, data) -> None:
     row[: len(data)] = data
 
 
+def _peak_memory_mb() -> float:
+    """Peak resident memory of this process so far (the worker's, under dask)."""
+    try:
+        import resource
+    except ImportError:  # not on POSIX
+        return float("nan")
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
 def run_task(task: Task, template: dict) -> dict:
     """Compute one realisation.
 
@@ -312,4 +321,5 @@ def run_task(task: Task, template: dict) -> dict:
                 f"{type(exc).__name__}: {exc} ({Path(where.filename).name}:{where.lineno})"
             ).replace("\n", " ")
     values["seconds_total"] = time.perf_counter() - t0
+    values["peak_memory_mb"] = _peak_memory_mb()
     return {"index": task.index, "status": status, "error": error, "values": values}

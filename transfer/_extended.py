@@ -1,0 +1,211 @@
+"""Dense linear algebra in extended precision, on numpy object arrays of gmpy2 floats.
+
+The strip product's end problem needs a few decompositions of matrices of a
+hundred or so rows whose columns span many decades. mpmath's matrices do this
+with Python-level indexing per element; here every operation is a numpy
+vectorised loop over gmpy2 ``mpfr`` numbers (GNU MPFR, C arithmetic), about an
+order of magnitude faster for the same precision. Only what the end problem
+needs: Householder QR (optionally column-pivoted, with the full Q),
+singular values by one-sided Jacobi, and conversions.
+
+All functions work at the precision of the gmpy2 context that is current when
+they are called; :func:`precision` sets it for a block.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+
+import gmpy2
+import numpy as np
+
+__all__ = [
+    "bidiagonal",
+    "from_float",
+    "householder_qr",
+    "identity",
+    "log_singular_values",
+    "precision",
+    "to_float",
+]
+
+
+@contextlib.contextmanager
+def precision(digits: int):
+    """Work at ``digits`` decimal digits inside the block (gmpy2's context is per thread)."""
+    with gmpy2.context(gmpy2.get_context(), precision=math.ceil(digits * 3.3219) + 8):
+        yield
+
+
+def from_float(a) -> np.ndarray:
+    """A float array as an object array of exact ``mpfr`` copies (same shape)."""
+    a = np.asarray(a, dtype=float)
+    out = np.empty(a.shape, dtype=object)
+    flat = out.reshape(-1)
+    for i, v in enumerate(a.reshape(-1)):
+        flat[i] = gmpy2.mpfr(float(v))
+    return out
+
+
+def to_float(a) -> np.ndarray:
+    """An object array of ``mpfr`` as float64 (rounded)."""
+    return np.array([float(v) for v in np.asarray(a).reshape(-1)]).reshape(np.shape(a))
+
+
+def _zero():
+    return gmpy2.mpfr(0)
+
+
+def identity(m: int, n: int | None = None) -> np.ndarray:
+    """The first n columns of the m x m identity, as an object array."""
+    n = m if n is None else n
+    out = np.empty((m, n), dtype=object)
+    out[:] = _zero()
+    for i in range(min(m, n)):
+        out[i, i] = gmpy2.mpfr(1)
+    return out
+
+
+def householder_qr(A: np.ndarray, *, pivot: bool = False, steps: int | None = None, full=False):
+    """Householder QR of an (m, n) object array, m >= n.
+
+    Parameters
+    ----------
+    A : ndarray of object, shape (m, n)
+    pivot : bool
+        Column pivoting: each step takes the remaining column of largest residual
+        norm (rank-revealing: for a matrix of rank r, the first r columns of Q
+        span its columns).
+    steps : int, optional
+        Reflectors to apply (default n; the rank, to stop a pivoted QR there).
+    full : bool
+        Return the full m x m Q (its last columns span the orthogonal
+        complement), instead of its first ``steps`` columns.
+
+    Returns
+    -------
+    Q : ndarray of object, shape (m, steps) or (m, m)
+    R : ndarray of object, shape (m, n)
+        Upper triangular in its first ``steps`` rows, in the pivoted column order.
+    perm : ndarray of int, shape (n,)
+        Column order.
+    """
+    R = np.array(A, dtype=object, copy=True)
+    m, n = R.shape
+    steps = n if steps is None else steps
+    perm = np.arange(n)
+    reflectors = []
+    for k in range(steps):
+        if pivot:
+            norms = [np.dot(R[k:, j], R[k:, j]) for j in range(k, n)]
+            j = k + max(range(len(norms)), key=norms.__getitem__)
+            if j != k:
+                R[:, [k, j]] = R[:, [j, k]]
+                perm[[k, j]] = perm[[j, k]]
+        x = R[k:, k]
+        alpha = gmpy2.sqrt(np.dot(x, x))
+        v = x.copy()
+        v[0] = v[0] + (alpha if x[0] >= 0 else -alpha)
+        vv = np.dot(v, v)
+        if vv == 0:  # an exactly zero column: nothing to reflect
+            reflectors.append(None)
+            continue
+        beta = 2 / vv
+        R[k:, k:] = R[k:, k:] - np.outer(v, (v @ R[k:, k:]) * beta)
+        reflectors.append((v, beta))
+    Q = identity(m, m if full else steps)
+    for k in range(len(reflectors) - 1, -1, -1):
+        if reflectors[k] is not None:
+            v, beta = reflectors[k]
+            Q[k:, :] = Q[k:, :] - np.outer(v, (v @ Q[k:, :]) * beta)
+    return Q, R, perm
+
+
+def _reflect(x):
+    """Householder vector v and beta (I - beta v v^T maps x to a multiple of e1)."""
+    alpha = gmpy2.sqrt(np.dot(x, x))
+    v = x.copy()
+    v[0] = v[0] + (alpha if x[0] >= 0 else -alpha)
+    vv = np.dot(v, v)
+    return (v, 2 / vv) if vv != 0 else (None, None)
+
+
+def bidiagonal(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Golub-Kahan bidiagonalisation of an (m, n) object array, m >= n.
+
+    Returns
+    -------
+    d : ndarray of object, shape (n,)
+        The diagonal of the upper bidiagonal B (A = U B V^T).
+    e : ndarray of object, shape (n - 1,)
+        Its superdiagonal.
+    """
+    B = np.array(A, dtype=object, copy=True)
+    n = B.shape[1]
+    for k in range(n):
+        v, beta = _reflect(B[k:, k])
+        if v is not None:
+            B[k:, k:] = B[k:, k:] - np.outer(v, (v @ B[k:, k:]) * beta)
+        if k < n - 2:
+            v, beta = _reflect(B[k, k + 1 :])
+            if v is not None:
+                B[k:, k + 1 :] = B[k:, k + 1 :] - np.outer((B[k:, k + 1 :] @ v) * beta, v)
+    d = np.array([B[k, k] for k in range(n)], dtype=object)
+    e = np.array([B[k, k + 1] for k in range(n - 1)], dtype=object)
+    return d, e
+
+
+def log_singular_values(A: np.ndarray) -> np.ndarray:
+    """Natural logs of the singular values of an (m, n) object array, ascending, as floats.
+
+    Golub-Kahan bidiagonalisation in the working precision, then bisection on
+    ``log sigma`` with Sturm counts of the Golub-Kahan tridiagonal (zero
+    diagonal, off-diagonal d_1, e_1, d_2, ...), whose eigenvalues are
+    ``+-sigma``; all min(m, n) values are bisected at once, to a relative
+    precision of 1e-16 (63 halvings over any number of decades). Bisection on
+    that tridiagonal gives the singular values of the bidiagonal to high
+    relative accuracy (Demmel & Kahan), so a small singular value is as
+    accurate as the bidiagonal: an absolute error of about the working
+    precision times the largest. Values below that resolution are ``-inf``
+    (zero to the working precision). Logs rather than values, because the
+    spread of a deep system's values exceeds double's exponent range.
+    """
+    A = np.asarray(A, dtype=object)
+    m, n = A.shape
+    if m < n:
+        A, (m, n) = A.T, (n, m)
+    if n == 0:
+        return np.zeros(0)
+    d, e = bidiagonal(A)
+    offdiag = np.empty(2 * n - 1, dtype=object)
+    offdiag[0::2], offdiag[1::2] = d, e
+    squares = [b * b for b in offdiag]
+    upper = gmpy2.sqrt(sum(squares, gmpy2.mpfr(0)))  # Frobenius norm >= sigma_max
+    if upper == 0:
+        return np.full(n, -np.inf)
+    bits = gmpy2.get_context().precision
+    log_hi = float(gmpy2.log(upper)) + 1e-12
+    log_lo = log_hi - (bits - 8) * math.log(2.0)  # below: zero to the working precision
+    tiny = gmpy2.mpfr(2) ** (-2 * bits) * upper
+
+    def below(log_x: np.ndarray) -> np.ndarray:
+        """How many singular values lie below exp(log_x), for each entry."""
+        x = np.array([gmpy2.exp(gmpy2.mpfr(v)) for v in log_x], dtype=object)
+        q = -x
+        count = (q < 0).astype(int)
+        for b2 in squares:
+            q = np.where(q == 0, tiny, q)
+            q = -x - b2 / q
+            count += q < 0
+        return count - n  # the n negative eigenvalues -sigma lie below any x > 0
+
+    target = np.arange(n)  # the k-th smallest value
+    lo, hi = np.full(n, log_lo), np.full(n, log_hi)
+    zero = below(lo) > target
+    for _ in range(63 + int(math.log2(max(log_hi - log_lo, 1.0)))):
+        mid = 0.5 * (lo + hi)
+        more = below(mid) > target  # the k-th value lies below mid
+        hi = np.where(more, mid, hi)
+        lo = np.where(more, lo, mid)
+    return np.where(zero, -np.inf, 0.5 * (lo + hi))
