@@ -3,11 +3,11 @@
 1. Depth scaling at fixed width (W ~ 30): depths of 1, 2, 4, 8 and 16 widths,
    one jammed slp packing per depth (seed 0, generated once and cached in
    ``tests/benchmarks/.cache/``); strip time and peak memory, the direct
-   (sparse) method beside it with how many of its exponents are below its
+   (sparse) method beside it with how many of its rates are below its
    precision floor.
 2. Time against error on the deep reference system of the tests
-   (``tests/data/deep_reference.json``, 100-digit direct method): for strip
-   widths and shared-layer thicknesses, the largest relative exponent error and
+   (``tests/data/references.json``, 100-digit direct method): for strip
+   widths and shared-layer thicknesses, the largest relative error of the rates and
    the run time; a Markdown table and ``pareto.png`` (the default marked).
 
     python tests/benchmarks/bench_strips.py [--depths 1 2 4 8 16] [--width 30] [--out DIR]
@@ -39,17 +39,16 @@ _CHILD = r"""
 import json, resource, sys, time
 import numpy as np
 from packings import read_packing
-from transfer import cut_packing, direct_exponents, strip_exponents
+from transfer import cut_packing, direct_decay_rates, strip_decay_rates
 cut = cut_packing(read_packing(sys.argv[1]))
-t0 = time.perf_counter(); s = strip_exponents(cut); ts = time.perf_counter() - t0
+t0 = time.perf_counter(); s = strip_decay_rates(cut); ts = time.perf_counter() - t0
 peak_s = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-t0 = time.perf_counter(); d = direct_exponents(cut); td = time.perf_counter() - t0
-good = int(np.count_nonzero(np.abs(d.exponent) < d.precision_floor))
+t0 = time.perf_counter(); d = direct_decay_rates(cut); td = time.perf_counter() - t0
 print(json.dumps(dict(W=cut.width, D=cut.depth, m=cut.n_cut, strips_s=ts, strips_mb=peak_s,
-    n_exp=len(s.exponent), n_strips=s.attrs["n_strips"], digits=s.attrs["end_problem_digits"],
-    finite=s.n_finite_modes, above_error=int(np.count_nonzero(np.abs(s.exponent) >
-    np.nan_to_num(s.exponent_error, nan=np.inf))), direct_s=td, direct_good=good,
-    direct_n=len(d.exponent))))
+    n_exp=s.n_transmitting, n_strips=s.attrs["n_strips"], digits=s.attrs["end_problem_digits"],
+    finite=s.n_finite, free=s.n_free_modes, above_error=int(np.count_nonzero(np.abs(s.kappa) >
+    np.nan_to_num(s.kappa_stderr, nan=np.inf))), direct_s=td, direct_good=d.n_transmitting,
+    direct_n=d.n_free_modes)))
 """
 
 # area per disk at phi ~0.842 for radii uniform in [0.5, 1]: pi <a^2> / phi
@@ -69,7 +68,7 @@ def packing_file(width: float, depth_widths: float) -> Path:
 
 def depth_scaling(depths, width):
     print(
-        "| D/W | W | m | strips | strip s | peak MB | exponents | above error bar "
+        "| D/W | W | n_cut | strips | strip s | peak MB | transmitting | above error bar "
         "| finite | end digits | direct s | direct below floor |"
     )
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
@@ -92,31 +91,30 @@ def depth_scaling(depths, width):
 
 def time_vs_error(out: Path):
     from packings import read_packing
-    from transfer import cut_packing, longest_contact, strip_exponents
+    from transfer import cut_packing, longest_contact, strip_decay_rates
 
-    ref = json.loads((ROOT / "tests" / "data" / "deep_reference.json").read_text())
-    cut = cut_packing(read_packing(ROOT / "tests" / "data" / ref["packing"]))
-    r = np.array([float(v) for v in ref["exponent"]])
-    cap = np.log(1e95) / (cut.depth - ref["layer"])
-    r = r[np.abs(r) < 0.99 * cap]
+    refs = json.loads((ROOT / "tests" / "data" / "references.json").read_text())
+    ref = refs["packings"]["deep_packing.nc"]
+    cut = cut_packing(read_packing(ROOT / "tests" / "data" / "deep_packing.nc"))
+    r = np.array([float(v) for v in ref["kappa"]])
     ell = longest_contact(cut)
     rows = []
-    for overlap in (ell + 0.5, ell + 1.0, ell + 2.0):
-        for width in (overlap + 3.5, 2 * overlap, 3 * overlap, 5 * overlap, 8 * overlap):
+    for shared in (ell + 0.5, ell + 1.0, ell + 2.0):
+        for width in (shared + 3.5, 2 * shared, 3 * shared, 5 * shared, 8 * shared):
             t0 = time.perf_counter()
             try:
-                s = strip_exponents(cut, strip_width=width, overlap=overlap)
+                s = strip_decay_rates(cut, strip_width=width, shared_layer=shared)
             except ValueError as exc:
-                print(f"skip w={width:.2f} t={overlap:.2f}: {exc}")
+                print(f"skip w={width:.2f} t={shared:.2f}: {exc}")
                 continue
             sec = time.perf_counter() - t0
             err = (
-                float(np.max(np.abs(s.exponent - r) / np.abs(r)))
-                if len(s.exponent) == len(r)
+                float(np.max(np.abs(s.kappa - r) / np.abs(r)))
+                if len(s.kappa) == len(r)
                 else float("inf")
             )
-            default = abs(overlap - (ell + 1.0)) < 1e-9 and abs(width - 3 * overlap) < 1e-9
-            rows.append((width, overlap, sec, err, default))
+            default = abs(shared - (ell + 1.0)) < 1e-9 and abs(width - 3 * shared) < 1e-9
+            rows.append((width, shared, sec, err, default))
     print("| strip width | shared layer | seconds | max relative error | default |")
     print("|---|---|---|---|---|")
     for w, t, sec, err, d in rows:
@@ -126,7 +124,7 @@ def time_vs_error(out: Path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from packings.plot import save_figure
+    from transmissibility.figures import save_figure
 
     fig, ax = plt.subplots(figsize=(5.5, 4))
     sec = np.array([r[2] for r in rows])
@@ -143,7 +141,7 @@ def time_vs_error(out: Path):
         if r_[4]:
             ax.loglog(sec[i], err[i], "r*", ms=14, label="default")
     ax.set_xlabel("run time (s)")
-    ax.set_ylabel("largest relative exponent error")
+    ax.set_ylabel("largest relative error of the rates")
     ax.legend(fontsize=8)
     save_figure(fig, out / "pareto.png")
     print(f"wrote {out / 'pareto.png'}")

@@ -6,9 +6,9 @@
 2. The same spec again into a new store with every packing cached. Target: under
    a minute.
 3. Throughput against the worker count (1 and 2) on the ``small`` spec's shapes
-   with 24 realisations, each from a fresh cache: realisations per second from
-   the first task to the last (cluster start-up excluded), and wall time.
-   Target: two workers at least 1.8 x one.
+   with 24 realisations, each from a fresh cache, three times alternating:
+   realisations per second from the first task to the last (cluster start-up
+   excluded), and wall time. Target: two workers at least 1.8 x one (medians).
 
     python tests/benchmarks/bench_study.py [--out DIR] [--skip-paper]
 
@@ -73,27 +73,29 @@ def paper(out: Path) -> None:
             )
 
 
-def throughput(out: Path) -> None:
+def throughput(out: Path, repeats: int = 3) -> None:
     base = load_spec("small")
     spec = dataclasses.replace(base, seeds=tuple(range(24)))
     print("| workers | realisations | wall s | compute s | realisations / s |")
     print("|---|---|---|---|---|")
-    rates = {}
-    for workers in (1, 2):
-        store, cache = out / f"small_{workers}.zarr", out / f"packings_small_{workers}"
-        for path in (store, cache):
-            shutil.rmtree(path, ignore_errors=True)
-        t0 = time.perf_counter()
-        s = run_study(spec, store, cache=cache, workers=workers)
-        wall = time.perf_counter() - t0
-        rates[workers] = s.n_done / s.compute_seconds
-        print(
-            f"| {workers} | {s.n_done} | {wall:.1f} | {s.compute_seconds:.1f} | "
-            f"{rates[workers]:.2f} |"
-        )
-        shutil.rmtree(store)
-        shutil.rmtree(cache)
-    print(f"two workers / one: {rates[2] / rates[1]:.2f} x (target 1.8 x)")
+    rates = {1: [], 2: []}
+    for _ in range(repeats):
+        for workers in (1, 2):
+            store, cache = out / f"small_{workers}.zarr", out / f"packings_small_{workers}"
+            for path in (store, cache):
+                shutil.rmtree(path, ignore_errors=True)
+            t0 = time.perf_counter()
+            s = run_study(spec, store, cache=cache, workers=workers)
+            wall = time.perf_counter() - t0
+            rates[workers].append(s.n_done / s.compute_seconds)
+            print(
+                f"| {workers} | {s.n_done} | {wall:.1f} | {s.compute_seconds:.1f} | "
+                f"{rates[workers][-1]:.2f} |"
+            )
+            shutil.rmtree(store)
+            shutil.rmtree(cache)
+    ratio = np.median(rates[2]) / np.median(rates[1])
+    print(f"two workers / one (medians of {repeats}): {ratio:.2f} x (target 1.8 x)")
 
 
 def main() -> None:
