@@ -17,61 +17,43 @@ The public surface::
                        -- atomic output files (every file the toolkit writes)
 """
 
-from .compatibility import compatibility_matrix
-from .contacts import ContactDetectionError, ContactNetwork, find_contacts, maxwell_count
-from .diagnostics import (
-    CompressionScaling,
-    SingleBondIPR,
-    compression_scaling,
-    frequency_density,
-    inverse_participation_ratio,
-    mode_frequencies,
-    plot_compression_scaling,
-    plot_frequency_density,
-    plot_single_bond_ipr,
-    single_bond_ipr,
-)
-from .files import atomic_path, write_dataset, write_text
-from .generate import MaxwellCountError, generate_packing, to_paper_convention
-from .inspect import inspect_packing
-from .lp import LPError
-from .packing import Packing, PackingFileError, read_packing, write_packing
-from .plot import plot_packing
-from .provenance import provenance
-from .rigidity import RigidityReport, SingularNetworkError, rigidity_report, self_stress
+from ._lazy import attach
 
-__all__ = [
-    "CompressionScaling",
-    "ContactDetectionError",
-    "ContactNetwork",
-    "LPError",
-    "MaxwellCountError",
-    "Packing",
-    "PackingFileError",
-    "RigidityReport",
-    "SingleBondIPR",
-    "SingularNetworkError",
-    "atomic_path",
-    "compatibility_matrix",
-    "compression_scaling",
-    "find_contacts",
-    "frequency_density",
-    "generate_packing",
-    "inspect_packing",
-    "inverse_participation_ratio",
-    "maxwell_count",
-    "mode_frequencies",
-    "plot_compression_scaling",
-    "plot_frequency_density",
-    "plot_packing",
-    "plot_single_bond_ipr",
-    "provenance",
-    "read_packing",
-    "rigidity_report",
-    "self_stress",
-    "single_bond_ipr",
-    "to_paper_convention",
-    "write_dataset",
-    "write_packing",
-    "write_text",
-]
+__getattr__, __dir__, __all__ = attach(
+    __name__,
+    {
+        "CompressionScaling": "diagnostics",
+        "ContactDetectionError": "contacts",
+        "ContactNetwork": "contacts",
+        "LPError": "lp",
+        "MaxwellCountError": "generate",
+        "Packing": "packing",
+        "PackingFileError": "packing",
+        "RigidityReport": "rigidity",
+        "SingleBondIPR": "diagnostics",
+        "SingularNetworkError": "rigidity",
+        "atomic_path": "files",
+        "compatibility_matrix": "compatibility",
+        "compression_scaling": "diagnostics",
+        "find_contacts": "contacts",
+        "frequency_density": "diagnostics",
+        "generate_packing": "generate",
+        "inspect_packing": "inspect",
+        "inverse_participation_ratio": "diagnostics",
+        "maxwell_count": "contacts",
+        "mode_frequencies": "diagnostics",
+        "plot_compression_scaling": "diagnostics",
+        "plot_frequency_density": "diagnostics",
+        "plot_packing": "plot",
+        "plot_single_bond_ipr": "diagnostics",
+        "provenance": "provenance",
+        "read_packing": "packing",
+        "rigidity_report": "rigidity",
+        "self_stress": "rigidity",
+        "single_bond_ipr": "diagnostics",
+        "to_paper_convention": "generate",
+        "write_dataset": "files",
+        "write_packing": "packing",
+        "write_text": "files",
+    },
+)

@@ -39,6 +39,7 @@ from .rigidity import DENSE_LIMIT, SingularNetworkError, _splu, weakest_contact
 
 __all__ = [
     "DEFAULT_STRAINS",
+    "MAX_DENSE_DOF",
     "CompressionScaling",
     "SingleBondIPR",
     "compression_scaling",
@@ -51,6 +52,8 @@ __all__ = [
     "single_bond_ipr",
 ]
 
+# Largest 2M of mode_frequencies: a dense 2M x 2M float matrix of 2 GB.
+MAX_DENSE_DOF = 16_000
 # Compression strains of `compression_scaling`: three decades above jamming,
 # from where a few contacts have formed (N ~ 128) to phi ~ 1.04.
 DEFAULT_STRAINS = tuple(float(s) for s in np.logspace(-4, -1, 8))
@@ -102,13 +105,18 @@ def mode_frequencies(packing: Packing) -> np.ndarray:
     """Normal-mode frequencies of the backbone network with unit springs.
 
     The dynamical matrix of harmonic springs of unit stiffness is ``C^T C``, so
-    its frequencies are the singular values of C. ``C^T C`` has 2M eigenvalues
-    while the SVD gives ``min(Nc, 2M)``; the missing ones are exact zeros and
-    are padded in. A rigid periodic network has exactly two zero modes, the
-    uniform translations (always in the kernel of C); they are dropped after
-    checking that exactly two singular values lie below the roundoff floor
-    ``eps * max(Nc, 2M) * s_max`` (the rank criterion of
-    :func:`packings.rigidity.rigidity_report`).
+    its frequencies are the singular values of C. Up to ``DENSE_LIMIT`` degrees
+    of freedom they come from a dense SVD of C (accurate to ``eps ||C||``; the
+    ``2M - min(Nc, 2M)`` values the SVD does not give are exact zeros, padded
+    in). Above it, from the eigenvalues of the dense ``C^T C``, about three
+    times cheaper: frequencies accurate to ``sqrt(eps) ||C||``, far below the
+    smallest non-zero one of a rigid packing (about ``||C|| / 2M``), which is
+    ample for their density. Both are O((2M)^3) in time and hold a dense
+    2M x 2M matrix: about 60 s and 0.5 GB at N = 4096 here, and refused beyond
+    ``MAX_DENSE_DOF`` (2 GB). A rigid periodic network has exactly two zero
+    modes, the uniform translations; they are dropped after checking that
+    exactly two values lie below the roundoff floor (``eps max(Nc, 2M) s_max``
+    for the SVD, ``sqrt`` of ``eps 2M s_max^2`` for the eigenvalues).
 
     Parameters
     ----------
@@ -123,29 +131,37 @@ def mode_frequencies(packing: Packing) -> np.ndarray:
     Raises
     ------
     ValueError
-        If 2M exceeds ``DENSE_LIMIT`` (the dense SVD would be too slow).
+        If 2M exceeds ``MAX_DENSE_DOF``, or there is no network.
     SingularNetworkError
         If the network has floppy modes beyond the two translations.
     """
     m, nc = packing.n_backbone, packing.n_contacts
-    if 2 * m > DENSE_LIMIT:
+    if 2 * m > MAX_DENSE_DOF:
         raise ValueError(
-            f"mode_frequencies: 2M = {2 * m} degrees of freedom exceeds the dense-SVD "
-            f"limit of {DENSE_LIMIT}"
+            f"mode_frequencies: 2M = {2 * m} degrees of freedom need a dense "
+            f"{2 * m} x {2 * m} matrix ({8 * (2 * m) ** 2 / 1e9:.1f} GB); the limit is "
+            f"{MAX_DENSE_DOF} (N of about {MAX_DENSE_DOF // 2})"
         )
     if m < 2 or nc == 0:
         raise ValueError(f"mode_frequencies: no network (M = {m}, Nc = {nc})")
-    s = la.svdvals(_backbone_matrix(packing).toarray())
+    C = _backbone_matrix(packing)
+    eps = np.finfo(float).eps
     full = np.zeros(2 * m)
-    full[: len(s)] = s
-    full.sort()
-    floor = np.finfo(float).eps * max(nc, 2 * m) * full[-1]
+    if 2 * m <= DENSE_LIMIT:
+        s = la.svdvals(C.toarray())
+        full[: len(s)] = s
+        full.sort()
+        floor = eps * max(nc, 2 * m) * full[-1]
+    else:
+        lam = la.eigvalsh((C.T @ C).toarray(), overwrite_a=True, check_finite=False)
+        full = np.sqrt(np.clip(lam, 0.0, None))
+        floor = np.sqrt(eps * 2 * m) * full[-1]
     n_zero = int(np.count_nonzero(full <= floor))
     if n_zero != 2:
         raise SingularNetworkError(
-            f"mode_frequencies: {n_zero} singular values of C are below the roundoff "
-            f"floor {floor:.2g}, {n_zero - 2} more than the two uniform translations: "
-            f"the network (Nc = {nc}, M = {m}, {maxwell_count(nc, m)}) has floppy modes"
+            f"mode_frequencies: {n_zero} frequencies are below the roundoff floor "
+            f"{floor:.2g}, {n_zero - 2} more than the two uniform translations: the network "
+            f"(Nc = {nc}, M = {m}, {maxwell_count(nc, m)}) has floppy modes"
         )
     return full[2:]
 

@@ -15,7 +15,7 @@ import uuid
 from collections.abc import Iterator
 from pathlib import Path
 
-__all__ = ["atomic_path", "write_dataset", "write_text"]
+__all__ = ["atomic_path", "read_dataset", "write_dataset", "write_text"]
 
 
 @contextlib.contextmanager
@@ -44,11 +44,92 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
         tmp.unlink(missing_ok=True)
 
 
+def _h5_dtype(values):
+    """An array's data as h5netcdf writes it: strings as variable-length UTF-8."""
+    import h5py
+    import numpy as np
+
+    values = np.asarray(values)
+    if values.dtype.kind in "OUT":
+        strings = np.array(values.tolist(), dtype=object).reshape(values.shape)
+        return strings, h5py.string_dtype()
+    if values.dtype.kind == "b":
+        return values.astype(np.int8), np.int8
+    return values, values.dtype
+
+
 def write_dataset(ds, path: str | os.PathLike) -> Path:
-    """Write an ``xarray.Dataset`` to netCDF-4 (``engine="h5netcdf"``) atomically."""
+    """Write an ``xarray.Dataset`` as a netCDF-4 file atomically.
+
+    Written with h5netcdf (the engine the toolkit names for netCDF everywhere),
+    directly rather than through ``Dataset.to_netcdf``, whose scheduler lookup
+    imports dask and distributed (0.3 s per command). Dimensions, coordinates,
+    variables and attributes are written as they are (no CF encoding: the
+    toolkit's files hold no times); a variable whose ``encoding`` asks for
+    ``zlib`` is compressed. The file reads back with
+    ``xarray.open_dataset(path, engine="h5netcdf")`` or :func:`read_dataset`.
+    """
+    import h5netcdf
+
     with atomic_path(path) as tmp:
-        ds.to_netcdf(tmp, engine="h5netcdf")
+        with h5netcdf.File(tmp, "w") as f:
+            f.dimensions = {str(k): int(v) for k, v in ds.sizes.items()}
+            names = list(ds.coords) + [v for v in ds.data_vars if v not in ds.coords]
+            for name in names:
+                var = ds[name].variable
+                data, dtype = _h5_dtype(var.values)
+                kwargs = {}
+                if ds[name].encoding.get("zlib") and data.dtype.kind != "O" and data.ndim:
+                    kwargs = {"compression": "gzip", "compression_opts": 4}
+                h5 = f.create_variable(str(name), tuple(map(str, var.dims)), dtype, **kwargs)
+                h5[...] = data
+                for key, value in var.attrs.items():
+                    h5.attrs[str(key)] = value
+            for key, value in ds.attrs.items():
+                f.attrs[str(key)] = value
     return Path(path)
+
+
+def read_dataset(path: str | os.PathLike):
+    """Read a netCDF-4 file into an ``xarray.Dataset`` (in memory) with h5netcdf.
+
+    Dimension coordinates become coordinates, every other variable a data
+    variable; attributes as stored. The counterpart of :func:`write_dataset`,
+    and like it free of the dask machinery ``xarray.open_dataset`` loads.
+
+    Raises
+    ------
+    OSError
+        If the file cannot be opened as HDF5 (not a netCDF-4 file).
+    """
+    import h5netcdf
+    import numpy as np
+    import xarray as xr
+
+    def attrs_of(obj):
+        out = {}
+        for key, value in obj.attrs.items():
+            if key.startswith("_") or key in ("DIMENSION_LIST", "REFERENCE_LIST", "CLASS", "NAME"):
+                continue  # HDF5 and netCDF bookkeeping
+            if isinstance(value, bytes):
+                value = value.decode()
+            elif isinstance(value, np.ndarray) and value.size == 1:
+                value = value.reshape(()).item() if value.dtype.kind != "O" else value.item()
+            out[key] = value
+        return out
+
+    with h5netcdf.File(path, "r") as f:
+        coords, data = {}, {}
+        for name, var in f.variables.items():
+            values = var[...]
+            if values.dtype.kind == "O":
+                values = np.array(
+                    [v.decode() if isinstance(v, bytes) else v for v in values.ravel()],
+                    dtype=object,
+                ).reshape(values.shape)
+            entry = (var.dimensions, values, attrs_of(var))
+            (coords if var.dimensions == (name,) else data)[name] = entry
+        return xr.Dataset(data, coords=coords, attrs=attrs_of(f))
 
 
 def write_text(path: str | os.PathLike, text: str) -> Path:

@@ -11,6 +11,7 @@ import scipy.sparse.linalg as spla
 
 from .compatibility import compatibility_matrix
 from .contacts import ContactNetwork, find_contacts, maxwell_count
+from .conventions import CONVENTIONS, PROTOCOLS
 from .geometry import near_pairs, pair_geometry
 from .harmonic import minimize_harmonic
 from .lp import LPSolver
@@ -31,8 +32,6 @@ __all__ = [
     "to_paper_convention",
 ]
 
-PROTOCOLS = ("slp", "soft", "paper")
-CONVENTIONS = ("jammed", "paper")
 PHI_START = 0.82
 # The slp protocol relaxes its random start as soft disks at this density, just
 # above jamming (~0.84), so that the first LP starts from a nearly rigid network.
@@ -330,22 +329,22 @@ def _generate_once(*, n, aspect, gen, seed, protocol, convention, solver, max_lp
             f"the {protocol} protocol did not converge in {result.n_lp} LPs; "
             "raise max_lps or report this seed"
         )
+    n_lp = result.n_lp
+    if protocol == "paper":
+        # the paper protocol stops within ~1e-7 of jamming, where contacts and
+        # near-contacts are not separated: finish it at its exact jamming point
+        result = jam_slp(
+            result.position, start.radius, result.box, delta0=1e-6, solver=LPSolver(solver=solver)
+        )
+        n_lp += result.n_lp
+        if not result.converged:
+            raise MaxwellCountError(
+                f"seed {seed}: the paper protocol's packing could not be brought to "
+                f"its jamming point in {result.n_lp} LPs"
+            )
     position, box = _settle(result, start.radius)
     net = find_contacts(position, start.radius, box)
     count = maxwell_count(net.n_contacts, net.n_backbone)
-    n_lp = result.n_lp
-    if convention == "jammed" and count == "paper":
-        # the paper protocol stops a hair before the last contact: finish it
-        polish = jam_slp(position, start.radius, box, delta0=1e-6, solver=LPSolver(solver=solver))
-        n_lp += polish.n_lp
-        if not polish.converged:
-            raise MaxwellCountError(
-                f"seed {seed}: the paper protocol's packing could not be brought to "
-                f"its jamming point in {polish.n_lp} LPs"
-            )
-        position, box = _settle(polish, start.radius)
-        net = find_contacts(position, start.radius, box)
-        count = maxwell_count(net.n_contacts, net.n_backbone)
     attrs = {
         "protocol": protocol,
         "convention": count,

@@ -5,7 +5,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 __all__ = ["PairGeometry", "minimum_image", "near_pairs", "packing_fraction", "pair_geometry"]
 
@@ -77,6 +76,8 @@ def near_pairs(
     PairGeometry
         Pairs sorted by ``(i, j)`` with ``i < j``.
     """
+    from scipy.spatial import cKDTree
+
     box = np.asarray(box, dtype=float)
     reach = 2.0 * float(radius.max()) + float(gap_cutoff)
     if reach >= 0.5 * float(box.min()):

@@ -31,6 +31,7 @@ import scipy.sparse as sp
 __all__ = ["INF", "LPError", "LPSolution", "LPSolver"]
 
 INF = highspy.kHighsInf
+_STATUS = {int(v): v for v in highspy.HighsBasisStatus.__members__.values()}
 
 
 class LPError(RuntimeError):
@@ -173,8 +174,14 @@ class LPSolver:
         row_upper: np.ndarray,
         maximize: bool = False,
         context: str = "",
+        start: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> LPSolution:
         """Solve ``opt cost.x`` subject to ``row_lower <= A x <= row_upper`` and column bounds.
+
+        ``start``, optional, is a basis to start the simplex from: (column, row)
+        statuses as :meth:`basis` returns them, for this LP's columns and rows.
+        It need not be valid (HiGHS repairs an "alien" basis), so the basis of a
+        similar earlier LP, mapped row by row, serves.
 
         Raises
         ------
@@ -204,6 +211,61 @@ class LPSolver:
         status = h.passModel(lp)
         if status == highspy.HighsStatus.kError:
             raise LPError("model rejected by passModel", context)
+        if start is not None:
+            basis = highspy.HighsBasis()
+            basis.col_status = [_STATUS[int(v)] for v in start[0]]
+            basis.row_status = [_STATUS[int(v)] for v in start[1]]
+            basis.alien = True
+            h.setBasis(basis)
+        return self._run(context)
+
+    def basis(self) -> tuple[np.ndarray, np.ndarray]:
+        """(column, row) basis statuses of the last solution, as integer arrays
+        (``HighsBasisStatus`` values: 0 lower, 1 basic, 2 upper, 3 zero, 4 nonbasic)."""
+        b = self._h.getBasis()
+        return (
+            np.array([int(v) for v in b.col_status], dtype=np.int8),
+            np.array([int(v) for v in b.row_status], dtype=np.int8),
+        )
+
+    def resolve(self, rows, *, row_lower, row_upper, context: str = "") -> LPSolution:
+        """Change the bounds of some rows of the last LP and solve it again.
+
+        The solver starts from the previous basis (HiGHS keeps it when only
+        bounds change), so an LP that differs from the last by a few rows takes
+        a few simplex iterations instead of a solve from scratch.
+
+        Parameters
+        ----------
+        rows : ndarray of int, shape (k,)
+            Rows of the last LP passed to :meth:`solve`.
+        row_lower, row_upper : ndarray, shape (k,)
+            Their new bounds.
+        context : str
+            Named in an error.
+
+        Raises
+        ------
+        LPError
+            If HiGHS reports anything but optimal.
+        """
+        rows = np.asarray(rows, dtype=np.int32)
+        h = self._h
+        status = h.changeRowsBounds(
+            len(rows), rows, np.asarray(row_lower, float), np.asarray(row_upper, float)
+        )
+        if status == highspy.HighsStatus.kError:
+            raise LPError("row bounds rejected by changeRowsBounds", context)
+        # the hot start is a simplex one, whichever solver found the last vertex
+        _, solver = h.getOptionValue("solver")
+        h.setOptionValue("solver", "simplex")
+        try:
+            return self._run(context)
+        finally:
+            h.setOptionValue("solver", solver)
+
+    def _run(self, context: str) -> LPSolution:
+        h = self._h
         t0 = time.perf_counter()
         h.run()
         model_status = h.getModelStatus()

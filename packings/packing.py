@@ -7,9 +7,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import xarray as xr
 
-from .files import write_dataset
+from .files import read_dataset, write_dataset
 from .geometry import packing_fraction, pair_geometry
 
 __all__ = ["Packing", "PackingFileError", "read_packing", "write_dataset", "write_packing"]
@@ -82,8 +81,10 @@ class Packing:
         """Indices of the M backbone particles, shape (M,)."""
         return np.flatnonzero(~self.rattler)
 
-    def to_dataset(self) -> xr.Dataset:
+    def to_dataset(self):
         """The packing as an ``xarray.Dataset`` in the file schema."""
+        import xarray as xr
+
         ds = xr.Dataset(
             {
                 "position": (("particle", "dim"), self.position.astype(np.float64)),
@@ -110,7 +111,7 @@ class Packing:
         return ds
 
     @classmethod
-    def from_dataset(cls, ds: xr.Dataset, *, source: str = "dataset") -> Packing:
+    def from_dataset(cls, ds, *, source: str = "dataset") -> Packing:
         """Validate a dataset in the file schema and build a Packing from it."""
         _validate(ds, source)
         return cls(
@@ -128,7 +129,7 @@ def _fail(source: str, message: str):
     raise PackingFileError(f"{source}: {message}")
 
 
-def _validate(ds: xr.Dataset, source: str) -> None:
+def _validate(ds, source: str) -> None:
     for name, dims in _REQUIRED.items():
         if name not in ds:
             _fail(source, f"missing variable '{name}'")
@@ -187,8 +188,7 @@ def read_packing(path: str | os.PathLike) -> Packing:
     if not path.exists():
         raise PackingFileError(f"{path}: no such file")
     try:
-        with xr.open_dataset(path, engine="h5netcdf") as ds:
-            ds = ds.load()
+        ds = read_dataset(path)
     except Exception as exc:
         raise PackingFileError(f"{path}: not a netCDF-4 file ({type(exc).__name__})") from exc
     return Packing.from_dataset(ds, source=str(path))

@@ -17,6 +17,18 @@ its overlaps can be removed. Then the box is compressed uniformly; when the
 overlaps cannot be removed (the LP is infeasible) the compression is undone and
 its step halved, down to a relative compression of 1e-9.
 
+The one departure from the paper's text: after an accepted compression the step
+grows back (doubles, up to the first step), where the paper only ever halves it.
+The paper does not say it must not grow, and without it a step halved early in
+the run stays small for the rest: N = 256 took more than 20000 LPs. Every other
+rule is the paper's.
+
+The end state is within ~1e-7 of jamming (the LPs' feasibility tolerance and the
+1e-9 floor of the compression step), where contacts and near-contacts are not
+separated: at N = 256, pairs spread continuously from 1e-11 to 7e-8.
+:func:`packings.generate_packing` therefore finishes it at its exact jamming
+point (a few growth LPs and the Newton refinement of :mod:`packings.refine`).
+
 Where the paper asks for energy per particle below 1e-13, this implementation
 asks for no overlap larger than ``overlap_tol`` (1e-12 by default), a stricter
 criterion (energy per particle below 1e-24) that the toolkit's contact
@@ -38,28 +50,75 @@ from .slp import JammingResult
 
 __all__ = ["jam_paper"]
 
+# HighsBasisStatus values (LPSolver.basis)
+_LOWER, _BASIC = 0, 1
+
 
 class _Jammed(Exception):
     """The linearised non-overlap conditions have no solution."""
 
 
+class _WarmStart:
+    """The basis of the last feasibility LP, to start the next compression's first LP.
+
+    Consecutive compressions pose nearly the same LP (the same columns, mostly
+    the same pairs), so the last vertex, mapped pair by pair, is a good start:
+    a row held as an equality then is nonbasic at its lower bound now, a new
+    pair starts basic. HiGHS repairs what does not fit (an alien basis). The
+    from-scratch solves were 90 % of the protocol's LP time.
+    """
+
+    def __init__(self):
+        self.keys = None
+
+    def keep(self, keys: np.ndarray, solver: LPSolver) -> None:
+        self.keys = keys
+        self.cols, self.rows = solver.basis()
+
+    def start(self, keys: np.ndarray):
+        if self.keys is None:
+            return None
+        order = np.argsort(self.keys)
+        at = np.searchsorted(self.keys, keys, sorter=order).clip(0, len(order) - 1)
+        found = self.keys[order[at]] == keys
+        rows = np.full(len(keys), _BASIC, dtype=np.int8)
+        old = self.rows[order[at[found]]]
+        rows[found] = np.where(old == _BASIC, _BASIC, _LOWER)
+        return self.cols, rows
+
+
 def _min_norm_solution(CS, bS, *, row_tol: float, n: int) -> np.ndarray:
     """Minimum-norm ``dr`` with ``C_S dr = b_S``: ``C_S^T y`` with ``C_S C_S^T y = b_S``.
 
-    One sparse LU of the (contacts x contacts) normal matrix, about 50 times
-    faster here than LSQR to the same precision. When ``S`` holds a state of
-    self-stress the normal matrix is singular (or too ill-conditioned to meet
-    ``row_tol``), and LSQR, which converges from zero to the minimum-norm
-    least-squares solution, is used instead.
+    The normal matrix is symmetric positive semi-definite, so it is factorised
+    in SuperLU's symmetric mode (minimum-degree ordering of A + A^T, diagonal
+    pivots): half the fill and 2.5 times faster than the default ordering. Near
+    isostaticity it is ill-conditioned and the solution can miss ``row_tol`` by a
+    little; up to two steps of iterative refinement with the same factors bring
+    it to roundoff. Only when ``S`` holds a state of self-stress (the normal
+    matrix singular) is LSQR used, which converges from zero to the minimum-norm
+    least-squares solution, about 100 times slower.
     """
     CS = sp.csr_matrix(CS)
     try:
-        lu = spla.splu(sp.csc_matrix(CS @ CS.T))
-        dr = CS.T @ lu.solve(bS)
-        if np.all(np.isfinite(dr)) and np.abs(CS @ dr - bS).max() <= row_tol:
-            return dr
-    except RuntimeError:  # exactly singular
-        pass
+        lu = spla.splu(
+            sp.csc_matrix(CS @ CS.T),
+            permc_spec="MMD_AT_PLUS_A",
+            diag_pivot_thresh=0.0,
+            options={"SymmetricMode": True},
+        )
+    except RuntimeError:  # exactly singular: a state of self-stress in S
+        lu = None
+    if lu is not None:
+        y = lu.solve(bS)
+        for _ in range(3):
+            dr = CS.T @ y
+            residual = bS - CS @ dr
+            if not np.all(np.isfinite(dr)):
+                break
+            if np.abs(residual).max() <= row_tol:
+                return dr
+            y = y + lu.solve(residual)
     return spla.lsqr(CS, bS, atol=1e-15, btol=1e-15, iter_lim=20 * n)[0]
 
 
@@ -71,11 +130,13 @@ def _smallest_step(
     delta: float,
     solver: LPSolver,
     row_tol: float,
+    warm: _WarmStart,
     max_rounds: int = 50,
 ) -> np.ndarray:
     """Steps 1 and 2 of the module docstring: one overlap-removing displacement."""
     n = len(position)
     geo = near_pairs(position, radius, box, 2.0 * np.sqrt(2.0) * delta)
+    keys = geo.i * n + geo.j
     A = bond_rows(geo.unit, geo.i, geo.j, n).tocsr()
     b = -geo.gap
     in_S = np.zeros(len(b), dtype=bool)
@@ -83,17 +144,26 @@ def _smallest_step(
     col_hi = np.full(2 * n, delta)
     col_lo[:2] = col_hi[:2] = 0.0  # particle 0 holds the translations
     last = None
-    for _ in range(max_rounds):
+    added = np.flatnonzero(in_S)
+    for round_ in range(max_rounds):
         try:
-            sol = solver.solve(
-                A,
-                cost=np.zeros(2 * n),
-                col_lower=col_lo,
-                col_upper=col_hi,
-                row_lower=b,
-                row_upper=np.where(in_S, b, INF),
-                context="feasibility LP",
-            )
+            if round_ == 0:
+                sol = solver.solve(
+                    A,
+                    cost=np.zeros(2 * n),
+                    col_lower=col_lo,
+                    col_upper=col_hi,
+                    row_lower=b,
+                    row_upper=np.where(in_S, b, INF),
+                    context="feasibility LP",
+                    start=warm.start(keys),
+                )
+            else:
+                # the same LP with the rows just added to S held as equalities:
+                # warm-started from the last basis
+                sol = solver.resolve(
+                    added, row_lower=b[added], row_upper=b[added], context="feasibility LP"
+                )
         except LPError as exc:
             if exc.status != "Infeasible":
                 raise
@@ -103,24 +173,32 @@ def _smallest_step(
             # (non-minimal) candidate, as in the paper
             return last.reshape(n, 2)
         last = sol.x
+        before = in_S.copy()
         in_S |= np.abs(sol.row_value - b) <= row_tol
         CS = A[in_S]
         dr = _min_norm_solution(CS, b[in_S], row_tol=row_tol, n=n)
         dr[:2] = 0.0
         violated = (A @ dr) < b - row_tol
         if not violated.any() and np.abs(dr).max() <= delta:
+            warm.keep(keys, solver)  # the basis of the LP just solved
             return dr.reshape(n, 2)
         in_S |= violated
+        added = np.flatnonzero(in_S & ~before)
+    warm.keep(keys, solver)  # the basis of the last LP, which was solved
     return last.reshape(n, 2)
 
 
-def _remove_overlaps(position, radius, box, *, solver, overlap_tol, delta, max_steps, row_tol):
+def _remove_overlaps(
+    position, radius, box, *, solver, overlap_tol, delta, max_steps, row_tol, warm
+):
     pos = position.copy()
     for _ in range(max_steps):
         geo = near_pairs(pos, radius, box, 0.0)
         if len(geo.gap) == 0 or -geo.gap.min() <= overlap_tol:
             return pos
-        pos = pos + _smallest_step(pos, radius, box, delta=delta, solver=solver, row_tol=row_tol)
+        pos = pos + _smallest_step(
+            pos, radius, box, delta=delta, solver=solver, row_tol=row_tol, warm=warm
+        )
     raise _Jammed
 
 
@@ -131,6 +209,7 @@ def jam_paper(
     *,
     compression0: float = 2e-3,
     compression_min: float = 1e-9,
+    growth: float = 2.0,
     overlap_tol: float = 1e-12,
     delta: float = 0.2,
     max_lps: int = 20_000,
@@ -149,6 +228,9 @@ def jam_paper(
         First relative (linear) compression step.
     compression_min : float
         Stop when the step has been halved below this.
+    growth : float
+        Factor by which the step grows after an accepted compression (up to
+        ``compression0``); 1 keeps the paper's never-growing step.
     overlap_tol : float
         Largest overlap accepted as "no overlap".
     delta : float
@@ -168,7 +250,14 @@ def jam_paper(
     """
     solver = solver or LPSolver(solver="simplex")
     box = np.array(box, dtype=float)
-    opts = dict(solver=solver, overlap_tol=overlap_tol, delta=delta, max_steps=100, row_tol=1e-13)
+    opts = dict(
+        solver=solver,
+        overlap_tol=overlap_tol,
+        delta=delta,
+        max_steps=100,
+        row_tol=1e-13,
+        warm=_WarmStart(),
+    )
     pos = np.mod(position, box)
     # A small system can be jammed already at the start density (phi_J varies
     # from sample to sample); then no displacement removes its overlaps and the
@@ -198,6 +287,8 @@ def jam_paper(
         except _Jammed:
             accepted = False
             step *= 0.5
+        else:
+            step = min(compression0, growth * step)
         entry = {
             "lp": solver.n_solved,
             "step": step,

@@ -136,3 +136,53 @@ def test_theory_rejects_a_bad_reference_file(tmp_path, capsys):
     assert main(["theory", "--plot", str(tmp_path), "--reference", str(bad)]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "ref.csv" in err
+
+
+def test_version_and_debug(capsys, tmp_path, monkeypatch):
+    import pytest
+
+    import transmissibility
+
+    with pytest.raises(SystemExit) as stop:
+        main(["--version"])
+    assert stop.value.code == 0
+    assert capsys.readouterr().out.strip() == f"transmissibility {transmissibility.__version__}"
+    missing = str(tmp_path / "missing.nc")
+    assert main(["inspect", missing]) == 2  # one line, no traceback
+    from packings import PackingFileError
+
+    with pytest.raises(PackingFileError, match="no such file"):
+        main(["--debug", "inspect", missing])
+    monkeypatch.setenv("TRANSMISSIBILITY_DEBUG", "1")
+    with pytest.raises(PackingFileError):
+        main(["inspect", missing])
+
+
+def test_plot_functions_leave_the_backend_alone(packings_by_kind):
+    """Plot functions draw on the axes they are given and return them; none chooses
+    a matplotlib backend (that is the CLI's job, so notebooks keep inline figures)."""
+    import matplotlib
+    import matplotlib.pyplot as plt
+
+    from packings import plot_packing
+    from theory import plot_theory
+    from transfer import analyze_modes
+    from transfer.plot import plot_basis_modes, plot_cut_mode, plot_decay_rates
+
+    backend = matplotlib.get_backend()
+    res = analyze_modes(packings_by_kind("slp", "jammed"))
+    fig, axes = plt.subplots(2, 4)
+    try:
+        assert plot_packing(res.cut.packing, ax=axes[0, 0]) is axes[0, 0]
+        assert plot_decay_rates(res, ax=axes[0, 1]) is axes[0, 1]
+        assert plot_theory(ax=axes[0, 2]) is axes[0, 2]
+        assert list(plot_cut_mode(res, axes=axes[1, :2])) == list(axes[1, :2])
+        assert list(plot_basis_modes(res, axes=[axes[1, 2], axes[1, 3], axes[0, 3]])) == [
+            axes[1, 2],
+            axes[1, 3],
+            axes[0, 3],
+        ]
+        assert len(axes[0, 1].lines) >= 2  # the fit and the elastic line
+    finally:
+        plt.close(fig)
+    assert matplotlib.get_backend() == backend

@@ -204,8 +204,21 @@ def test_floppy_network_is_refused_with_one_line(packings_by_kind):
         assert "\n" not in str(info.value)
 
 
+def test_eigenvalue_path_equals_the_svd(packings_by_kind, monkeypatch):
+    """Above DENSE_LIMIT the frequencies come from the eigenvalues of C^T C: on the
+    same packing they equal the SVD's to sqrt(eps) ||C|| (the squaring's cost)."""
+    from packings import diagnostics
+
+    p = packings_by_kind("slp", "jammed")
+    svd = mode_frequencies(p)
+    monkeypatch.setattr(diagnostics, "DENSE_LIMIT", 10)
+    eig = mode_frequencies(p)
+    assert eig.shape == svd.shape
+    np.testing.assert_allclose(eig, svd, rtol=0, atol=10 * np.sqrt(np.finfo(float).eps) * svd[-1])
+
+
 def test_dense_limit_names_the_size():
-    m = 1300
+    m = 8100
     big = Packing(
         position=np.zeros((m, 2)),
         radius=np.ones(m),
@@ -214,7 +227,7 @@ def test_dense_limit_names_the_size():
         contact_i=np.zeros(0, dtype=np.int64),
         contact_j=np.zeros(0, dtype=np.int64),
     )
-    with pytest.raises(ValueError, match="2M = 2600 degrees of freedom"):
+    with pytest.raises(ValueError, match="2M = 16200 degrees of freedom"):
         mode_frequencies(big)
 
 

@@ -102,3 +102,63 @@ def test_lp_failure_names_the_highs_status():
             row_lower=[0.5, -np.inf],
             row_upper=[np.inf, 0.0],
         )
+
+
+@pytest.mark.parametrize("writer", ["text", "figure", "store export"])
+def test_every_writer_leaves_the_earlier_file_when_it_fails(tmp_path, writer, monkeypatch):
+    """The one atomic helper behind every output: a write that fails mid-way leaves
+    the earlier file byte for byte and no temporary file behind."""
+    from packings import atomic_path, write_text
+
+    path = tmp_path / "out.txt"
+    write_text(path, "earlier")
+    before = path.read_bytes()
+
+    class Boom(RuntimeError):
+        pass
+
+    with pytest.raises(Boom):
+        if writer == "text":
+            with atomic_path(path) as tmp:
+                tmp.write_text("half a result")
+                raise Boom
+        elif writer == "figure":
+            import matplotlib.figure
+
+            from transmissibility.figures import save_figure
+
+            fig = matplotlib.figure.Figure()
+
+            def fail(*args, **kwargs):
+                raise Boom
+
+            monkeypatch.setattr(fig, "savefig", fail)
+            save_figure(fig, path)
+        else:
+            import xarray as xr
+
+            from packings import write_dataset
+
+            ds = xr.Dataset({"a": ("x", np.arange(3.0))})
+            monkeypatch.setattr(
+                "h5netcdf.File.create_variable", lambda *a, **k: (_ for _ in ()).throw(Boom())
+            )
+            write_dataset(ds, path)
+    assert path.read_bytes() == before
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["out.txt"]
+
+
+def test_no_highs_banner_on_stdout():
+    """Creating HiGHS instances (and solving with them) prints nothing on stdout:
+    the banner HiGHS writes from C++ on the first instance is silenced."""
+    import subprocess
+    import sys
+
+    code = (
+        "from packings.lp import LPSolver; import scipy.sparse as sp, numpy as np;"
+        "s = LPSolver(); LPSolver();"
+        "s.solve(sp.csr_matrix(np.ones((1, 1))), cost=[1.0], col_lower=[0.0], col_upper=[1.0],"
+        " row_lower=[0.5], row_upper=[np.inf])"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout == ""

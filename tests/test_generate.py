@@ -1,4 +1,4 @@
-"""Checks every generated packing must pass (issue 2), for every protocol and convention."""
+"""Checks every generated packing must pass, for every protocol and convention."""
 
 import itertools
 
@@ -69,7 +69,10 @@ def test_self_stress_matches_dense_null_space(packings_by_kind):
     assert np.linalg.norm(C.T @ sigma) <= 100 * np.finfo(float).eps * cond
 
 
-def test_paper_protocol_halves_its_step_on_lp_failure():
+def test_paper_protocol_halves_its_step_on_failure_and_grows_it_back():
+    """The paper's rule: an infeasible LP halves the compression step. The one
+    departure: after an accepted compression the step doubles (up to the first
+    step), so that a step halved early does not stay small for the whole run."""
     from packings.generate import random_start
     from packings.harmonic import minimize_harmonic
     from packings.paper import jam_paper
@@ -77,12 +80,29 @@ def test_paper_protocol_halves_its_step_on_lp_failure():
     start = random_start(32, 1.0, np.random.default_rng(3))
     init = minimize_harmonic(start.position, start.radius, start.box, step_tol=1e-5)
     res = jam_paper(init.position, start.radius, start.box, compression_min=1e-6)
-    rejected = [h for h in res.history if not h["accepted"]]
     assert res.converged
-    assert rejected, "an infeasible LP must lead to a halved step"
-    steps = [h["step"] for h in res.history]
+    steps = [2e-3] + [h["step"] for h in res.history]
+    accepted = [h["accepted"] for h in res.history]
+    assert not all(accepted), "an infeasible LP must lead to a halved step"
     assert steps[-1] < 1e-6
-    assert all(b in (a, a / 2) for a, b in itertools.pairwise(steps))
+    for a, b, ok in zip(steps[:-1], steps[1:], accepted, strict=True):
+        assert b == (min(2e-3, 2 * a) if ok else a / 2)
+    assert any(b > a for a, b in itertools.pairwise(steps)), "the step never grew back"
+
+
+@pytest.mark.parametrize("convention", ["jammed", "paper"])
+def test_paper_protocol_ends_at_a_clean_jamming_point(convention):
+    """A realisation whose paper-protocol end state used to leave contacts and
+    near-contacts unseparated (largest contact gap 6.7e-9 against smallest open
+    gap 2.2e-6): finished at its exact jamming point, its contacts are at
+    roundoff and three decades or more below every open pair, in either
+    convention."""
+    from packings import generate_packing
+
+    p = generate_packing(n=108, rng=3510005847180204207, protocol="paper", convention=convention)
+    assert maxwell_count(p.n_contacts, p.n_backbone) == convention
+    assert p.attrs["largest_contact_gap"] < 1e-12
+    assert p.attrs["smallest_open_gap"] / p.attrs["largest_contact_gap"] >= MIN_GAP_RATIO
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])

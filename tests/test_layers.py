@@ -33,3 +33,26 @@ def test_layer_imports_only_downwards(layer):
         for path in (ROOT / layer).rglob("*.py")
     }
     assert not {k: v for k, v in offending.items() if v}
+
+
+HEAVY = ("scipy.stats", "matplotlib", "sympy", "mpmath")
+
+
+@pytest.mark.parametrize(
+    "code",
+    [
+        "import packings",
+        "import transfer, theory, transmissibility.cli",
+        "from packings import generate_packing, read_packing, write_packing, find_contacts",
+        "from transfer import analyze_modes, strip_decay_rates, cut_packing",
+    ],
+)
+def test_imports_stay_light(code):
+    """Importing a layer (or what a command needs of it) loads neither scipy.stats,
+    matplotlib, sympy nor mpmath: each is imported where it is used."""
+    import subprocess
+    import sys
+
+    probe = f"{code}; import sys; print(','.join(m for m in {HEAVY!r} if m in sys.modules))"
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == ""

@@ -68,23 +68,34 @@ def test_refinement_refuses_a_wrong_count(packings_by_kind):
 
 
 def test_refinement_reports_an_overlap_it_creates(packings_by_kind):
-    """Contacts swapped for the wrong ones: Newton meets the count but the
-    result is not a packing (a dropped contact overlaps, or a force is negative)."""
+    """Grow one disk of a near pair by twice the pair's gap and refine with the old
+    contacts: where Newton cannot open that pair again, the refinement must say
+    that exactly this pair overlaps, by the amount its own positions give; where
+    it converges, that pair must not overlap."""
+    from packings.geometry import pair_geometry
+
     p = packings_by_kind("slp", "jammed")
     geo = near_pairs(p.position, p.radius, p.box_length, 0.5)
     key = set(zip(p.contact_i.tolist(), p.contact_j.tolist(), strict=True))
     bb = ~p.rattler
-    extra = [
-        (i, j)
-        for i, j in zip(geo.i.tolist(), geo.j.tolist(), strict=True)
+    near = sorted(
+        (g, i, j)
+        for i, j, g in zip(geo.i.tolist(), geo.j.tolist(), geo.gap.tolist(), strict=True)
         if (i, j) not in key and bb[i] and bb[j]
-    ]
-    i, j = extra[0]
-    ci = np.append(p.contact_i[1:], i)
-    cj = np.append(p.contact_j[1:], j)
-    ref = refine_jamming_point(p.position, p.radius, p.box_length, ci, cj)
-    assert not ref.converged
-    assert ref.reason
+    )
+    reported = 0
+    for g, i, j in near[:5]:
+        radius = p.radius.copy()
+        radius[i] += 2 * g
+        ref = refine_jamming_point(p.position, radius, p.box_length, p.contact_i, p.contact_j)
+        gap = pair_geometry(ref.position, radius, ref.box, np.array([i]), np.array([j])).gap[0]
+        if ref.converged:
+            assert gap > -1e-12
+        elif ref.reason.startswith(f"pair ({i}, {j}) overlaps"):
+            reported += 1
+            assert gap < 0
+            assert f"by {-gap:.3g}" in ref.reason
+    assert reported >= 1
 
 
 def test_separate_rattlers_clears_them_and_keeps_the_backbone(packings_by_kind):

@@ -10,7 +10,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import xarray as xr
 
 from packings import Packing
 from packings.provenance import provenance
@@ -159,8 +158,10 @@ def _per_particle(cut: CutSystem, rows: np.ndarray) -> np.ndarray:
     return out
 
 
-def modes_dataset(result: ModeAnalysis, *, call: str | None = None) -> xr.Dataset:
+def modes_dataset(result: ModeAnalysis, *, call: str | None = None):
     """The ``modes.nc`` dataset (dims ``mode``, ``p``, ``particle``, ``dim``)."""
+    import xarray as xr
+
     cut, zero = result.cut, result.zero
     n = zero.n_modes
     f_all = np.zeros(cut.packing.n_particles)

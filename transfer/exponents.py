@@ -14,7 +14,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import xarray as xr
 
 from packings.provenance import provenance
 
@@ -299,7 +298,7 @@ def spectrum_dataset(
     *,
     direct: DecaySpectrum | None = None,
     call: str | None = None,
-) -> xr.Dataset:
+):
     """The ``spectrum.nc`` dataset: dim ``rank``, decay rates, errors, the partition.
 
     Parameters
@@ -318,6 +317,8 @@ def spectrum_dataset(
     -------
     xarray.Dataset
     """
+    import xarray as xr
+
     n = len(spec.kappa)
     units = "1 / largest radius"
     ds = xr.Dataset(

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import shlex
 import sys
 from pathlib import Path
@@ -269,12 +270,17 @@ def _cmd_study(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from packings.generate import CONVENTIONS, PROTOCOLS
+    from packings.conventions import CONVENTIONS, PROTOCOLS
+
+    from . import __version__
 
     parser = argparse.ArgumentParser(
         prog="transmissibility",
         description="Signal transmissibility in marginally jammed disk packings.",
+        epilog=f"Set {DEBUG_ENV}=1 (or pass --debug) to see the traceback behind an error.",
     )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show the full traceback of an error")
     sub = parser.add_subparsers(dest="command", required=True)
 
     g = sub.add_parser("generate", help="generate a marginally jammed packing")
@@ -410,11 +416,16 @@ def _expected_errors() -> tuple[type[BaseException], ...]:
 
 # commands that always draw figures (the others only with --plot)
 _DRAWING = ("theory", "demo", "study")
+# commands that run on dask; the others never import it (see console)
+_DASK = ("demo", "study")
+DEBUG_ENV = "TRANSMISSIBILITY_DEBUG"
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run one command; expected errors print one line on stderr and return 2."""
+    """Run one command; expected errors print one line on stderr and return 2
+    (with ``--debug`` or ``TRANSMISSIBILITY_DEBUG=1`` they raise, traceback and all)."""
     args = build_parser().parse_args(argv)
+    debug = args.debug or os.environ.get(DEBUG_ENV, "") not in ("", "0")
     if args.command in _DRAWING or getattr(args, "plot", None) is not None:
         # figures are files here, never windows: the CLI alone chooses the backend
         import matplotlib
@@ -423,9 +434,26 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.func(args)
     except _expected_errors() as exc:
+        if debug:
+            raise
         print(f"transmissibility {args.command}: error: {exc}", file=sys.stderr)
         return 2
 
 
-if __name__ == "__main__":
+def console() -> None:
+    """The ``transmissibility`` executable.
+
+    xarray imports dask (and dask.array) whenever it builds a Variable if dask
+    is installed: 0.3 s of a command that takes one second. The commands that
+    never run on dask block its import in their own process, so xarray treats
+    it as absent; :func:`main` called from Python changes nothing.
+    """
+    words = sys.argv[1:]
+    command = next((w for w in words if not w.startswith("-")), None)
+    if command is not None and command not in _DASK:
+        sys.modules.setdefault("dask", None)
     sys.exit(main())
+
+
+if __name__ == "__main__":
+    console()

@@ -180,7 +180,7 @@ def parse_spec(text: str, *, source: str = "spec") -> StudySpec:
     SpecError
         With a one-line message naming the problem.
     """
-    from packings.generate import CONVENTIONS, PROTOCOLS
+    from packings.conventions import CONVENTIONS, PROTOCOLS
 
     try:
         raw = tomllib.loads(text)

@@ -1,0 +1,13 @@
+"""The names a packing is made and counted by: jamming protocols and counting conventions.
+
+A module of its own, free of heavy imports, so that the command line can offer
+them as choices without loading the generator.
+"""
+
+__all__ = ["CONVENTIONS", "PROTOCOLS"]
+
+# slp: soft pre-jamming then sequential growth LPs; soft: the same from just above
+# the soft jamming point; paper: the paper's feasibility LPs and step-halving compression
+PROTOCOLS = ("slp", "soft", "paper")
+# jammed: Nc = 2M - 1 (the jamming point); paper: Nc = 2M - 2 (weakest contact opened)
+CONVENTIONS = ("jammed", "paper")
