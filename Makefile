@@ -1,28 +1,39 @@
 # Two commands set everything up: `make demo` runs the main job, `make test` the tests.
+# Both install into .venv from requirements/constraints.txt (the pinned versions the
+# toolkit is tested with); `make lock` refreshes those pins.
 PYTHON ?= $(shell command -v python3.11 2>/dev/null || command -v python3)
 VENV := .venv
 BIN := $(VENV)/bin
+PIP := $(BIN)/python -m pip
+LOCK := requirements/constraints.txt
 STAMP := $(VENV)/.installed
+DOCS_STAMP := $(VENV)/.installed-docs
 
-.PHONY: demo test bench lint format clean
+.PHONY: demo test bench docs lint format lock clean
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml $(LOCK)
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(PIP) install --quiet --upgrade pip
+	$(PIP) install --quiet -c $(LOCK) -e '.[test]'
 	touch $(STAMP)
 
+$(DOCS_STAMP): $(STAMP)
+	$(PIP) install --quiet -c $(LOCK) -e '.[test,docs]'
+	touch $(DOCS_STAMP)
+
 demo: $(STAMP)
-	$(BIN)/transmissibility demo --out results
+	$(BIN)/transmissibility demo --out-dir results
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q tests
 
+# the benchmarks (long; not part of the tests); their tables go to docs/benchmarks.md
 bench: $(STAMP)
-	$(BIN)/python tests/benchmarks/bench_packings.py
-	$(BIN)/python tests/benchmarks/bench_modes.py
-	$(BIN)/python tests/benchmarks/bench_strips.py
-	$(BIN)/python tests/benchmarks/bench_theory.py
+	$(BIN)/python tests/benchmarks/run_all.py --out docs/benchmarks.md
+
+# the documentation, warnings as errors
+docs: $(DOCS_STAMP)
+	$(BIN)/sphinx-build -W --keep-going -q -b html docs docs/_build/html
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
@@ -32,5 +43,17 @@ format: $(STAMP)
 	$(BIN)/ruff format .
 	$(BIN)/ruff check --fix .
 
+# resolve the newest versions the project allows in a clean environment and pin them
+lock:
+	rm -rf .lock-venv
+	$(PYTHON) -m venv .lock-venv
+	.lock-venv/bin/python -m pip install --quiet --upgrade pip
+	.lock-venv/bin/python -m pip install --quiet -e '.[test,docs]'
+	mkdir -p requirements
+	printf '%s\n' "# Pinned versions the toolkit is tested with; \`make lock\` refreshes them." > $(LOCK).new
+	.lock-venv/bin/python -m pip freeze --exclude-editable | sed '/^-e /d' >> $(LOCK).new
+	mv $(LOCK).new $(LOCK)
+	rm -rf .lock-venv
+
 clean:
-	rm -rf $(VENV) results
+	rm -rf $(VENV) results docs/_build

@@ -47,7 +47,7 @@ class ContactNetwork:
     gap_tolerance : float
         Gaps (absolute value) up to this count as contacts.
     largest_contact_gap : float
-        Largest |gap| among contacts.
+        Largest ``abs(gap)`` among contacts.
     smallest_open_gap : float
         Smallest gap among pairs that are not contacts.
     """
@@ -113,10 +113,25 @@ def find_contacts(
     opened gap is not mistaken for a contact when the next open gap is still
     farther off.
 
+    Parameters
+    ----------
+    position : ndarray, shape (N, 2)
+        Disk centres.
+    radius : ndarray, shape (N,)
+    box : ndarray, shape (2,)
+        Sides of the periodic box.
+    search : float
+        Largest gap that can be a contact.
+
+    Returns
+    -------
+    ContactNetwork
+        The backbone contacts, the rattlers and the gap diagnostics.
+
     Raises
     ------
     ContactDetectionError
-        If no such split exists.
+        If no such split exists, or disks overlap by more than ``search``.
     """
     reach = _GAP_SEARCH * 10
     geo = near_pairs(position, radius, box, reach)
@@ -158,10 +173,20 @@ def find_contacts(
 def maxwell_count(n_contacts: int, n_backbone: int) -> str:
     """Name the Maxwell count of a periodic 2D packing.
 
-    Returns ``"jammed"`` for ``Nc = 2M - 1`` (isostatic at the jamming point: one
-    state of self-stress), ``"paper"`` for ``Nc = 2M - 2`` (C plus the two
-    centre-of-mass rows square), and otherwise a description such as
-    ``"hyperstatic (+2)"`` or ``"hypostatic (-3)"`` relative to ``2M - 1``.
+    Parameters
+    ----------
+    n_contacts : int
+        Nc, backbone contacts.
+    n_backbone : int
+        M, backbone particles.
+
+    Returns
+    -------
+    str
+        ``"jammed"`` for ``Nc = 2M - 1`` (isostatic at the jamming point: one
+        state of self-stress), ``"paper"`` for ``Nc = 2M - 2`` (C plus the two
+        centre-of-mass rows square), and otherwise a description such as
+        ``"hyperstatic (+2)"`` or ``"hypostatic (-3)"`` relative to ``2M - 1``.
     """
     excess = n_contacts - (2 * n_backbone - 1)
     if excess == 0:

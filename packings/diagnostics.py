@@ -58,9 +58,10 @@ MAX_DENSE_DOF = 16_000
 # from where a few contacts have formed (N ~ 128) to phi ~ 1.04.
 DEFAULT_STRAINS = tuple(float(s) for s in np.logspace(-4, -1, 8))
 # Force components cannot be balanced below roundoff: a force is a sum of ~4
-# overlaps of distances of order 1, each exact to ~eps, and FIRE stalls at
-# ~5e-15 (measured at N = 128). The relative force tolerance is floored here.
-_FORCE_FLOOR = 2e-14
+# overlaps, each the difference of two coordinates of order the box length L,
+# so exact only to ~eps * L. FIRE stalls at ~5e-15 at N = 128 (L ~ 17) and at
+# 7.5e-14 at N = 4096 (L ~ 94); the force tolerance is floored at 16 eps L.
+_FORCE_FLOOR_PER_LENGTH = 16 * np.finfo(float).eps
 # Open pairs are searched up to this gap for `CompressionScaling.smallest_open_gap`.
 _GAP_REACH = 1e-3
 # Amplitude (relative to the strain) of the random start displacements when an
@@ -112,8 +113,8 @@ def mode_frequencies(packing: Packing) -> np.ndarray:
     times cheaper: frequencies accurate to ``sqrt(eps) ||C||``, far below the
     smallest non-zero one of a rigid packing (about ``||C|| / 2M``), which is
     ample for their density. Both are O((2M)^3) in time and hold a dense
-    2M x 2M matrix: about 60 s and 0.5 GB at N = 4096 here, and refused beyond
-    ``MAX_DENSE_DOF`` (2 GB). A rigid periodic network has exactly two zero
+    2M x 2M matrix (0.5 GB at N = 4096), and are refused beyond ``MAX_DENSE_DOF``
+    (2 GB). A rigid periodic network has exactly two zero
     modes, the uniform translations; they are dropped after checking that
     exactly two values lie below the roundoff floor (``eps max(Nc, 2M) s_max``
     for the SVD, ``sqrt`` of ``eps 2M s_max^2`` for the eigenvalues).
@@ -382,7 +383,8 @@ def compression_scaling(
     For each strain, independently, positions and box are scaled by
     ``1 - strain`` and the harmonic energy is minimised (FIRE) until the largest
     force component is below ``rel_force_tol * strain`` (overlaps, hence forces,
-    scale with the strain), floored at the roundoff level 2e-14. Contacts are
+    scale with the strain), floored at the roundoff level ``16 eps L`` of a box
+    of length L (3.6e-15 per unit length). Contacts are
     the overlapping pairs (gap < 0); rattlers are removed iteratively.
 
     Parameters
@@ -441,7 +443,7 @@ def compression_scaling(
             box,
             method="fire",
             step_tol=0.0,  # stop on forces only: steps shrink long before forces balance
-            force_tol=max(rel_force_tol * s, _FORCE_FLOOR),
+            force_tol=max(rel_force_tol * s, _FORCE_FLOOR_PER_LENGTH * box.max()),
             max_steps=max_steps,
         )
         if not res.converged:

@@ -61,9 +61,21 @@ def _h5_dtype(values):
 def write_dataset(ds, path: str | os.PathLike) -> Path:
     """Write an ``xarray.Dataset`` as a netCDF-4 file atomically.
 
+    Parameters
+    ----------
+    ds : xarray.Dataset
+    path : path-like
+        The file; an earlier one is replaced only once the new one is complete.
+
+    Returns
+    -------
+    Path
+
+    Notes
+    -----
     Written with h5netcdf (the engine the toolkit names for netCDF everywhere),
     directly rather than through ``Dataset.to_netcdf``, whose scheduler lookup
-    imports dask and distributed (0.3 s per command). Dimensions, coordinates,
+    imports dask and distributed (a third of a second per command). Dimensions, coordinates,
     variables and attributes are written as they are (no CF encoding: the
     toolkit's files hold no times); a variable whose ``encoding`` asks for
     ``zlib`` is compressed. The file reads back with
@@ -93,14 +105,24 @@ def write_dataset(ds, path: str | os.PathLike) -> Path:
 def read_dataset(path: str | os.PathLike):
     """Read a netCDF-4 file into an ``xarray.Dataset`` (in memory) with h5netcdf.
 
-    Dimension coordinates become coordinates, every other variable a data
-    variable; attributes as stored. The counterpart of :func:`write_dataset`,
-    and like it free of the dask machinery ``xarray.open_dataset`` loads.
+    Parameters
+    ----------
+    path : path-like
+
+    Returns
+    -------
+    xarray.Dataset
 
     Raises
     ------
     OSError
         If the file cannot be opened as HDF5 (not a netCDF-4 file).
+
+    Notes
+    -----
+    Dimension coordinates become coordinates, every other variable a data
+    variable; attributes as stored. The counterpart of :func:`write_dataset`,
+    and like it free of the dask machinery ``xarray.open_dataset`` loads.
     """
     import h5netcdf
     import numpy as np
@@ -133,7 +155,17 @@ def read_dataset(path: str | os.PathLike):
 
 
 def write_text(path: str | os.PathLike, text: str) -> Path:
-    """Write a text file atomically (a trailing newline is added if missing)."""
+    """Write a text file atomically (a trailing newline is added if missing).
+
+    Parameters
+    ----------
+    path : path-like
+    text : str
+
+    Returns
+    -------
+    Path
+    """
     with atomic_path(path) as tmp:
         tmp.write_text(text if text.endswith("\n") else text + "\n")
     return Path(path)

@@ -259,9 +259,12 @@ def generate_packing(
         Discard packings whose count does not match and retry with the next seed
         (at most ``max_tries``), as the paper does. Otherwise such a packing
         raises :class:`MaxwellCountError` naming its count.
+    max_tries : int
+        Seeds tried with ``strict`` before giving up.
     solver : {"ipm", "simplex"}
         HiGHS solver of the growth LPs.
     max_lps : int
+        Largest number of LPs of one protocol run.
     progress : bool, optional
         Show a progress bar (default: when stderr is a terminal).
     call : str, optional

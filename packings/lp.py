@@ -4,16 +4,15 @@ Both protocols pose LPs whose rows are the linearised non-overlap conditions of
 near pairs, ``u_ij . (dr_j - dr_i) [- sigma_ij eps] >= sigma_ij - l_ij``: the
 rows of the compatibility matrix (:func:`packings.compatibility.bond_rows`).
 
-Solver choice, measured on this project's 2-core machine (``tests/benchmarks``):
-for a growth LP at N = 1024 (about 2000 columns and 2500 rows) HiGHS's
-interior-point solver with crossover takes about 0.15 s, its dual simplex about
-1.4 s from scratch and 0.1 to 0.3 s warm-started from the previous basis. The
-interior-point solver is therefore the default; crossover is kept on because
-the protocols read the active set (contacts) and the row duals (contact forces)
-off a vertex solution. HiGHS's presolve finds little to remove from a growth LP
-(every column is bounded, every row has 2 to 5 non-zeros) and costs about 5 % of
-an interior-point solve at N = 4096, so it is off for that solver; the simplex
-LPs of the paper protocol keep it.
+Solver choice: for a growth LP, HiGHS's interior-point solver with crossover is
+about ten times faster than its dual simplex from scratch and on a par with a
+warm-started simplex (the benchmarks measure it), so it is the default; crossover
+stays on because the protocols read the active set (contacts) and the row duals
+(contact forces) off a vertex solution. HiGHS's presolve finds little to remove
+from a growth LP (every column is bounded, every row has 2 to 5 non-zeros), so it
+is off for that solver; the simplex LPs of the paper protocol keep it. Those are
+feasibility LPs posed again and again with a few more equalities, which
+:meth:`LPSolver.resolve` solves from the last basis.
 """
 
 from __future__ import annotations
@@ -32,10 +31,20 @@ __all__ = ["INF", "LPError", "LPSolution", "LPSolver"]
 
 INF = highspy.kHighsInf
 _STATUS = {int(v): v for v in highspy.HighsBasisStatus.__members__.values()}
+# Shortest time a warm-started solve is allowed before it is started over (s).
+_MIN_WARM_LIMIT = 0.5
 
 
 class LPError(RuntimeError):
-    """HiGHS did not return an optimal solution; the message names its model status."""
+    """HiGHS did not return an optimal solution; the message names its model status.
+
+    Parameters
+    ----------
+    status : str
+        HiGHS's model status ("Infeasible", "Unbounded", ...).
+    context : str
+        Which LP it was (named in the message).
+    """
 
     def __init__(self, status: str, context: str = ""):
         self.status = status
@@ -140,6 +149,8 @@ class LPSolver:
         h.setOptionValue("dual_feasibility_tolerance", feasibility_tol)
         self.n_solved = 0
         self.seconds = 0.0
+        self.n_restarted = 0  # warm starts abandoned for a solve from scratch
+        self._cold_seconds = 0.0
 
     def _retry(self):
         """Re-solve an LP whose status is "Unknown" (the interior-point solver
@@ -211,13 +222,24 @@ class LPSolver:
         status = h.passModel(lp)
         if status == highspy.HighsStatus.kError:
             raise LPError("model rejected by passModel", context)
-        if start is not None:
-            basis = highspy.HighsBasis()
-            basis.col_status = [_STATUS[int(v)] for v in start[0]]
-            basis.row_status = [_STATUS[int(v)] for v in start[1]]
-            basis.alien = True
-            h.setBasis(basis)
-        return self._run(context)
+        if start is None:
+            return self._run(context, cold=True)
+        basis = highspy.HighsBasis()
+        basis.col_status = [_STATUS[int(v)] for v in start[0]]
+        basis.row_status = [_STATUS[int(v)] for v in start[1]]
+        basis.alien = True
+        h.setBasis(basis)
+        # a repaired start can leave the simplex stalling (seen: ten minutes on an LP
+        # solved from scratch in half a second); past a few cold solves' time, start over
+        h.setOptionValue("time_limit", max(_MIN_WARM_LIMIT, 3.0 * self._cold_seconds))
+        try:
+            solution = self._run(context, stop_on_time=True)
+        finally:
+            h.setOptionValue("time_limit", INF)
+        if solution is not None:
+            return solution
+        h.clearSolver()
+        return self._run(context, cold=True)
 
     def basis(self) -> tuple[np.ndarray, np.ndarray]:
         """(column, row) basis statuses of the last solution, as integer arrays
@@ -264,7 +286,7 @@ class LPSolver:
         finally:
             h.setOptionValue("solver", solver)
 
-    def _run(self, context: str) -> LPSolution:
+    def _run(self, context: str, *, cold: bool = False, stop_on_time: bool = False):
         h = self._h
         t0 = time.perf_counter()
         h.run()
@@ -274,6 +296,11 @@ class LPSolver:
         seconds = time.perf_counter() - t0
         self.n_solved += 1
         self.seconds += seconds
+        if cold:
+            self._cold_seconds = max(self._cold_seconds, seconds)
+        if stop_on_time and model_status == highspy.HighsModelStatus.kTimeLimit:
+            self.n_restarted += 1
+            return None
         if model_status != highspy.HighsModelStatus.kOptimal:
             raise LPError(h.modelStatusToString(model_status), context)
         sol = h.getSolution()

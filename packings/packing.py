@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from .files import read_dataset, write_dataset
-from .geometry import packing_fraction, pair_geometry
+from .geometry import near_pairs, packing_fraction, pair_geometry
 
 __all__ = ["Packing", "PackingFileError", "read_packing", "write_dataset", "write_packing"]
 
@@ -157,7 +157,12 @@ def _validate(ds, source: str) -> None:
         _fail(source, f"contact indices out of range for {n} particles")
     if np.any(ci >= cj):
         _fail(source, "contact indices must satisfy contact_i < contact_j")
-    rattler = ds["rattler"].values.astype(bool)
+    if len(np.unique(ci * n + cj)) != len(ci):
+        _fail(source, "a contact is listed twice")
+    rattler_values = ds["rattler"].values
+    if rattler_values.dtype.kind not in "biu" or not np.all(np.isin(rattler_values, (0, 1))):
+        _fail(source, "variable 'rattler' must hold 0 or 1")
+    rattler = rattler_values.astype(bool)
     if np.any(rattler[ci]) or np.any(rattler[cj]):
         _fail(source, "a contact involves a particle marked as a rattler")
     if len(ci):
@@ -169,15 +174,45 @@ def _validate(ds, source: str) -> None:
                 f"contact ({ci[worst]}, {cj[worst]}) contradicts the positions: "
                 f"gap {geo.gap[worst]:.3g}",
             )
+    if 2.0 * rad.max() >= 0.5 * box.min():
+        _fail(source, f"the box {box.tolist()} is smaller than four largest diameters")
+    overlapping = near_pairs(pos, rad, box, -OVERLAP_LIMIT)
+    if len(overlapping.gap):
+        k = int(np.argmin(overlapping.gap))
+        _fail(
+            source,
+            f"disks {overlapping.i[k]} and {overlapping.j[k]} overlap by "
+            f"{-overlapping.gap[k]:.3g}: not a packing of hard disks",
+        )
 
 
 def write_packing(packing: Packing, path: str | os.PathLike) -> Path:
-    """Write a packing file atomically."""
+    """Write a packing file atomically (netCDF-4 through h5netcdf).
+
+    Parameters
+    ----------
+    packing : Packing
+    path : path-like
+        The file; an earlier one is replaced only once the new one is complete.
+
+    Returns
+    -------
+    Path
+    """
     return write_dataset(packing.to_dataset(), path)
 
 
 def read_packing(path: str | os.PathLike) -> Packing:
     """Read and validate a packing file.
+
+    Parameters
+    ----------
+    path : path-like
+        A netCDF-4 file in the packing schema (:class:`Packing`).
+
+    Returns
+    -------
+    Packing
 
     Raises
     ------

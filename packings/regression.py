@@ -23,6 +23,14 @@ class LineFit:
 def fit_line(x: np.ndarray, y: np.ndarray) -> LineFit:
     """Least-squares line through (x, y) with standard errors from the residuals.
 
+    Parameters
+    ----------
+    x, y : ndarray, shape (n,)
+
+    Returns
+    -------
+    LineFit
+
     Raises
     ------
     ValueError

@@ -19,7 +19,7 @@ __all__ = [
     "single_bond_mode",
 ]
 
-# Dense SVDs are used up to this many degrees of freedom (a few seconds here).
+# Dense SVDs are used up to this many degrees of freedom (seconds, not minutes).
 DENSE_LIMIT = 2500
 
 
@@ -157,8 +157,18 @@ class RigidityReport:
 def rigidity_report(C: sp.spmatrix) -> RigidityReport:
     """Rank, self-stress and conditioning of a compatibility matrix (no COM rows).
 
-    The rank is decided by the largest ratio between consecutive singular values
-    among the smallest ones; both sides of that gap are reported.
+    The rank is where the singular values drop below ``eps max(shape) s_max``
+    (dense SVD, up to ``DENSE_LIMIT`` degrees of freedom); both sides of that
+    cut are reported.
+
+    Parameters
+    ----------
+    C : sparse matrix, shape (Nc, 2M)
+        The compatibility matrix of the backbone.
+
+    Returns
+    -------
+    RigidityReport
     """
     C = sp.csr_matrix(C)
     nc, m2 = C.shape

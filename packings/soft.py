@@ -45,8 +45,9 @@ from .harmonic import minimize_harmonic
 __all__ = ["SoftJammingPoint", "soft_jamming_point", "soft_network_excess"]
 
 # Fraction of the estimated distance to the jamming point that one dilation aims
-# at. N = 4096 seed 0: 0.75 took 7 minimisations (127 s), 0.9 took 4 (54 s) and
-# 0.97 took 3 (159 s): the closer a dilation lands to jamming, the slower FIRE.
+# at. N = 4096 seed 0: 0.75 took 7 minimisations, 0.9 took 4 and 0.97 took 3, in
+# 2.4, 1 and 3 times the time of 0.9: the closer a dilation lands to jamming, the
+# slower FIRE.
 AIM = 0.9
 # FIRE's residual forces, in units of the overlaps expected after the dilation.
 # The last state's contact network is where the LPs start: at 1e-3 the N = 4096

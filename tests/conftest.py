@@ -23,3 +23,11 @@ def packings_by_kind():
         return cache[key]
 
     return get
+
+
+# property tests: a fixed, derandomised example budget, so that CI is reproducible
+# and its time bounded (scipy's profile)
+from hypothesis import settings  # noqa: E402
+
+settings.register_profile("ci", max_examples=30, derandomize=True, database=None, deadline=None)
+settings.load_profile("ci")

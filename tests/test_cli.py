@@ -28,7 +28,7 @@ def test_bad_file_is_a_one_line_error(tmp_path, capsys):
 
 
 def test_demo_writes_packing_modes_figures_and_summary(tmp_path):
-    assert main(["demo", "--out", str(tmp_path), "--n", "64", "--no-study"]) == 0
+    assert main(["demo", "--out-dir", str(tmp_path), "--n-particles", "64", "--no-study"]) == 0
     for name in ("packing.nc", "packing.png", "summary.json", "modes.nc", "spectrum.nc"):
         assert (tmp_path / name).stat().st_size > 0
     for name in (
@@ -51,7 +51,7 @@ def _packing_file(tmp_path, n=128, seed=0):
 def test_modes_command(tmp_path, capsys):
     path = _packing_file(tmp_path)
     out = tmp_path / "modes.nc"
-    assert main(["modes", str(path), "--out", str(out), "--plot", str(tmp_path / "figs")]) == 0
+    assert main(["modes", str(path), "--out", str(out), "--figures", str(tmp_path / "figs")]) == 0
     line = capsys.readouterr().out.strip()
     assert line.count("\n") == 0 and "chi W=" in line and "m=" in line
     ds = xr.open_dataset(out, engine="h5netcdf")
@@ -74,7 +74,7 @@ def test_modes_on_a_floppy_network_is_a_one_line_error(tmp_path, capsys):
 
 def test_diagnose_command(tmp_path, capsys):
     path = _packing_file(tmp_path)
-    assert main(["diagnose", str(path), "--plot", str(tmp_path)]) == 0
+    assert main(["diagnose", str(path), "--figures", str(tmp_path)]) == 0
     assert "IPR*M" in capsys.readouterr().out
     for name in ("frequency_density.png", "single_bond_ipr.png", "compression_scaling.png"):
         assert (tmp_path / name).stat().st_size > 0
@@ -83,7 +83,16 @@ def test_diagnose_command(tmp_path, capsys):
 def test_spectrum_command_both(tmp_path, capsys):
     path = _packing_file(tmp_path)
     out = tmp_path / "spectrum.nc"
-    argv = ["spectrum", str(path), "--method", "both", "--out", str(out), "--plot", str(tmp_path)]
+    argv = [
+        "spectrum",
+        str(path),
+        "--method",
+        "both",
+        "--out",
+        str(out),
+        "--figures",
+        str(tmp_path),
+    ]
     assert main(argv) == 0
     text = capsys.readouterr().out
     assert "strips:" in text and "direct:" in text
@@ -122,7 +131,7 @@ def test_spectrum_rejects_a_thin_layer(tmp_path, capsys):
 
 
 def test_theory_command(tmp_path, capsys):
-    assert main(["theory", "--m", "9", "17", "33", "91", "--plot", str(tmp_path)]) == 0
+    assert main(["theory", "--modes", "9", "17", "33", "91", "--out-dir", str(tmp_path)]) == 0
     text = capsys.readouterr().out
     assert "pi^2/(2a)" in text
     rows = (tmp_path / "theory_table.csv").read_text().splitlines()
@@ -133,7 +142,7 @@ def test_theory_command(tmp_path, capsys):
 def test_theory_rejects_a_bad_reference_file(tmp_path, capsys):
     bad = tmp_path / "ref.csv"
     bad.write_text("N,f0_times_W\n256,0.2\n")  # no '# source:' header
-    assert main(["theory", "--plot", str(tmp_path), "--reference", str(bad)]) == 2
+    assert main(["theory", "--out-dir", str(tmp_path), "--reference", str(bad)]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "ref.csv" in err
 

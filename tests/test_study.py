@@ -237,7 +237,7 @@ def test_study_plot_writes_every_figure(serial, tmp_path):
     from transmissibility.cli import main
 
     path, _ = serial
-    assert main(["study", "plot", str(path), "--out", str(tmp_path / "figs")]) == 0
+    assert main(["study", "plot", str(path), "--out-dir", str(tmp_path / "figs")]) == 0
     names = sorted(p.name for p in (tmp_path / "figs").iterdir())
     for name in (
         "fig6_decay_rates.png",

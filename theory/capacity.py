@@ -39,6 +39,28 @@ def signal_capacity(eps: float, *, R: float, chi: float, kappa_0: float = 0.0) -
 
     For ``chi = pi/(2W)`` and ``kappa_0 = 0`` this is the paper's
     ``-(2W/(pi R)) ln eps`` (:func:`elastic_capacity`).
+
+    Parameters
+    ----------
+    eps : float
+        Measurement precision, ``0 < eps <= 1``: the smallest amplitude detected.
+    R : float
+        Depth the signal has to reach, ``R > 0``.
+    chi : float
+        Slope of the decay rates ``kappa_p = chi p + kappa_0`` (1/length), ``chi > 0``.
+    kappa_0 : float, optional
+        Intercept of ``kappa_p = chi p + kappa_0`` (1/length). Default 0.
+
+    Returns
+    -------
+    p : float
+        The mode label at which ``kappa_p R = -ln eps``; negative when not even
+        ``p = 0`` is detectable.
+
+    Raises
+    ------
+    ValueError
+        For ``R <= 0``, ``chi <= 0`` or ``eps`` outside ``(0, 1]``.
     """
     _check(R, chi)
     _check_eps(eps)
@@ -46,7 +68,27 @@ def signal_capacity(eps: float, *, R: float, chi: float, kappa_0: float = 0.0) -
 
 
 def elastic_capacity(eps: float, *, W: float, R: float) -> float:
-    """``p = -(2W / (pi R)) ln eps``: distinguishable modes of an elastic strip of width W."""
+    """``p = -(2W / (pi R)) ln eps``: distinguishable modes of an elastic strip of width W.
+
+    Parameters
+    ----------
+    eps : float
+        Measurement precision, ``0 < eps <= 1``: the smallest amplitude detected.
+    W : float
+        Width of the strip, ``W > 0``; the decay rates are ``kappa_p = pi p / (2W)``.
+    R : float
+        Depth the signal has to reach, ``R > 0``.
+
+    Returns
+    -------
+    p : float
+        The largest detectable mode label (real-valued, :func:`signal_capacity`).
+
+    Raises
+    ------
+    ValueError
+        For ``W <= 0``, ``R <= 0`` or ``eps`` outside ``(0, 1]``.
+    """
     if not W > 0:
         raise ValueError(f"W must be positive, got {W!r}")
     return signal_capacity(eps, R=R, chi=math.pi / (2.0 * W))
@@ -57,6 +99,27 @@ def mode_capacity(eps: float, *, R: float, chi: float, kappa_0: float = 0.0) -> 
 
     ``floor(signal_capacity) + 1`` when that is non-negative (``p = 0`` counted),
     else 0.
+
+    Parameters
+    ----------
+    eps : float
+        Measurement precision, ``0 < eps <= 1``: the smallest amplitude detected.
+    R : float
+        Depth the signal has to reach, ``R > 0``.
+    chi : float
+        Slope of the decay rates ``kappa_p = chi p + kappa_0`` (1/length), ``chi > 0``.
+    kappa_0 : float, optional
+        Intercept of ``kappa_p = chi p + kappa_0`` (1/length). Default 0.
+
+    Returns
+    -------
+    int
+        Number of detectable modes, ``>= 0``; the inverse of :func:`precision_needed`.
+
+    Raises
+    ------
+    ValueError
+        For ``R <= 0``, ``chi <= 0`` or ``eps`` outside ``(0, 1]``.
     """
     p = signal_capacity(eps, R=R, chi=chi, kappa_0=kappa_0)
     p_max = math.floor(p * (1.0 + _SLACK) + _SLACK)
@@ -64,9 +127,30 @@ def mode_capacity(eps: float, *, R: float, chi: float, kappa_0: float = 0.0) -> 
 
 
 def precision_needed(n_scalars: int, *, R: float, chi: float, kappa_0: float = 0.0) -> float:
-    """The precision ``eps`` needed to send ``n_scalars`` (modes ``p = 0 .. n-1``) to depth R.
+    """The precision ``eps`` needed to send ``n_scalars`` (modes 0 to n - 1) to depth R.
 
     ``exp(-max_p kappa_p R)``, capped at 1 (a growing mode needs no precision).
+
+    Parameters
+    ----------
+    n_scalars : int
+        Number of scalars to send, ``>= 1``: one per mode ``p = 0 .. n_scalars - 1``.
+    R : float
+        Depth the signal has to reach, ``R > 0``.
+    chi : float
+        Slope of the decay rates ``kappa_p = chi p + kappa_0`` (1/length), ``chi > 0``.
+    kappa_0 : float, optional
+        Intercept of ``kappa_p = chi p + kappa_0`` (1/length). Default 0.
+
+    Returns
+    -------
+    eps : float
+        The largest precision that resolves all ``n_scalars`` modes, in ``(0, 1]``.
+
+    Raises
+    ------
+    ValueError
+        For ``R <= 0``, ``chi <= 0`` or ``n_scalars`` not a positive integer.
     """
     _check(R, chi)
     if int(n_scalars) != n_scalars or n_scalars < 1:

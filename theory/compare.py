@@ -112,12 +112,13 @@ def fit_projection(
         as the measured histogram is.
     sigma : ndarray, shape (B,), optional
         Standard errors of ``f``: weighted residuals and an absolute error on ``a``.
-    a0 : float
-        Starting value.
+    a0 : float, optional
+        Starting value of ``a``. Default :data:`~theory.projection.A_PAPER`.
 
     Returns
     -------
     ProjectionFit
+        The fitted ``a``, its standard error and the rms residual.
 
     Raises
     ------
@@ -211,7 +212,23 @@ class AChiComparison:
 
 def compare_a_chi(fit: ProjectionFit, *, chi: float, chi_stderr: float) -> AChiComparison:
     """Set the fitted ``a`` against ``chi W`` (``chi`` and its error in 1/length,
-    e.g. the slope of ``transfer.chi_fit``)."""
+    e.g. the slope of ``transfer.chi_fit``).
+
+    Parameters
+    ----------
+    fit : ProjectionFit
+        ``a`` fitted to the projection profile (:func:`fit_projection`); its ``W``
+        makes ``chi`` dimensionless.
+    chi : float
+        Slope of ``kappa = chi p + kappa_0`` fitted to the decay rates (1/length).
+    chi_stderr : float
+        Standard error of ``chi`` (1/length).
+
+    Returns
+    -------
+    AChiComparison
+        Both values, their difference and its size in combined standard errors.
+    """
     chi_W, chi_W_se = chi * fit.W, chi_stderr * fit.W
     comb = math.hypot(fit.a_stderr, chi_W_se)
     diff = fit.a - chi_W
@@ -251,7 +268,21 @@ class TheoryRow:
 
 
 def theory_table(m_values, *, a: float = A_PAPER) -> list[TheoryRow]:
-    """Mid-line numbers for each ``m``: ``(m, N = m^2, f(0) W, m f(0) W, exponent)``."""
+    """Mid-line numbers for each ``m``: ``(m, N = m^2, f(0) W, m f(0) W, exponent)``.
+
+    Parameters
+    ----------
+    m_values : iterable of int
+        Numbers of free modes, each ``>= 1``.
+    a : float, optional
+        Decay constant of the theory: mode ``p`` decays over ``W / (p a)``. Default
+        :data:`~theory.projection.A_PAPER`.
+
+    Returns
+    -------
+    list of TheoryRow
+        One row per ``m``, in the order given.
+    """
     rows = []
     for m in m_values:
         f0 = projection_midline(m=int(m), a=a)
@@ -263,7 +294,21 @@ def theory_table(m_values, *, a: float = A_PAPER) -> list[TheoryRow]:
 
 def format_theory_table(rows, *, a: float = A_PAPER) -> str:
     """The rows of :func:`theory_table` as aligned text, with the large-m limit of
-    ``m f(0) W`` and the mean exponent over the range of ``m``."""
+    ``m f(0) W`` and the mean exponent over the range of ``m``.
+
+    Parameters
+    ----------
+    rows : sequence of TheoryRow
+        The rows of :func:`theory_table`.
+    a : float, optional
+        Decay constant the rows were computed with (for the title and the limits).
+        Default :data:`~theory.projection.A_PAPER`.
+
+    Returns
+    -------
+    str
+        The table, lines joined by newlines (no trailing newline).
+    """
     lines = [f"projection function at the mid-line, a = {a:g}"]
     lines.append(f"{'m':>6} {'N':>9} {'f(0) W':>12} {'m f(0) W':>12} {'dlnf0/dlnN':>11}")
     for r in rows:
@@ -285,8 +330,23 @@ def format_theory_table(rows, *, a: float = A_PAPER) -> str:
 
 
 def theory_table_csv(rows, *, a: float = A_PAPER) -> str:
-    """The rows of :func:`theory_table` as CSV, one per m
-    (``m,N,f0_times_W,m_f0_times_W,local_exponent,a``)."""
+    """The rows of :func:`theory_table` as CSV, one line per m.
+
+    The header is ``m,N,f0_times_W,m_f0_times_W,local_exponent,a``.
+
+    Parameters
+    ----------
+    rows : sequence of TheoryRow
+        The rows of :func:`theory_table`.
+    a : float, optional
+        Decay constant the rows were computed with (written in the ``a`` column).
+        Default :data:`~theory.projection.A_PAPER`.
+
+    Returns
+    -------
+    str
+        Header line and one line per row, each ending in a newline.
+    """
     return "m,N,f0_times_W,m_f0_times_W,local_exponent,a\n" + "".join(
         f"{r.m},{r.N},{r.f0_W!r},{r.m_f0_W!r},{r.local_exponent!r},{a!r}\n" for r in rows
     )

@@ -80,7 +80,9 @@ def elastic_coefficients(A, B, *, nu, plane: str = "strain") -> tuple[np.ndarray
         ``A cos kx + B sin kx`` (floats or sympy expressions).
     nu : float
         Poisson ratio.
-    plane : {"strain", "stress"}
+    plane : {"strain", "stress"}, optional
+        Plane strain or plane stress (fixes ``gamma``, :func:`elastic_gamma`). Default
+        "strain".
 
     Returns
     -------
@@ -108,8 +110,12 @@ def elastic_profile(
     k : float
         Wavenumber, ``k > 0`` (``2 pi n / W``); the decay rate is ``k``.
     A, B : array_like, shape (2,)
+        ``(A_x, A_z)`` and ``(B_x, B_z)``: the displacement imposed on ``z = 0``.
     nu : float
-    plane : {"strain", "stress"}
+        Poisson ratio.
+    plane : {"strain", "stress"}, optional
+        Plane strain or plane stress (fixes ``gamma``, :func:`elastic_gamma`). Default
+        "strain".
 
     Returns
     -------
@@ -136,10 +142,20 @@ def elastic_rates(n_max: int, *, W: float) -> tuple[np.ndarray, np.ndarray]:
     each side are the half-integers ``p = +-1/2, +-3/2, ...``, so each step of four
     is centred on the line ``kappa = pi p / (2W)``.
 
+    Parameters
+    ----------
+    n_max : int
+        Largest wavenumber index ``n`` (``k = 2 pi n / W``), ``n_max >= 0``.
+    W : float
+        Width of the strip (the period along its faces).
+
     Returns
     -------
     p : ndarray, shape (8 n_max + 4,)
+        Mode labels, the half-integers ``-(L - 1/2) .. L - 1/2``, ascending.
     kappa : ndarray, shape (8 n_max + 4,)
+        Decay rates of the modes ``p`` (1/length), non-decreasing: positive for
+        modes decaying from the left face, negative from the right.
     """
     n = np.concatenate([np.zeros(2, int), np.repeat(np.arange(1, n_max + 1), 4)])
     kappa_pos = 2.0 * np.pi * n / W  # p = 1/2, 3/2, ...
@@ -160,7 +176,21 @@ def elastic_slope_deviation(n_max: int) -> float:
 
 
 def elastic_slope(n_max: int, *, W: float) -> LineFit:
-    """Least-squares line ``kappa = chi p + kappa_0`` through :func:`elastic_rates`."""
+    """Least-squares line ``kappa = chi p + kappa_0`` through :func:`elastic_rates`.
+
+    Parameters
+    ----------
+    n_max : int
+        Largest wavenumber index of the staircase, ``n_max >= 0``.
+    W : float
+        Width of the strip (the period along its faces).
+
+    Returns
+    -------
+    packings.regression.LineFit
+        ``slope`` is ``chi``, ``(pi/2W)(1 + elastic_slope_deviation(n_max))``;
+        ``intercept`` is ``kappa_0``, 0 by symmetry.
+    """
     p, kappa = elastic_rates(n_max, W=W)
     return fit_line(p, kappa)
 
@@ -220,11 +250,19 @@ def strip_transmission(
         ``R > 0``.
     nu : float
         Poisson ratio, ``-1 < nu < 1/2``.
-    plane : {"strain", "stress"}
+    plane : {"strain", "stress"}, optional
+        Plane strain or plane stress (fixes ``gamma``, :func:`elastic_gamma`). Default
+        "strain".
 
     Returns
     -------
     StripTransmission
+        The transmission matrix ``T`` as ``exp(log_scale) * scaled``.
+
+    Raises
+    ------
+    ValueError
+        For ``k < 0``, ``depth <= 0`` or ``nu`` outside ``(-1, 1/2)``.
 
     Notes
     -----

@@ -47,12 +47,15 @@ def plot_theory(
 
     Parameters
     ----------
-    m_values : sequence of int
-        Mode counts of the theory curves (the paper's 9, 17, 33, 91).
-    a : float
-    profiles : sequence of ProfileData
+    m_values : sequence of int, optional
+        Mode counts of the theory curves. Default the paper's 9, 17, 33, 91
+        (:data:`~theory.projection.M_PAPER`).
+    a : float, optional
+        Decay constant of the theory: mode ``p`` decays over ``W / (p a)``. Default
+        :data:`~theory.projection.A_PAPER`.
+    profiles : sequence of ProfileData, optional
         Measured or reference profiles, drawn as markers.
-    midlines : sequence of MidlineData
+    midlines : sequence of MidlineData, optional
         Measured or reference ``f(0) W`` against ``N``, drawn in the inset.
     ax : matplotlib.axes.Axes, optional
         Where to draw (default: a new figure); the inset is placed inside it.

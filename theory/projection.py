@@ -223,10 +223,11 @@ def projection_function(
         clipped to the face; more raises).
     m : int
         Number of free modes (1 <= m; accurate for all m up to 1e5 and beyond).
-    W : float
-        Width of the square system.
-    a : float
-        Decay constant, ``0 < a <= 10``: mode ``p`` decays over ``W / (p a)``.
+    W : float, optional
+        Width of the square system. Default 1.
+    a : float, optional
+        Decay constant, ``0 < a <= 10``: mode ``p`` decays over ``W / (p a)``. Default
+        :data:`A_PAPER`.
 
     Returns
     -------
@@ -258,6 +259,24 @@ def projection_midline(*, m: int, a: float = A_PAPER) -> float:
     0.6906 at m = 10, a = 0.6 (PHYSICS.md section 5). For large m, ``m f(0) W`` falls
     short of :func:`projection_midline_limit` by the missing terms,
     ``~ 2 (m+1) a e^{-(m+1) a/2} / (1 - e^{-a})`` (2.5e-10 at m = 91).
+
+    Parameters
+    ----------
+    m : int
+        Number of free modes, ``m >= 1``.
+    a : float, optional
+        Decay constant, ``0 < a <= 10``: mode ``p`` decays over ``W / (p a)``. Default
+        :data:`A_PAPER`.
+
+    Returns
+    -------
+    float
+        ``f(0) W``, to a few ulps (:func:`projection_function` at ``x = 0``).
+
+    Raises
+    ------
+    ValueError
+        For ``m`` or ``a`` out of range.
     """
     m, a, _ = _check(m, a, 1.0)
     return float(_mwf(_evaluator(m, a), np.zeros(1), 1.0)[0]) / m
@@ -275,6 +294,25 @@ def projection_midline_limit(*, a: float = A_PAPER, parity: str = "odd") -> floa
     the sign ``(-1)^k`` for half-integers. The continuum value ``pi^2/(2a)``
     (derived in :func:`theory.symbolic.midline_continuum_limit`) is exact up to
     ``2 sech^2(pi^2/a)``: 4e-14 relative at a = 0.6, but 0.8 at a = 10.
+
+    Parameters
+    ----------
+    a : float, optional
+        Decay constant, ``0 < a <= 10``: mode ``p`` decays over ``W / (p a)``. Default
+        :data:`A_PAPER`.
+    parity : {"odd", "even"}, optional
+        Parity of ``m``: ``p`` over the integers (odd) or half-integers (even).
+        Default "odd".
+
+    Returns
+    -------
+    float
+        ``lim m f(0) W`` (dimensionless).
+
+    Raises
+    ------
+    ValueError
+        For ``a`` out of range or an unknown ``parity``.
     """
     _check(1, a, 1.0)
     if parity not in ("odd", "even"):
@@ -314,6 +352,24 @@ def midline_local_exponent(m: float, *, a: float = A_PAPER) -> float:
     midpoint-rule reading of the sum over ``p``; it matches ``m f(0) W`` to 0.2 % at
     m = 9 and 5e-13 at m = 91, and this exponent matches the centred difference of
     the exact sums over ``m +- 1`` to about 1e-4.
+
+    Parameters
+    ----------
+    m : float
+        Number of free modes, ``m > 0``, read as a continuous variable.
+    a : float, optional
+        Decay constant, ``0 < a <= 10``: mode ``p`` decays over ``W / (p a)``. Default
+        :data:`A_PAPER`.
+
+    Returns
+    -------
+    float
+        The local exponent, between -1/2 and 0, falling with ``m``.
+
+    Raises
+    ------
+    ValueError
+        For ``m <= 0`` or ``a`` out of range.
     """
     if not (m > 0):
         raise ValueError(f"m must be positive, got {m!r}")
@@ -329,6 +385,24 @@ def midline_secant_exponent(m_lo: int, m_hi: int, *, a: float = A_PAPER) -> floa
 
     At a = 0.6: -0.414 over N = 81 .. 1089 (m = 9 .. 33) and -0.452 over the paper's
     N = 81 .. 8281 (m = 9 .. 91).
+
+    Parameters
+    ----------
+    m_lo, m_hi : int
+        The two numbers of free modes, ``0 < m_lo < m_hi`` (``N = m^2``).
+    a : float, optional
+        Decay constant, ``0 < a <= 10``: mode ``p`` decays over ``W / (p a)``. Default
+        :data:`A_PAPER`.
+
+    Returns
+    -------
+    float
+        The secant exponent of ``f(0)`` against ``N`` between ``m_lo`` and ``m_hi``.
+
+    Raises
+    ------
+    ValueError
+        For ``m_lo``, ``m_hi`` or ``a`` out of range.
     """
     if not (0 < m_lo < m_hi):
         raise ValueError(f"need 0 < m_lo < m_hi, got {m_lo!r}, {m_hi!r}")

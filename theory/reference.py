@@ -99,7 +99,26 @@ class MidlineData:
 def profile_data(
     x: np.ndarray, f: np.ndarray, *, W: float, label: str, source: str = "measured"
 ) -> ProfileData:
-    """A measured profile (``x`` from the mid-line, ``f`` in 1/length) in the theory's units."""
+    """A measured profile (``x`` from the mid-line, ``f`` in 1/length) in the theory's units.
+
+    Parameters
+    ----------
+    x : array_like, shape (n,)
+        Distance from the mid-line (length).
+    f : array_like, shape (n,)
+        Projection profile at ``x`` (1/length), e.g. ``transfer.ProjectionProfile.f``.
+    W : float
+        Width of the system: ``x`` is divided by it, ``f`` multiplied.
+    label : str
+        Legend entry.
+    source : str, optional
+        Where the numbers come from. Default "measured".
+
+    Returns
+    -------
+    ProfileData
+        ``x / W`` and ``f W``.
+    """
     return ProfileData(
         np.asarray(x, float) / W, np.asarray(f, float) * W, label=label, source=source
     )
@@ -111,6 +130,17 @@ def _fail(path: Path, line: int, msg: str) -> ReferenceDataError:
 
 def load_reference_csv(path: str | os.PathLike) -> ProfileData | MidlineData:
     """Read and validate a reference CSV file (format in the module docstring).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to read (UTF-8).
+
+    Returns
+    -------
+    ProfileData or MidlineData
+        As the column header says; ``source`` and ``label`` from the header lines,
+        the other header keys in ``meta``.
 
     Raises
     ------
@@ -176,7 +206,21 @@ def load_reference_csv(path: str | os.PathLike) -> ProfileData | MidlineData:
 
 
 def write_reference_csv(path: str | os.PathLike, data: ProfileData | MidlineData) -> Path:
-    """Write ``data`` in the reference format, atomically (temporary file renamed)."""
+    """Write ``data`` in the reference format, atomically (temporary file renamed).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to write; missing parent directories are created, an existing file
+        is replaced.
+    data : ProfileData or MidlineData
+        The data and its header (``source``, ``label`` and ``meta``).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
     path = Path(path)
     if isinstance(data, ProfileData):
         columns, u, v = _PROFILE_COLUMNS, data.x_over_W, data.f_times_W

@@ -53,11 +53,24 @@ class ModeAnalysis:
 def chi_fit(
     p: np.ndarray, decay: DecayFit, *, p_max: int = P_FIT, kappa: np.ndarray | None = None
 ) -> LineFit | None:
-    """``kappa = chi p + kappa_0`` over the exponential modes with ``|p| <= p_max``
-    (``None`` if fewer than three such modes).
+    """``kappa = chi p + kappa_0`` over the exponential modes with ``|p| <= p_max``.
 
-    ``kappa`` (shape (n,)) replaces the least-squares rates of ``decay`` (for
-    example the side-intensity rates); ``decay`` still says which modes are finite.
+    Parameters
+    ----------
+    p : ndarray of int, shape (n,)
+        Pessimistic-basis labels.
+    decay : DecayFit
+        Which modes are finite, and their least-squares rates.
+    p_max : int
+        The window ``|p| <= p_max``.
+    kappa : ndarray, shape (n,), optional
+        Rates to fit instead of ``decay.kappa`` (for example the side-intensity
+        rates); ``decay`` still says which modes are finite.
+
+    Returns
+    -------
+    LineFit or None
+        ``None`` with fewer than three exponential modes in the window.
     """
     kappa = decay.kappa if kappa is None else np.asarray(kappa, dtype=float)
     ok = ~decay.finite & (np.abs(p) <= p_max) & np.isfinite(kappa)
@@ -78,10 +91,18 @@ CHI_ESTIMATORS = {
 def chi_estimates(res: ModeAnalysis) -> dict[str, LineFit | None]:
     """chi by every estimator the analysis allows (:data:`CHI_ESTIMATORS`).
 
-    The basis estimators need ``res.basis``; the spectrum estimator needs
-    ``res.spectrum`` (its rates below the precision floor, rank-labelled from
-    the slowest). Estimators whose input was skipped are absent; ``None`` means
-    too few modes in the window.
+    Parameters
+    ----------
+    res : ModeAnalysis
+        The basis estimators need ``res.basis``; the spectrum estimator needs
+        ``res.spectrum`` (its rates below the precision floor, rank-labelled
+        from the slowest).
+
+    Returns
+    -------
+    dict of str to LineFit or None
+        By estimator name; those whose input was skipped are absent, ``None``
+        means too few modes in the window.
     """
     out: dict[str, LineFit | None] = {}
     if res.basis is not None:
@@ -159,7 +180,21 @@ def _per_particle(cut: CutSystem, rows: np.ndarray) -> np.ndarray:
 
 
 def modes_dataset(result: ModeAnalysis, *, call: str | None = None):
-    """The ``modes.nc`` dataset (dims ``mode``, ``p``, ``particle``, ``dim``)."""
+    """The ``modes.nc`` dataset (dims ``mode``, ``p``, ``particle``, ``dim``).
+
+    Parameters
+    ----------
+    result : ModeAnalysis
+    call : str, optional
+        The command line or call, for the provenance.
+
+    Returns
+    -------
+    xarray.Dataset
+        Free modes, projection and profile; with the basis, its modes,
+        intensities, decay rates and finite flags; with the spectrum, the
+        transmission rates and the partition of the free modes (attributes).
+    """
     import xarray as xr
 
     cut, zero = result.cut, result.zero

@@ -63,7 +63,20 @@ class PessimisticBasis:
 def side_intensity(
     cut: CutSystem, modes: np.ndarray, *, n_side: int | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Intensities (left, right) of each column of ``modes`` (shape (2M, k))."""
+    """Intensities of modes on the two sides: sums of squared displacements of the
+    ``n_side`` backbone particles farthest to each side.
+
+    Parameters
+    ----------
+    cut : CutSystem
+    modes : ndarray, shape (2M, k)
+    n_side : int, optional
+        Particles per side (default ``2 n_cut``, the paper's 2m).
+
+    Returns
+    -------
+    left, right : ndarray, shape (k,)
+    """
     left, right = cut.side_particles(n_side or 2 * cut.n_cut)
     lr, rr = dof_indices(left), dof_indices(right)
     return np.sum(modes[lr] ** 2, axis=0), np.sum(modes[rr] ** 2, axis=0)
@@ -161,8 +174,19 @@ def side_decay_rates(cut: CutSystem, basis: PessimisticBasis) -> np.ndarray:
     mean positions, so ``kappa = ln(I_L / I_R) / (2 Delta)``: positive for
     left-concentrated modes, as the least-squares rates. Unlike those it uses
     only the two ends (what the basis construction itself minimises), not every
-    particle of a mode that is a sum of exponentials. ``+-inf`` where a side
-    intensity is exactly zero; finite modes should be excluded by the caller.
+    particle of a mode that is a sum of exponentials.
+
+    Parameters
+    ----------
+    cut : CutSystem
+    basis : PessimisticBasis
+        Its side intensities and ``n_side``.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        ``+-inf`` where a side intensity is exactly zero; finite modes should be
+        excluded by the caller.
     """
     left, right = cut.side_particles(basis.n_side)
     xb = cut.x[cut.particles]

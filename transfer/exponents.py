@@ -235,6 +235,16 @@ def decay_spectra(
     The strips sweep once for all quotients, the direct method computes the
     zero modes once (or takes ``zero``).
 
+    Parameters
+    ----------
+    cut : CutSystem
+    methods : tuple of {"strips", "direct"}
+    quotients : tuple of {"translations", "finite"}
+    end_layer : float
+        End-layer thickness b.
+    zero : ZeroModes, optional
+        This cut's free modes, if already computed (direct method).
+
     Returns
     -------
     dict of (method, quotient) to DecaySpectrum
@@ -251,7 +261,19 @@ def decay_spectra(
 
 
 def decay_rates(cut: CutSystem, *, method: str = "strips", **kwargs) -> DecaySpectrum:
-    """Decay rates by ``method`` ("strips" or "direct"); keywords go to that method."""
+    """Decay rates by one method.
+
+    Parameters
+    ----------
+    cut : CutSystem
+    method : {"strips", "direct"}
+    **kwargs
+        Passed to :func:`strip_decay_rates` or :func:`direct_decay_rates`.
+
+    Returns
+    -------
+    DecaySpectrum
+    """
     if method == "strips":
         return strip_decay_rates(cut, **kwargs)
     if method == "direct":
@@ -266,6 +288,17 @@ def pair_decay_rates(strips: DecaySpectrum, direct: DecaySpectrum) -> np.ndarray
     with the strip rates in the same window ``|kappa| < direct.precision_floor``;
     strip rates outside it (the strips resolve larger rates in extended
     precision, which the direct method cannot check) get NaN.
+
+    Parameters
+    ----------
+    strips : DecaySpectrum
+        From :func:`strip_decay_rates`.
+    direct : DecaySpectrum
+        From :func:`direct_decay_rates`, of the same cut.
+
+    Returns
+    -------
+    ndarray, shape (len(strips.kappa),)
 
     Raises
     ------
@@ -286,7 +319,17 @@ def pair_decay_rates(strips: DecaySpectrum, direct: DecaySpectrum) -> np.ndarray
 
 
 def compare_decay_rates(strips: DecaySpectrum, direct: DecaySpectrum) -> np.ndarray:
-    """Strip minus direct rates in the window where both resolve them, shape (k,)."""
+    """Strip minus direct rates in the window where both resolve them.
+
+    Parameters
+    ----------
+    strips, direct : DecaySpectrum
+        Of the same cut (see :func:`pair_decay_rates`).
+
+    Returns
+    -------
+    ndarray, shape (k,)
+    """
     paired = pair_decay_rates(strips, direct)
     ok = np.isfinite(paired)
     return strips.kappa[ok] - paired[ok]

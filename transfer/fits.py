@@ -102,10 +102,18 @@ def fit_decay(
 
 
 def rank_labels(kappa: np.ndarray) -> np.ndarray:
-    """Labels p of a list of decay rates: ``p = 0`` at the smallest ``|kappa|``, counting
-    up with ``kappa`` (so ``p > 0`` are the faster left-concentrated rates), shape (n,).
+    """Labels p of a list of decay rates, the spectra's counterpart of the basis labels.
 
-    The spectra's counterpart of the pessimistic basis's construction labels.
+    Parameters
+    ----------
+    kappa : ndarray, shape (n,)
+        Decay rates, any order.
+
+    Returns
+    -------
+    ndarray of int, shape (n,)
+        ``p = 0`` at the smallest ``|kappa|``, counting up with ``kappa`` (so
+        ``p > 0`` are the faster left-concentrated rates).
     """
     kappa = np.asarray(kappa, dtype=float)
     order = np.argsort(kappa, kind="stable")
@@ -119,7 +127,19 @@ def fit_rank_slope(kappa: np.ndarray, *, p_max: int) -> LineFit | None:
     """``kappa = chi p + kappa_0`` over the rates with rank labels ``|p| <= p_max``.
 
     The slope of a sorted spectrum near zero: the basis-free counterpart of the
-    pessimistic basis's chi. ``None`` if fewer than three rates fall in the window.
+    pessimistic basis's chi.
+
+    Parameters
+    ----------
+    kappa : ndarray, shape (n,)
+        Decay rates (non-finite values are ignored).
+    p_max : int
+        The window.
+
+    Returns
+    -------
+    LineFit or None
+        ``None`` if fewer than three rates fall in the window.
     """
     kappa = np.asarray(kappa, dtype=float)
     kappa = kappa[np.isfinite(kappa)]
@@ -131,6 +151,17 @@ def fit_rank_slope(kappa: np.ndarray, *, p_max: int) -> LineFit | None:
 
 
 def scaled_p_max(n_modes: int) -> int:
-    """A chi-fit window that scales with the number of free modes: ``|p| <= n/8``
-    (at least 2), which is the paper's ``|p| <= 5`` at ``n = 40`` (N ~ 1000)."""
+    """A chi-fit window that scales with the number of free modes.
+
+    Parameters
+    ----------
+    n_modes : int
+        Free modes n.
+
+    Returns
+    -------
+    int
+        ``round(n / 8)``, at least 2: the paper's ``|p| <= 5`` at ``n = 40``
+        (N ~ 1000).
+    """
     return max(2, round(n_modes / 8))

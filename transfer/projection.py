@@ -19,7 +19,18 @@ __all__ = ["ProjectionProfile", "projection", "projection_profile"]
 
 
 def projection(Z: np.ndarray) -> np.ndarray:
-    """``f_i`` per backbone particle, shape (M,), for orthonormal modes ``Z`` (2M, n)."""
+    """The measured projection function ``f_i = (1/n) sum_k |dr_i^k|^2``.
+
+    Parameters
+    ----------
+    Z : ndarray, shape (2M, n)
+        Orthonormal free modes (any basis: the result does not depend on it).
+
+    Returns
+    -------
+    ndarray, shape (M,)
+        ``f_i`` per backbone particle; sums to 1.
+    """
     return np.sum(Z[0::2] ** 2 + Z[1::2] ** 2, axis=1) / Z.shape[1]
 
 
@@ -50,7 +61,21 @@ class ProjectionProfile:
 def projection_profile(
     cut: CutSystem, f: np.ndarray, *, bin_width: float = 2.0
 ) -> ProjectionProfile:
-    """Bin ``f_i`` (shape (M,)) along x; the default width is one largest diameter."""
+    """Bin ``f_i`` along x, bins centred on the mid-line, divided by their width.
+
+    Parameters
+    ----------
+    cut : CutSystem
+    f : ndarray, shape (M,)
+        From :func:`projection`.
+    bin_width : float
+        Bin width (default one largest diameter); the outer bins end at the faces.
+
+    Returns
+    -------
+    ProjectionProfile
+        Integrates to 1 over the depth.
+    """
     x = cut.x[cut.particles] - (cut.cut_x + 0.5 * cut.depth)
     half = 0.5 * cut.depth
     k = int(np.ceil((half - 0.5 * bin_width) / bin_width))

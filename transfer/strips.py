@@ -141,7 +141,16 @@ class StripSlicing:
 
 
 def longest_contact(cut: CutSystem) -> float:
-    """Largest |x_j - x_i| over the cut system's contacts (every layer must be thicker)."""
+    """Largest ``abs(x_j - x_i)`` over the cut system's contacts (every layer must be thicker).
+
+    Parameters
+    ----------
+    cut : CutSystem
+
+    Returns
+    -------
+    float
+    """
     p = cut.packing
     i, j = p.contact_i[cut.kept], p.contact_j[cut.kept]
     return float(np.max(np.abs(cut.x[j] - cut.x[i]))) if len(i) else 0.0

@@ -39,7 +39,7 @@ from .cut import CutSystem
 
 __all__ = ["DENSE_LIMIT", "ZeroModeError", "ZeroModes", "translations", "zero_modes"]
 
-# Dense SVDs are used up to this many degrees of freedom (a few seconds here).
+# Dense SVDs are used up to this many degrees of freedom (seconds, not minutes).
 DENSE_LIMIT = 5000
 _EPS = np.finfo(float).eps
 
@@ -87,7 +87,18 @@ class ZeroModes:
 
 
 def translations(n_backbone: int) -> np.ndarray:
-    """The two uniform translations, orthonormal, shape (2M, 2)."""
+    """The two uniform translations, orthonormal.
+
+    Parameters
+    ----------
+    n_backbone : int
+        M.
+
+    Returns
+    -------
+    ndarray, shape (2M, 2)
+        x and y translations in the ``2 k + dim`` row order.
+    """
     t = np.zeros((2 * n_backbone, 2))
     t[0::2, 0] = t[1::2, 1] = 1.0 / np.sqrt(n_backbone)
     return t

@@ -107,7 +107,7 @@ def _cmd_modes(args) -> int:
         out=Path(args.out),
         cut_x=args.cut_x,
         method=args.method,
-        plot_dir=args.plot,
+        plot_dir=args.figures,
         call=_call(),
     )
     print(f"wrote {args.out}: {summary}")
@@ -134,8 +134,8 @@ def _cmd_diagnose(args) -> int:
     ipr = single_bond_ipr(packing)
     comp = compression_scaling(packing)
     low = float(np.mean(omega < 0.1 * omega.max()))
-    if args.plot is not None:
-        out = Path(args.plot)
+    if args.figures is not None:
+        out = Path(args.figures)
         save_figure(plot_frequency_density(omega), out / "frequency_density.png")
         save_figure(plot_single_bond_ipr(ipr), out / "single_bond_ipr.png")
         save_figure(plot_compression_scaling(comp), out / "compression_scaling.png")
@@ -195,8 +195,8 @@ def _cmd_spectrum(args) -> int:
         )
     if "pairing" in ds.attrs and ds.attrs["pairing"].startswith("failed"):
         print(f"warning: strips and direct not paired: {ds.attrs['pairing']}", file=sys.stderr)
-    if args.plot is not None:
-        save_spectrum_figures(cut, results, args.plot)
+    if args.figures is not None:
+        save_spectrum_figures(cut, results, args.figures)
     print(f"wrote {args.out}")
     return 0
 
@@ -235,7 +235,9 @@ def run_theory(*, m_values, a: float, out_dir, reference_csv=()) -> str:
 
 
 def _cmd_theory(args) -> int:
-    print(run_theory(m_values=args.m, a=args.a, out_dir=args.plot, reference_csv=args.reference))
+    print(
+        run_theory(m_values=args.m, a=args.a, out_dir=args.out_dir, reference_csv=args.reference)
+    )
     return 0
 
 
@@ -243,7 +245,7 @@ def _cmd_demo(args) -> int:
     from .demo import run_demo
 
     return run_demo(
-        out=Path(args.out), n=args.n, seed=args.seed, call=_call(), study=not args.no_study
+        out=Path(args.out_dir), n=args.n, seed=args.seed, call=_call(), study=not args.no_study
     )
 
 
@@ -264,7 +266,7 @@ def _cmd_study(args) -> int:
     elif args.study_command == "status":
         print(study.study_status(args.store))
     else:
-        for path in study.save_study_figures(args.store, args.out):
+        for path in study.save_study_figures(args.store, args.out_dir):
             print(f"wrote {path}")
     return 0
 
@@ -284,34 +286,71 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     g = sub.add_parser("generate", help="generate a marginally jammed packing")
-    g.add_argument("--n", type=int, required=True, help="number of disks")
-    g.add_argument("--aspect", type=float, default=1.0, help="box aspect Lx/Ly")
-    g.add_argument("--seed", type=int, default=0)
-    g.add_argument("--protocol", choices=PROTOCOLS, default="slp")
-    g.add_argument("--convention", choices=CONVENTIONS, default="jammed")
-    g.add_argument("--strict", action="store_true", help="retry with the next seed on a bad count")
-    g.add_argument("--solver", choices=("ipm", "simplex"), default="ipm", help="HiGHS solver")
-    g.add_argument("--out", required=True, help="output netCDF file")
+    g.add_argument(
+        "--n-particles", "--n", dest="n", type=int, required=True, help="number of disks N"
+    )
+    g.add_argument(
+        "--aspect",
+        type=float,
+        default=1.0,
+        help="box aspect Lx / Ly, depth over width (default 1)",
+    )
+    g.add_argument("--seed", type=int, default=0, help="random seed, recorded in the file")
+    g.add_argument(
+        "--protocol", choices=PROTOCOLS, default="slp", help="jamming protocol (default slp)"
+    )
+    g.add_argument(
+        "--convention",
+        choices=CONVENTIONS,
+        default="jammed",
+        help="jammed: Nc = 2M - 1; paper: Nc = 2M - 2, weakest contact opened (default jammed)",
+    )
+    g.add_argument(
+        "--strict", action="store_true", help="retry with the next seed on a wrong count"
+    )
+    g.add_argument(
+        "--solver",
+        choices=("ipm", "simplex"),
+        default="ipm",
+        help="HiGHS solver of the growth LPs",
+    )
+    g.add_argument("--out", required=True, help="the packing file to write (netCDF-4)")
     g.set_defaults(func=_cmd_generate)
 
     i = sub.add_parser("inspect", help="summarise a packing file")
-    i.add_argument("file")
-    i.add_argument("--json", action="store_true")
+    i.add_argument("file", help="a packing file")
+    i.add_argument("--json", action="store_true", help="print JSON instead of aligned text")
     i.set_defaults(func=_cmd_inspect)
 
     md = sub.add_parser("modes", help="free modes of the cut packing (direct method)")
-    md.add_argument("file", help="packing netCDF file")
-    md.add_argument("--out", required=True, help="output modes netCDF file")
-    md.add_argument("--cut-x", type=float, default=None, help="cut line x (default 0)")
-    md.add_argument("--method", choices=("sparse", "dense"), default="sparse")
-    md.add_argument("--plot", default=None, help="directory for figures 4, 5 and 6")
+    md.add_argument("file", help="a packing file")
+    md.add_argument("--out", required=True, help="the modes file to write (netCDF-4)")
+    md.add_argument(
+        "--cut-x", type=float, default=None, help="the cut line x (largest radii; default 0)"
+    )
+    md.add_argument(
+        "--method",
+        choices=("sparse", "dense"),
+        default="sparse",
+        help="free modes by one sparse LU (default) or a dense SVD",
+    )
+    md.add_argument(
+        "--figures", metavar="DIR", default=None, help="directory for the paper's figures 4 to 6"
+    )
     md.set_defaults(func=_cmd_modes)
 
     sp = sub.add_parser("spectrum", help="decay exponents by the strip product or directly")
-    sp.add_argument("file", help="packing netCDF file")
-    sp.add_argument("--method", choices=("strips", "direct", "both"), default="strips")
-    sp.add_argument("--out", required=True, help="output spectrum netCDF file")
-    sp.add_argument("--cut-x", type=float, default=None, help="cut line x (default 0)")
+    sp.add_argument("file", help="a packing file")
+    sp.add_argument(
+        "--method",
+        choices=("strips", "direct", "both"),
+        default="strips",
+        help="the strip product (default), the whole-system modes, or both side by side",
+    )
+    sp.add_argument("--out", required=True, help="the spectrum file to write (netCDF-4)")
+    sp.add_argument(
+        "--cut-x", type=float, default=None, help="the cut line x (largest radii; default 0)"
+    )
     sp.add_argument(
         "--end-layer",
         type=float,
@@ -339,27 +378,55 @@ def build_parser() -> argparse.ArgumentParser:
         help="remove the translations of the whole from the end relation (default), or "
         "also every mode that vanishes on a face",
     )
-    sp.add_argument("--plot", default=None, help="directory for the spectrum figure and table")
+    sp.add_argument(
+        "--figures",
+        metavar="DIR",
+        default=None,
+        help="directory for the spectrum figure and table",
+    )
     sp.set_defaults(func=_cmd_spectrum)
 
     th = sub.add_parser("theory", help="the projection-function theory: figure and table")
-    th.add_argument("--m", type=int, nargs="+", default=[9, 17, 33, 91], help="mode counts")
-    th.add_argument("--a", type=float, default=0.6, help="decay constant a (paper: 0.6)")
-    th.add_argument("--plot", default=".", help="directory for fig_theory.png and the table")
+    th.add_argument(
+        "--modes",
+        "--m",
+        dest="m",
+        type=int,
+        nargs="+",
+        default=[9, 17, 33, 91],
+        help="numbers of free modes m of the curves (default: the paper's 9 17 33 91)",
+    )
+    th.add_argument(
+        "--decay-constant",
+        "--a",
+        dest="a",
+        type=float,
+        default=0.6,
+        help="a: mode p decays over W / (p a) (default: the paper's 0.6)",
+    )
+    th.add_argument(
+        "--out-dir", default=".", help="directory for fig_theory.png and theory_table.csv"
+    )
     th.add_argument(
         "--reference", nargs="*", default=[], help="reference CSV files to overlay (see README)"
     )
     th.set_defaults(func=_cmd_theory)
 
     dg = sub.add_parser("diagnose", help="the uncut packing's checks against the literature")
-    dg.add_argument("file", help="packing netCDF file")
-    dg.add_argument("--plot", default=None, help="directory for figures 2 and 3")
+    dg.add_argument("file", help="a packing file")
+    dg.add_argument(
+        "--figures", metavar="DIR", default=None, help="directory for the paper's figures 2 and 3"
+    )
     dg.set_defaults(func=_cmd_diagnose)
 
     d = sub.add_parser("demo", help="the end-to-end demo: packing, file and figure")
-    d.add_argument("--out", default="results")
-    d.add_argument("--n", type=int, default=256)
-    d.add_argument("--seed", type=int, default=0)
+    d.add_argument(
+        "--out-dir", default="results", help="directory for everything (default results)"
+    )
+    d.add_argument(
+        "--n-particles", "--n", dest="n", type=int, default=256, help="disks (default 256)"
+    )
+    d.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     d.add_argument(
         "--no-study", action="store_true", help="skip the small ensemble study at the end"
     )
@@ -383,11 +450,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     r.set_defaults(func=_cmd_study)
     s2 = ss.add_parser("status", help="what a study store holds: done, failed, missing")
-    s2.add_argument("store")
+    s2.add_argument("store", help="a study's zarr store")
     s2.set_defaults(func=_cmd_study)
     pl = ss.add_parser("plot", help="figures 6, 7, 8 (inset) and the mode counts of a study")
-    pl.add_argument("store")
-    pl.add_argument("--out", required=True, help="directory for the figures")
+    pl.add_argument("store", help="a study's zarr store (or its exported netCDF file)")
+    pl.add_argument("--out-dir", required=True, help="directory for the figures and chi_table.md")
     pl.set_defaults(func=_cmd_study)
     return parser
 
@@ -414,7 +481,7 @@ def _expected_errors() -> tuple[type[BaseException], ...]:
     )
 
 
-# commands that always draw figures (the others only with --plot)
+# commands that always draw figures (the others only with --figures)
 _DRAWING = ("theory", "demo", "study")
 # commands that run on dask; the others never import it (see console)
 _DASK = ("demo", "study")
@@ -426,7 +493,7 @@ def main(argv: list[str] | None = None) -> int:
     (with ``--debug`` or ``TRANSMISSIBILITY_DEBUG=1`` they raise, traceback and all)."""
     args = build_parser().parse_args(argv)
     debug = args.debug or os.environ.get(DEBUG_ENV, "") not in ("", "0")
-    if args.command in _DRAWING or getattr(args, "plot", None) is not None:
+    if args.command in _DRAWING or getattr(args, "figures", None) is not None:
         # figures are files here, never windows: the CLI alone chooses the backend
         import matplotlib
 
@@ -444,7 +511,7 @@ def console() -> None:
     """The ``transmissibility`` executable.
 
     xarray imports dask (and dask.array) whenever it builds a Variable if dask
-    is installed: 0.3 s of a command that takes one second. The commands that
+    is installed, a third of the time of a command like ``modes``. The commands that
     never run on dask block its import in their own process, so xarray treats
     it as absent; :func:`main` called from Python changes nothing.
     """

@@ -34,17 +34,40 @@ def done(ds, da):
 
 
 def chi_W(ds, estimator: str = "fit"):
-    """chi times the realisation's own width, dims (width, depth, seed); NaN where absent."""
+    """chi times the realisation's own width, dims (width, depth, seed); NaN where absent.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A study, as :func:`~transmissibility.study.open_study` returns it.
+    estimator : str
+        One of the store's ``estimator`` coordinate
+        (:data:`~transmissibility.study.ESTIMATORS`); default the paper's basis fit.
+
+    Returns
+    -------
+    xarray.DataArray
+        chi W, dims (width, depth, seed) (or (width, aspect, seed)); NaN where the
+        realisation did not finish or the estimator has no value.
+    """
     return done(ds, ds["chi"].sel(estimator=estimator) * ds["box_width"])
 
 
 def ensemble(da, *, over=("seed",)):
     """Mean, standard error and count of ``da`` over the dims ``over``.
 
+    Parameters
+    ----------
+    da : xarray.DataArray
+        Values per realisation, e.g. dims (width, depth, seed); NaN where absent.
+    over : tuple of str
+        The dims to take the statistics over (default: the realisations).
+
     Returns
     -------
     xarray.Dataset
-        ``mean``, ``stderr`` (NaN with fewer than two values) and ``count``.
+        ``mean``, ``stderr`` (NaN with fewer than two values) and ``count``,
+        each with the dims of ``da`` but ``over``.
     """
     import xarray as xr
 
@@ -56,13 +79,39 @@ def ensemble(da, *, over=("seed",)):
 
 
 def depth_averaged(da):
-    """Statistics per width with the depths pooled (every realisation weight one)."""
+    """Statistics per width with the depths pooled (every realisation weight one).
+
+    Parameters
+    ----------
+    da : xarray.DataArray
+        Values per realisation, dims (width, depth, seed) (or (width, aspect, seed)),
+        possibly more; NaN where absent.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``mean``, ``stderr`` and ``count`` (as :func:`ensemble`), dims (width,)
+        and any other dims of ``da``.
+    """
     return ensemble(da, over=(depth_dim(da), "seed"))
 
 
 def depth_dependence(da):
-    """Per width: the deepest minus the shallowest depth's mean, its standard error
-    and their ratio z (a depth dependence is significant where |z| >> 1)."""
+    """Per width: the deepest minus the shallowest depth's mean, with its standard error.
+
+    Their ratio z tests for a depth dependence: it is significant where ``abs(z) >> 1``.
+
+    Parameters
+    ----------
+    da : xarray.DataArray
+        Values per realisation, dims (width, depth, seed) (or (width, aspect, seed)),
+        possibly more; NaN where absent.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``difference``, its ``stderr`` and ``z``, dims (width,) and any other dims of ``da``.
+    """
     import xarray as xr
 
     depth = depth_dim(da)
@@ -80,7 +129,22 @@ def _cell(mean, stderr, count) -> str:
 
 
 def estimator_table(ds, estimators=None) -> str:
-    """Markdown: chi W by estimator (columns) for each shape and pooled over depths."""
+    """Markdown: chi W by estimator (columns) for each shape and pooled over depths.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A study, as :func:`~transmissibility.study.open_study` returns it.
+    estimators : sequence of str, optional
+        The estimators to tabulate (default: every one of the store's); those
+        with no value in any realisation are left out.
+
+    Returns
+    -------
+    str
+        A Markdown table: a row per (width, depth) with the median N, and a row
+        per width pooled over depths; cells are mean ± standard error (count).
+    """
     names = list(ds["estimator"].values) if estimators is None else list(estimators)
     names = [e for e in names if np.isfinite(chi_W(ds, e).values).any()]
     depth = depth_dim(ds)

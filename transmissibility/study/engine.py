@@ -40,6 +40,7 @@ class StudySummary:
     Attributes
     ----------
     store : Path
+        The zarr store the run wrote into.
     n_tasks : int
         Realisations in the grid.
     n_already : int
@@ -68,6 +69,13 @@ class StudySummary:
     workers: int
 
     def line(self) -> str:
+        """The summary as one line of text.
+
+        Returns
+        -------
+        str
+            Tasks done, failed and already there, the workers and the wall time.
+        """
         where = "in-process" if self.workers == 0 else f"{self.workers} workers"
         text = (
             f"{self.store}: {self.n_done} done, {self.n_failed} failed, {self.n_already} "
@@ -120,7 +128,22 @@ def _attrs(spec: StudySpec, call: str | None) -> dict:
 
 
 def study_tasks(spec: StudySpec, *, cache: str | Path, call: str = "") -> list[Task]:
-    """Every task of the grid, in grid order."""
+    """Every task of the grid, in grid order.
+
+    Parameters
+    ----------
+    spec : StudySpec
+        The study: its grid, protocol, convention, cut line and analyses.
+    cache : str or path-like
+        Directory of cached packing files the tasks read and write.
+    call : str
+        Recorded in the provenance of generated packings.
+
+    Returns
+    -------
+    list of Task
+        One per realisation, width slowest and seed fastest.
+    """
     analyses = tuple(k for k, v in spec.analyses.items() if v)
     tasks = []
     for iw, w in enumerate(spec.width):
@@ -183,6 +206,8 @@ def run_study(
     Parameters
     ----------
     spec : StudySpec
+        The study to run (:func:`~transmissibility.study.load_spec`,
+        :func:`~transmissibility.study.parse_spec`).
     out : path-like
         The store (a directory); created, or resumed if it holds this spec.
     cache : path-like, optional
@@ -202,6 +227,7 @@ def run_study(
     Returns
     -------
     StudySummary
+        Tasks done, failed, already there and not finished; the timings.
     """
     t0 = time.perf_counter()
     out = Path(out)
@@ -310,7 +336,18 @@ def _run_distributed(tasks, template, store, start, land, scheduler, n_workers) 
 
 
 def study_status(out: str | Path) -> str:
-    """Done, failed and pending tasks per grid point, the failures' errors, the totals."""
+    """Done, failed and pending tasks per grid point, the failures' errors, the totals.
+
+    Parameters
+    ----------
+    out : str or path-like
+        The study's store, as :func:`~transmissibility.study.open_study` takes it.
+
+    Returns
+    -------
+    str
+        A report of several lines: one per grid point, the first ten failures, the totals.
+    """
     ds = open_study(out)
     grid = [d for d in ds["status"].dims if d != "seed"]
     lines = [f"{out}: study {ds.attrs.get('study', '?')!r} ({ds.attrs.get('analyses', '')})"]

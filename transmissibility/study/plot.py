@@ -38,6 +38,20 @@ def plot_decay_rates_by_shape(ds, *, ax=None, min_count: int = 3):
     Colour marks the width and the marker fill the depth (open: the smallest),
     as in the paper; the line is the elastic medium's pi p / 2. Labels p are
     shown where at least ``min_count`` realisations have an exponential mode.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A study, as :func:`~transmissibility.study.open_study` returns it.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (default: a new figure).
+    min_count : int
+        Fewest realisations with an exponential mode p for the point to be drawn.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The Axes drawn on.
     """
     ax = _axes(ax)
     depth = depth_dim(ds)
@@ -79,6 +93,21 @@ def plot_chi_against_inverse_width(ds, *, estimator: str = "fit", ax=None):
     """Figure 7: chi against 1/W, per depth and averaged over depths, with 0.6/W and pi/(2W).
 
     Mean and standard error over realisations; 1/W from the realisations' own widths.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A study, as :func:`~transmissibility.study.open_study` returns it.
+    estimator : str
+        The chi estimator (:data:`~transmissibility.study.ESTIMATORS`); default the
+        paper's basis fit.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The Axes drawn on.
     """
     ax = _axes(ax)
     depth = depth_dim(ds)
@@ -134,10 +163,17 @@ def fit_midline_a(ds):
     count m and aspect D / W (decay rates p a / W); least squares in a, with the
     standard error from the residuals and the Jacobian.
 
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A study, as :func:`~transmissibility.study.open_study` returns it.
+        It needs the projection analysis (``f_mid_W``).
+
     Returns
     -------
     (float, float, int)
-        a, its standard error, the number of realisations.
+        a, its standard error, the number of realisations (NaN for a and its
+        error with fewer than two realisations).
     """
     from scipy.optimize import minimize_scalar
 
@@ -164,6 +200,19 @@ def plot_midline_projection(ds, *, ax=None):
 
     The theory with the fitted a at each shape's measured mode count, the
     paper's curve (a = 0.6, N = m^2), and N^-1/2 and N^-0.4 through the data.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A study, as :func:`~transmissibility.study.open_study` returns it.
+        It needs the projection analysis.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The Axes drawn on.
     """
     from theory import projection_midline
 
@@ -211,6 +260,20 @@ def plot_mode_counts(ds, *, ax=None, method: str = "strips"):
 
     ``method`` picks the spectrum ("strips" or "direct"); the basis's
     exponential count is shown where the basis was computed.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A study, as :func:`~transmissibility.study.open_study` returns it.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (default: a new figure).
+    method : {"strips", "direct"}
+        The spectrum whose counts are drawn (the store's ``spectrum`` coordinate).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The Axes drawn on.
     """
     ax = _axes(ax)
     x = ensemble(done(ds, ds["box_depth"] / ds["box_width"]))["mean"]
@@ -246,7 +309,20 @@ def plot_mode_counts(ds, *, ax=None, method: str = "strips"):
 
 
 def plot_chi_estimators(ds, *, ax=None):
-    """chi W by estimator, per shape and averaged over depths, mean and standard error."""
+    """chi W by estimator, per shape and averaged over depths, mean and standard error.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A study, as :func:`~transmissibility.study.open_study` returns it.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The Axes drawn on.
+    """
     ax = _axes(ax, figsize=(7.0, 4.5))
     depth = depth_dim(ds)
     names = [e for e in ds["estimator"].values if np.isfinite(chi_W(ds, e).values).any()]
@@ -275,7 +351,20 @@ def plot_chi_estimators(ds, *, ax=None):
 
 
 def save_study_figures(store, out_dir) -> list[Path]:
-    """Every figure the study's analyses allow, and ``chi_table.md``, into ``out_dir``."""
+    """Every figure the study's analyses allow, and ``chi_table.md``, into ``out_dir``.
+
+    Parameters
+    ----------
+    store : str or path-like
+        The study's store, as :func:`~transmissibility.study.open_study` takes it.
+    out_dir : str or path-like
+        Directory of the figures (PNG) and the table.
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
     from packings import write_text
 
     from ..figures import save_figure

@@ -89,7 +89,9 @@ class StudySpec:
     Attributes
     ----------
     name : str
+        The study's name (``[study] name``, default: the spec file's stem).
     description : str
+        Free text (``[study] description``, default: empty).
     width : tuple of float
         W in largest radii.
     depth : tuple of float
@@ -99,8 +101,11 @@ class StudySpec:
     seeds : tuple of int
         Realisation ids.
     protocol, convention : str
+        The packing protocol (slp, soft or paper) and contact convention (jammed or paper).
     cut_x : float or None
+        The cut line x (None: 0, the box edge).
     analyses : dict of str to bool
+        Every analysis of :data:`ANALYSES`, switched on or off.
     text : str
         The spec as written (kept in the store's attributes).
     """
@@ -118,11 +123,37 @@ class StudySpec:
     text: str = ""
 
     def box(self, width: float, depth: float) -> tuple[float, float]:
-        """(W, D) of a grid point (``depth`` is D or D / W as the spec gives it)."""
+        """(W, D) of a grid point (``depth`` is D or D / W as the spec gives it).
+
+        Parameters
+        ----------
+        width : float
+            W of the grid point, in largest radii.
+        depth : float
+            D of the grid point, or D / W when ``depth_kind == "aspect"``.
+
+        Returns
+        -------
+        (float, float)
+            The box (W, D) in largest radii.
+        """
         return width, depth * width if self.depth_kind == "aspect" else depth
 
     def n_particles(self, width: float, depth: float) -> int:
-        """N of a grid point."""
+        """N of a grid point.
+
+        Parameters
+        ----------
+        width : float
+            W of the grid point, in largest radii.
+        depth : float
+            D of the grid point, or D / W when ``depth_kind == "aspect"``.
+
+        Returns
+        -------
+        int
+            Disks in the box (:func:`n_particles`).
+        """
         return n_particles(*self.box(width, depth))
 
     @property
@@ -131,7 +162,20 @@ class StudySpec:
 
 
 def n_particles(width: float, depth: float) -> int:
-    """Disks that fill a W x D box at the jamming fraction (radii uniform in [0.5, 1])."""
+    """Disks that fill a W x D box at the jamming fraction (radii uniform in [0.5, 1]).
+
+    Parameters
+    ----------
+    width : float
+        W, the periodic side, in largest radii.
+    depth : float
+        D, the cut-to-cut distance, in largest radii.
+
+    Returns
+    -------
+    int
+        N = round(phi_J W D / (pi <a^2>)).
+    """
     return round(PHI_JAMMING * width * depth / (math.pi * _MEAN_SQUARED_RADIUS))
 
 
@@ -174,6 +218,19 @@ def _seeds(source, value) -> tuple[int, ...]:
 
 def parse_spec(text: str, *, source: str = "spec") -> StudySpec:
     """Validate a spec given as TOML text.
+
+    Parameters
+    ----------
+    text : str
+        The spec, TOML with the tables ``[grid]``, ``[analyses]`` and optionally ``[study]``.
+    source : str
+        Where the text came from: it prefixes every error message, and its stem
+        is the study's name when the spec gives none.
+
+    Returns
+    -------
+    StudySpec
+        The validated spec, ``text`` kept as written.
 
     Raises
     ------
@@ -271,6 +328,11 @@ def load_spec(spec: str | Path) -> StudySpec:
     spec : str or path-like
         A path to a TOML file, or the name of a shipped spec
         (:data:`SHIPPED_SPECS`: ``paper``, ``widths``, ``small``, ...).
+
+    Returns
+    -------
+    StudySpec
+        The validated spec.
 
     Raises
     ------

@@ -260,8 +260,30 @@ def create_store(path: str | Path, spec: StudySpec, attrs: dict) -> None:
 
 
 def open_study(path: str | Path, *, load: bool = True):
-    """A study as an ``xarray.Dataset``: a zarr store, or a netCDF file written by
-    :func:`export_study` (loaded into memory by default)."""
+    """A study as an ``xarray.Dataset``.
+
+    The study is a zarr store, or a netCDF file written by :func:`export_study`
+    (loaded into memory by default).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The zarr store (a directory or an object-storage URL), or a ``.nc`` file.
+    load : bool
+        Load every variable into memory; False keeps them lazy (dask arrays).
+
+    Returns
+    -------
+    xarray.Dataset
+        Dims (width, depth, seed), or (width, aspect, seed), plus the padded
+        axes ``p``, ``rank``, ``x_bin`` and the coordinates ``estimator``,
+        ``spectrum``, ``quotient``; the spec and provenance in its attributes.
+
+    Raises
+    ------
+    ValueError
+        If ``path`` is missing or not a study store.
+    """
     import xarray as xr
 
     path = Path(path)
@@ -316,6 +338,18 @@ def export_study(store: str | Path, path: str | Path) -> Path:
     The padded axes are cut to what any realisation uses, so that a finished
     study can be shipped or archived as a single small file; :func:`open_study`
     reads it back.
+
+    Parameters
+    ----------
+    store : str or path-like
+        The study's zarr store (or an exported file), as :func:`open_study` takes it.
+    path : str or path-like
+        The netCDF file to write; an earlier one is replaced once the new one is complete.
+
+    Returns
+    -------
+    Path
+        The file written.
     """
     from packings import write_dataset
 

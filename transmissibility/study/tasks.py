@@ -61,7 +61,9 @@ class Task:
     n : int
         Disks.
     protocol, convention : str
+        The packing protocol (slp, soft or paper) and contact convention (jammed or paper).
     cut_x : float or None
+        The cut line x (None: 0, the box edge).
     analyses : tuple of str
         The analyses switched on.
     cache : str
@@ -95,6 +97,20 @@ def packing_seed(seed: int, n: int, aspect: float) -> int:
     Derived with ``numpy.random.SeedSequence`` from all three, so that the same
     realisation id at two shapes gives independent random starts (the same
     integer seed would start both from the same uniform stream).
+
+    Parameters
+    ----------
+    seed : int
+        Realisation id.
+    n : int
+        Disks of the packing.
+    aspect : float
+        Box aspect D / W (rounded to six decimals in the derivation).
+
+    Returns
+    -------
+    int
+        A non-negative seed below 2**62 for the packing generator.
     """
     ss = np.random.SeedSequence([int(seed), int(n), round(float(aspect) * 1e6)])
     return int(ss.generate_state(1, dtype=np.uint64)[0] % np.uint64(2**62))
@@ -279,6 +295,7 @@ def run_task(task: Task, template: dict) -> dict:
     Parameters
     ----------
     task : Task
+        The realisation: grid point, realisation id, protocol, analyses, cache.
     template : dict of str to ndarray
         Every stored variable of one realisation, filled with its fill value
         (:func:`transmissibility.study.store.empty_record`); copied, not changed.
