@@ -35,7 +35,7 @@ from .geometry import near_pairs
 from .harmonic import minimize_harmonic
 from .packing import Packing
 from .regression import fit_line
-from .rigidity import DENSE_LIMIT, SingularNetworkError, _splu, weakest_contact
+from .rigidity import DENSE_LIMIT, SingularNetworkError, _splu, self_stress, weakest_contact
 
 __all__ = [
     "DEFAULT_STRAINS",
@@ -214,7 +214,12 @@ class SingleBondIPR:
     convention : str
         ``"jammed"`` or ``"paper"``: the packing's Maxwell count.
     dropped_contact : int
-        Index of the weakest contact dropped from a jammed packing, else -1.
+        Index of the contact dropped from a jammed packing, else -1.
+    soft_mode_overlap : float
+        Median over bonds of ``|cos|`` between the single-bond mode and the
+        softest mode of the square matrix (its smallest right singular vector).
+        Near 1 the columns are all one mode, and the IPRs measure that mode,
+        not the single-bond responses (see :func:`single_bond_ipr`).
     """
 
     ipr: np.ndarray
@@ -222,6 +227,7 @@ class SingleBondIPR:
     n_backbone: int
     convention: str
     dropped_contact: int
+    soft_mode_overlap: float
 
     @property
     def scaled(self) -> np.ndarray:
@@ -252,21 +258,35 @@ def inverse_participation_ratio(u: np.ndarray) -> np.ndarray:
     return np.einsum("...i,...i->...", a, a) / total**2
 
 
-def single_bond_ipr(packing: Packing, *, chunk: int = 256) -> SingleBondIPR:
+def single_bond_ipr(
+    packing: Packing, *, drop: str = "strongest", chunk: int = 256
+) -> SingleBondIPR:
     """IPRs of the single-bond modes, the columns of ``C^-1`` (paper convention).
 
     With ``Nc = 2M - 2`` contacts, C plus the two centre-of-mass rows is square
     and invertible; column b of its inverse (b a contact row) stretches bond b by
     one, leaves every other bond unchanged and does not move the centre of mass.
-    A jammed packing (``Nc = 2M - 1``) first loses its weakest contact, the one
-    the generator opens for the paper convention. One sparse LU serves all
-    columns, solved in slabs of ``chunk`` identity columns to bound memory at
-    ``2M * chunk`` floats.
+    A jammed packing (``Nc = 2M - 1``) first loses one contact, chosen by
+    ``drop``. One sparse LU serves all columns, solved in slabs of ``chunk``
+    identity columns to bound memory at ``2M * chunk`` floats.
+
+    Which contact is dropped matters. With sigma the unit self-stress of the
+    jammed network, ``C'^T sigma' = -sigma_k c_k`` after dropping contact k, so
+    the square matrix has a singular value at most ``sqrt(2) |sigma_k|``.
+    Dropping the weakest contact (as the paper convention does) leaves a mode
+    a hundred times softer than the next, and every column of the inverse is
+    that one mode (``soft_mode_overlap`` near 1), whatever bond is stretched.
+    Dropping the strongest contact keeps the matrix as well conditioned as the
+    network allows, and the columns are the extended single-bond responses of
+    the literature (O'Hern et al. 2003; Wyart 2005).
 
     Parameters
     ----------
     packing : Packing
         Jammed or paper convention.
+    drop : {"strongest", "weakest"}
+        For a jammed packing, the contact to drop: the largest or the smallest
+        self-stress force. Ignored for a paper-convention packing.
     chunk : int
         Columns per block solve.
 
@@ -277,7 +297,8 @@ def single_bond_ipr(packing: Packing, *, chunk: int = 256) -> SingleBondIPR:
     Raises
     ------
     ValueError
-        For any other contact count (a hypostatic network has floppy modes).
+        For any other contact count (a hypostatic network has floppy modes), or
+        an unknown ``drop``.
     SingularNetworkError
         If the square matrix is singular.
     """
@@ -286,12 +307,16 @@ def single_bond_ipr(packing: Packing, *, chunk: int = 256) -> SingleBondIPR:
         raise ValueError(_floppy_message(packing, "single_bond_ipr"))
     if chunk < 1:
         raise ValueError(f"chunk must be a positive integer, got {chunk}")
+    if drop not in ("strongest", "weakest"):
+        raise ValueError(f"drop must be 'strongest' or 'weakest', got {drop!r}")
     contact = np.arange(packing.n_contacts)
     dropped = -1
     if count == "jammed":
-        dropped = weakest_contact(
-            _backbone_matrix(packing), packing.contact_i, packing.contact_j, packing.n_particles
-        )
+        C = _backbone_matrix(packing)
+        if drop == "weakest":
+            dropped = weakest_contact(C, packing.contact_i, packing.contact_j, packing.n_particles)
+        else:
+            dropped = int(np.argmax(self_stress(C)))
         contact = np.delete(contact, dropped)
     m = packing.n_backbone
     # compatibility_matrix(com_rows=True) appends the two COM rows after the
@@ -300,8 +325,10 @@ def single_bond_ipr(packing: Packing, *, chunk: int = 256) -> SingleBondIPR:
         packing, packing.contact_i[contact], packing.contact_j[contact], com_rows=True
     )
     lu = _splu(A, "C plus the centre-of-mass rows")
+    soft = _softest_mode(lu, 2 * m)
     nb = len(contact)
     ipr = np.empty(nb)
+    overlap = np.empty(nb)
     for start in range(0, nb, chunk):
         k = min(chunk, nb - start)
         rhs = np.zeros((2 * m, k))
@@ -312,9 +339,29 @@ def single_bond_ipr(packing: Packing, *, chunk: int = 256) -> SingleBondIPR:
                 "single_bond_ipr: C plus the centre-of-mass rows is numerically singular"
             )
         ipr[start : start + k] = inverse_participation_ratio(cols.T.reshape(k, m, 2))
+        overlap[start : start + k] = np.abs(soft @ cols) / np.linalg.norm(cols, axis=0)
     return SingleBondIPR(
-        ipr=ipr, contact=contact, n_backbone=m, convention=count, dropped_contact=dropped
+        ipr=ipr,
+        contact=contact,
+        n_backbone=m,
+        convention=count,
+        dropped_contact=dropped,
+        soft_mode_overlap=float(np.median(overlap)),
     )
+
+
+def _softest_mode(lu, n: int, *, iterations: int = 30) -> np.ndarray:
+    """Smallest right singular vector of the factored square A, shape (n,).
+
+    Inverse iteration on ``A^T A`` with the LU already at hand; the start vector
+    is fixed so that the result is deterministic.
+    """
+    x = np.cos(np.arange(n) * 0.7548776662466927)  # deterministic, not aligned with any mode
+    x /= np.linalg.norm(x)
+    for _ in range(iterations):
+        x = lu.solve(lu.solve(x, trans="T"))
+        x /= np.linalg.norm(x)
+    return x
 
 
 # ---------------------------------------------------------------- compression
@@ -551,7 +598,9 @@ def plot_single_bond_ipr(ipr: SingleBondIPR, *, bins: int = 30, ax=None):
     ax.set_xlabel(r"IPR $\times M$")
     ax.set_ylabel("single-bond modes")
     ax.set_title(
-        f"single-bond modes, M = {ipr.n_backbone} ({ipr.convention} convention)", fontsize=9
+        f"single-bond modes, M = {ipr.n_backbone} ({ipr.convention} convention), "
+        f"softest-mode overlap {ipr.soft_mode_overlap:.2f}",
+        fontsize=9,
     )
     ax.legend(fontsize=7)
     return ax

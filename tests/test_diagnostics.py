@@ -106,19 +106,40 @@ def test_ipr_of_synthetic_fields():
         inverse_participation_ratio(np.zeros((m, 3)))
 
 
-@pytest.mark.parametrize("convention", ["jammed", "paper"])
-def test_single_bond_modes_are_extended(packings_by_kind, convention):
-    p = packings_by_kind("slp", convention)
+def test_single_bond_modes_are_extended(packings_by_kind):
+    p = packings_by_kind("slp", "jammed")
     res = single_bond_ipr(p)
     m = p.n_backbone
-    assert res.n_backbone == m and res.convention == convention
+    assert res.n_backbone == m and res.convention == "jammed"
     assert res.ipr.shape == res.contact.shape == (2 * m - 2,)
     assert np.all((res.ipr > 1 / m) & (res.ipr <= 1))
     # Extended modes have IPR * M of order one (2 for a Gaussian random field).
-    # Measured medians 1.7-3.8 over 8 slp packings (N = 128, 256); a mode on a
-    # handful of particles k would give M / k ~ 20-60 at M ~ 121. The bound 10
-    # (participation above M / 10 particles) keeps a factor 2.5 over the data.
+    # Measured medians 2.4-8.8 over slp packings at N = 256 and 1024 with the
+    # strongest contact dropped; a mode on a handful of particles k would give
+    # M / k ~ 20-60 at M ~ 121. The bound 10 keeps a margin over the data.
     assert np.median(res.scaled) < 10
+    # and they are many different modes, not one soft mode seen M times:
+    # median |cos| with the softest mode 0.33-0.84 over 20 slp packings at
+    # N = 256-2048 with the strongest contact dropped, 0.995-1.000 with the
+    # weakest (and 0.996-1.000 at N = 128); 0.9 separates the two populations
+    assert res.soft_mode_overlap < 0.9
+
+
+def test_weakest_contact_leaves_one_soft_mode(packings_by_kind):
+    # sigma_min(C') <= sqrt(2) |sigma_k| for the dropped contact k: dropping the
+    # weakest (paper convention) leaves an isolated soft mode that every column
+    # of the inverse follows (measured median |cos| 0.9997-0.9999 at N = 256)
+    for res in (
+        single_bond_ipr(packings_by_kind("slp", "jammed"), drop="weakest"),
+        single_bond_ipr(packings_by_kind("slp", "paper")),
+    ):
+        assert res.soft_mode_overlap > 0.99  # measured 0.995-1.000, see above
+        # most columns one mode: their IPRs agree (a few bonds with tiny
+        # self-stress escape it, hence quantiles rather than the spread)
+        q10, q50, q90 = np.quantile(res.ipr, [0.1, 0.5, 0.9])
+        assert (q90 - q10) / q50 < 0.1
+    with pytest.raises(ValueError, match="drop must be"):
+        single_bond_ipr(packings_by_kind("slp", "jammed"), drop="random")
 
 
 def test_single_bond_modes_are_columns_of_the_inverse(packings_by_kind):
@@ -139,7 +160,7 @@ def test_single_bond_modes_are_columns_of_the_inverse(packings_by_kind):
 
 def test_jammed_drops_the_contact_the_generator_opens(packings_by_kind):
     jammed, paper = packings_by_kind("slp", "jammed"), packings_by_kind("slp", "paper")
-    res = single_bond_ipr(jammed)
+    res = single_bond_ipr(jammed, drop="weakest")
     k = res.dropped_contact
     opened = set(zip(jammed.contact_i, jammed.contact_j, strict=True)) - set(
         zip(paper.contact_i, paper.contact_j, strict=True)

@@ -141,7 +141,8 @@ def _cmd_diagnose(args) -> int:
         save_figure(plot_compression_scaling(comp), out / "compression_scaling.png")
     print(
         f"{args.file}: {len(omega)} frequencies ({100 * low:.1f}% below max/10), "
-        f"median IPR*M = {np.median(ipr.scaled):.2f}, "
+        f"median IPR*M = {np.median(ipr.scaled):.2f} "
+        f"(overlap with the softest mode {ipr.soft_mode_overlap:.2f}), "
         f"z - z_c ~ (phi - phi_c)^{comp.exponent:.3f}+-{comp.exponent_stderr:.3f} "
         "(O'Hern et al.: 0.5)"
     )

@@ -28,7 +28,8 @@ if stage == "frequencies":
     omega = mode_frequencies(p)
     extra = f"{100 * np.mean(omega < 0.1 * omega.max()):.1f}% below max/10"
 elif stage == "ipr":
-    ipr = single_bond_ipr(p); extra = f"median IPR*M {np.median(ipr.scaled):.2f}"
+    ipr = single_bond_ipr(p)
+    extra = f"median IPR*M {np.median(ipr.scaled):.2f}, overlap {ipr.soft_mode_overlap:.2f}"
 else:
     c = compression_scaling(p); extra = f"exponent {c.exponent:.3f} +- {c.exponent_stderr:.3f}"
 print(json.dumps(dict(seconds=time.perf_counter() - t0, M=p.n_backbone,

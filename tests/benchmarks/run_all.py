@@ -6,6 +6,10 @@ machine and the versions, and writes the page atomically. A benchmark that fails
 gets its error in the page and a non-zero exit status.
 
     python tests/benchmarks/run_all.py --out docs/benchmarks.md [--only NAME ...]
+
+With ``--only``, the sections of the other benchmarks are kept from the existing
+page (each still says when it was run), so that one benchmark can be refreshed
+without rerunning the hours of the rest.
 """
 
 from __future__ import annotations
@@ -35,10 +39,24 @@ BENCHMARKS = {
 }
 
 
+def _sections(page: Path) -> dict[str, str]:
+    """The existing page's sections by benchmark name ('## name: what' headings)."""
+    if not page.exists():
+        return {}
+    out, name = {}, None
+    for line in page.read_text().splitlines():
+        if line.startswith("## "):
+            name = line[3:].split(":", 1)[0]
+            out[name] = []
+        if name is not None:
+            out[name].append(line)
+    return {k: "\n".join(v).rstrip() for k, v in out.items()}
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("docs/benchmarks.md"))
-    parser.add_argument("--only", nargs="*", default=list(BENCHMARKS))
+    parser.add_argument("--only", nargs="*", default=list(BENCHMARKS), choices=list(BENCHMARKS))
     args = parser.parse_args()
     sys.path.insert(0, str(HERE.parents[1]))
     from packings import provenance, write_text
@@ -55,8 +73,13 @@ def main() -> int:
         f"Run on {time.strftime('%Y-%m-%d')}.",
         "",
     ]
+    old = _sections(args.out)
     status = 0
-    for name in args.only:
+    for name in BENCHMARKS:
+        if name not in args.only:
+            if name in old:
+                lines += [old[name], ""]
+            continue
         argv, what = BENCHMARKS[name]
         t0 = time.perf_counter()
         res = subprocess.run(
@@ -72,7 +95,7 @@ def main() -> int:
             status = 1
             tail = res.stderr.strip().splitlines()[-1:] or ["(no message)"]
             lines += [f"**failed** (exit {res.returncode}): {tail[0]}", ""]
-        lines += [f"({seconds:.0f} s)", ""]
+        lines += [f"({seconds:.0f} s, run on {time.strftime('%Y-%m-%d')})", ""]
         print(f"{name}: {seconds:.0f} s{' FAILED' if res.returncode else ''}", flush=True)
         write_text(args.out, "\n".join(lines))  # a partial page survives a later failure
     return status
