@@ -15,6 +15,12 @@ The public surface::
                        -- figures on matplotlib axes
     atomic_path, write_dataset, write_text
                        -- atomic output files (every file the toolkit writes)
+    Network, read_network, write_network, network_from_packing, read_packing_or_network,
+    network_counts, check_rigid
+                       -- any central-force network (bonds with periodic images)
+    kagome_cell, kagome_lattice, TWISTED
+                       -- Kane & Lubensky's deformed kagome lattices
+    import_packing     -- packings made by other codes (CSV, NumPy, XYZ, GSD, LAMMPS)
 """
 
 from ._lazy import attach
@@ -32,7 +38,23 @@ __getattr__, __dir__, __all__ = attach(
         "RigidityReport": "rigidity",
         "SingleBondIPR": "diagnostics",
         "SingularNetworkError": "rigidity",
+        "ImportResult": "importers",
+        "KagomeCell": "lattices",
+        "Network": "network",
+        "NetworkCounts": "network",
+        "NetworkError": "network",
+        "PackingImportError": "importers",
+        "TWISTED": "lattices",
         "atomic_path": "files",
+        "check_rigid": "network",
+        "import_packing": "importers",
+        "kagome_cell": "lattices",
+        "kagome_lattice": "lattices",
+        "network_counts": "network",
+        "network_from_packing": "network",
+        "read_network": "network",
+        "read_packing_or_network": "network",
+        "write_network": "network",
         "compatibility_matrix": "compatibility",
         "compression_scaling": "diagnostics",
         "find_contacts": "contacts",

@@ -46,13 +46,16 @@ def compatibility_matrix(
     contact_i: np.ndarray,
     contact_j: np.ndarray,
     *,
+    shift: np.ndarray | None = None,
     particles: np.ndarray | None = None,
     com_rows: bool = False,
 ) -> sp.csr_matrix:
     """Compatibility matrix of a central-force network in a periodic box.
 
     Row ``a`` for bond ``(i, j)`` is ``u_ij . (dr_j - dr_i)`` with ``u_ij`` the
-    minimum-image unit vector from ``i`` to ``j``; nothing here assumes disks.
+    unit vector from ``i`` to ``j``: to the periodic image ``shift`` of ``j`` when
+    given (exact for bonds of any length), else to the minimum image. Nothing
+    here assumes disks.
 
     Parameters
     ----------
@@ -61,6 +64,9 @@ def compatibility_matrix(
         Periodic box side lengths (use ``inf`` for a non-periodic direction).
     contact_i, contact_j : ndarray of int, shape (Nc,)
         Bond end points, indices into ``position``.
+    shift : ndarray of int, shape (Nc, 2), optional
+        Periodic image of ``contact_j``: the bond vector is
+        ``position[j] + shift * box - position[i]``.
     particles : ndarray of int, shape (M,), optional
         Particles that carry degrees of freedom, in column order (default: all).
         Bonds must join only these particles.
@@ -88,8 +94,11 @@ def compatibility_matrix(
         if np.any(index[ci] < 0) or np.any(index[cj] < 0):
             raise ValueError("a bond joins a particle that carries no degrees of freedom")
     d = position[cj] - position[ci]
-    finite = np.isfinite(box)
-    d[:, finite] = minimum_image(d[:, finite], box[finite])
+    if shift is not None:
+        d = d + np.asarray(shift, dtype=float).reshape(-1, 2) * np.where(np.isfinite(box), box, 0)
+    else:
+        finite = np.isfinite(box)
+        d[:, finite] = minimum_image(d[:, finite], box[finite])
     length = np.sqrt(np.einsum("ij,ij->i", d, d))
     if np.any(length == 0):
         raise ValueError("a bond joins two coincident particles; its direction is undefined")

@@ -192,7 +192,7 @@ def test_a_floppy_network_is_refused_not_analysed(tmp_path, capsys, drop):
     write_packing(floppy, path)
     capsys.readouterr()
     err = _one_line_error(capsys, main(["modes", str(path), "--out", str(tmp_path / "m.nc")]))
-    assert "contacts on 2M" in err or "floppy" in err
+    assert "floppy" in err
     assert not (tmp_path / "m.nc").exists()
 
 
@@ -212,7 +212,7 @@ def test_a_cut_line_that_crosses_nothing_is_refused():
     crossing = cut(p).cut
     keep = np.setdiff1d(np.arange(p.n_contacts), crossing)
     none = dataclasses.replace(p, contact_i=p.contact_i[keep], contact_j=p.contact_j[keep])
-    with pytest.raises(CutError, match="crosses no contact"):
+    with pytest.raises(CutError, match="crosses no bond"):
         cut_packing(none, cut_x=0.0)
 
 

@@ -68,7 +68,7 @@ def test_modes_on_a_floppy_network_is_a_one_line_error(tmp_path, capsys):
     write_packing(floppy, path)
     assert main(["modes", str(path), "--out", str(tmp_path / "m.nc")]) == 2
     err = capsys.readouterr().err.strip()
-    assert err.count("\n") == 0 and "contacts on 2M" in err
+    assert err.count("\n") == 0 and "floppy" in err
     assert not (tmp_path / "m.nc").exists()
 
 

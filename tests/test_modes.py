@@ -57,7 +57,7 @@ def test_cut_that_removes_nothing_is_refused(cuts):
     p = cuts["jammed"].packing
     keep = np.setdiff1d(np.arange(p.n_contacts), cuts["jammed"].cut)
     q = dataclasses.replace(p, contact_i=p.contact_i[keep], contact_j=p.contact_j[keep])
-    with pytest.raises(CutError, match="crosses no contact"):
+    with pytest.raises(CutError, match="crosses no bond"):
         cut_packing(q)
 
 
@@ -94,7 +94,8 @@ def test_zero_modes_are_orthonormal_free_and_not_translations(cuts, convention):
 def test_floppy_network_is_refused(cuts):
     p = cuts["paper"].packing
     q = dataclasses.replace(p, contact_i=p.contact_i[2:], contact_j=p.contact_j[2:])
-    with pytest.raises(ZeroModeError, match="contacts on 2M"):
+    # two contacts fewer than the paper count: exactly two floppy modes
+    with pytest.raises(ZeroModeError, match=r"floppy: Nc = .* leave at least 2 zero modes"):
         zero_modes(cut_packing(q))
 
 

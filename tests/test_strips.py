@@ -193,7 +193,10 @@ def test_bad_slicing_is_refused(cuts):
 def test_floppy_network_is_refused(cuts):
     p = cuts["paper"].packing
     q = dataclasses.replace(p, contact_i=p.contact_i[4:], contact_j=p.contact_j[4:])
-    with pytest.raises(ZeroModeError, match="contacts on 2M"):
+    # four contacts fewer (particle 0 loses all of its): floppy by counting alone
+    with pytest.raises(
+        ZeroModeError, match=r"floppy: Nc = 474 bonds on 2M = 478 .* at least 2 zero modes"
+    ):
         strip_spectrum(cut_packing(q))
 
 

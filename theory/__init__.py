@@ -16,6 +16,8 @@ path); the rest is numeric::
                                           -- the table and figure of ``transmissibility theory``
     load_reference_csv, write_reference_csv -- external reference data (format
                                              in theory.reference)
+    bloch_roots, edge_mode_rates, edge_mode_counts, continuum_limit,
+    pessimistic_chi_prediction            -- exact edge modes of kagome lattices
 """
 
 from packings._lazy import attach
@@ -24,6 +26,17 @@ __getattr__, __dir__, __all__ = attach(
     __name__,
     {
         "AChiComparison": "compare",
+        "BlochRoots": "bloch",
+        "ChiPrediction": "bloch",
+        "EdgeModeRates": "bloch",
+        "bloch_coefficients": "bloch",
+        "bloch_eigenvalues": "bloch",
+        "bloch_matrix": "bloch",
+        "bloch_roots": "bloch",
+        "continuum_limit": "bloch",
+        "edge_mode_counts": "bloch",
+        "edge_mode_rates": "bloch",
+        "pessimistic_chi_prediction": "bloch",
         "A_PAPER": "projection",
         "M_PAPER": "projection",
         "MidlineData": "reference",

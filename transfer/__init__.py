@@ -50,6 +50,7 @@ __getattr__, __dir__, __all__ = attach(
         "chi_estimates": "analysis",
         "chi_fit": "analysis",
         "compare_decay_rates": "exponents",
+        "cut_network": "cut",
         "cut_packing": "cut",
         "decay_rates": "exponents",
         "decay_spectra": "exponents",
@@ -76,6 +77,7 @@ __getattr__, __dir__, __all__ = attach(
         "strip_spectrum": "strips",
         "translations": "zero_modes",
         "transmission_spectrum": "spectrum",
+        "require_rigid": "zero_modes",
         "zero_modes": "zero_modes",
     },
 )

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from packings import Packing
+from packings.network import Network
 from packings.provenance import provenance
 
 from .basis import PessimisticBasis, pessimistic_basis, side_decay_rates
@@ -118,7 +119,7 @@ def chi_estimates(res: ModeAnalysis) -> dict[str, LineFit | None]:
 
 
 def analyze_modes(
-    packing: Packing,
+    packing: Packing | Network,
     *,
     cut_x: float | None = None,
     method: str = "sparse",
@@ -129,12 +130,13 @@ def analyze_modes(
     fit_all: bool = True,
     bin_width: float = 2.0,
 ) -> ModeAnalysis:
-    """Run the direct method on a packing.
+    """Run the direct method on a packing or any rigid central-force network.
 
     Parameters
     ----------
-    packing : Packing
-        Any rigid central-force network in the file schema.
+    packing : Packing or Network
+        A packing, or a :class:`packings.network.Network` (a lattice, an
+        imported network).
     cut_x : float, optional
         Cut line (default 0).
     method : {"sparse", "dense"}
@@ -174,7 +176,7 @@ def analyze_modes(
 def _per_particle(cut: CutSystem, rows: np.ndarray) -> np.ndarray:
     """(2M, k) in column order -> (k, N, 2) over all particles, rattlers zero."""
     k = rows.shape[1]
-    out = np.zeros((k, cut.packing.n_particles, 2))
+    out = np.zeros((k, cut.network.n_nodes, 2))
     out[:, cut.particles, :] = rows.T.reshape(k, -1, 2)
     return out
 
@@ -199,7 +201,7 @@ def modes_dataset(result: ModeAnalysis, *, call: str | None = None):
 
     cut, zero = result.cut, result.zero
     n = zero.n_modes
-    f_all = np.zeros(cut.packing.n_particles)
+    f_all = np.zeros(cut.network.n_nodes)
     f_all[cut.particles] = result.projection
     data = {
         "zero_mode": (("mode", "particle", "dim"), _per_particle(cut, zero.Z)),
@@ -281,9 +283,9 @@ def modes_dataset(result: ModeAnalysis, *, call: str | None = None):
         "kappa0_stderr": chi.intercept_stderr if chi else nan,
         "p_fit_range": result.p_max if chi else -1,
         "f_mid": result.profile.f_mid,
-        "packing_seed": int(cut.packing.attrs.get("seed", -1)),
-        "packing_protocol": str(cut.packing.attrs.get("protocol", "")),
-        "packing_convention": str(cut.packing.attrs.get("convention", "")),
+        "packing_seed": int(cut.network.attrs.get("seed", -1)),
+        "packing_protocol": str(cut.network.attrs.get("protocol", "")),
+        "packing_convention": str(cut.network.attrs.get("convention", "")),
         **provenance(call),
     }
     return ds

@@ -1,6 +1,8 @@
-"""The cut system: a periodic packing opened along the line x = X (PHYSICS.md section 2).
+"""The cut system: a periodic network opened along the line x = X (docs/physics.md).
 
-Every contact whose minimum-image bond crosses x = X (mod Lx) is deleted. What
+Any central-force network can be cut: a disk packing (its contact network, with
+minimum-image bonds) or a :class:`packings.network.Network` (bonds with explicit
+periodic images, e.g. a lattice). Every bond that crosses x = X (mod Lx) is deleted. What
 remains is periodic in y only (width W = Ly) with two free faces, at x = X and
 x = X + Lx (depth D = Lx). Positions are unwrapped in x into [X, X + Lx) so that
 "left" and "right" mean small and large x.
@@ -13,10 +15,10 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from packings import Packing, compatibility_matrix
-from packings.geometry import minimum_image
+from packings import Packing
+from packings.network import Network, as_network
 
-__all__ = ["CutError", "CutSystem", "cut_packing"]
+__all__ = ["CutError", "CutSystem", "cut_network", "cut_packing"]
 
 
 class CutError(ValueError):
@@ -25,12 +27,15 @@ class CutError(ValueError):
 
 @dataclass(frozen=True)
 class CutSystem:
-    """A packing cut open along x = ``cut_x``.
+    """A network cut open along x = ``cut_x``.
 
     Attributes
     ----------
-    packing : Packing
-        The uncut network (positions, box, contacts).
+    network : Network
+        The uncut network (positions, box, bonds with their periodic images);
+        bond indices below index its bonds (a packing's contacts, in order).
+    source : Packing or Network
+        What was cut (the packing itself when cut from one).
     cut_x : float
         Position of the cut line.
     x : ndarray, shape (N,)
@@ -38,12 +43,13 @@ class CutSystem:
     particles : ndarray of int, shape (M,)
         Backbone particles, the column order of :attr:`C` (``2 * k + dim``).
     cut : ndarray of int, shape (n_cut,)
-        Indices (into the packing's contact list) of the deleted contacts.
+        Indices (into the network's bond list) of the deleted bonds.
     kept : ndarray of int, shape (Nc - n_cut,)
-        Indices of the contacts that remain.
+        Indices of the bonds that remain.
     """
 
-    packing: Packing
+    network: Network
+    source: Packing | Network
     cut_x: float
     x: np.ndarray
     particles: np.ndarray
@@ -57,14 +63,21 @@ class CutSystem:
         return len(self.cut)
 
     @property
+    def packing(self) -> Packing:
+        """The packing that was cut (a :class:`ValueError` for a plain network)."""
+        if not isinstance(self.source, Packing):
+            raise ValueError("this cut system was made from a network, not a packing")
+        return self.source
+
+    @property
     def width(self) -> float:
         """W = Ly, the periodic direction."""
-        return float(self.packing.box_length[1])
+        return float(self.network.box_length[1])
 
     @property
     def depth(self) -> float:
         """D = Lx, the distance between the free faces."""
-        return float(self.packing.box_length[0])
+        return float(self.network.box_length[0])
 
     @property
     def n_backbone(self) -> int:
@@ -73,15 +86,8 @@ class CutSystem:
     def compatibility(self, *, which: str = "kept") -> sp.csr_matrix:
         """C of the uncut network (``"all"``) or of the cut system (``"kept"``),
         shape (rows, 2M), columns ordered as :attr:`particles`."""
-        p = self.packing
-        rows = {"kept": self.kept, "all": np.arange(p.n_contacts)}[which]
-        return compatibility_matrix(
-            p.position,
-            p.box_length,
-            p.contact_i[rows],
-            p.contact_j[rows],
-            particles=self.particles,
-        )
+        rows = {"kept": self.kept, "all": np.arange(self.network.n_bonds)}[which]
+        return self.network.compatibility(rows, particles=self.particles)
 
     def side_particles(self, n: int) -> tuple[np.ndarray, np.ndarray]:
         """Column-order indices (into :attr:`particles`) of the ``n`` backbone
@@ -92,13 +98,14 @@ class CutSystem:
         return np.sort(order[:n]), np.sort(order[-n:])
 
 
-def cut_packing(packing: Packing, *, cut_x: float | None = None) -> CutSystem:
-    """Delete every contact crossing x = ``cut_x`` (mod Lx).
+def cut_packing(packing: Packing | Network, *, cut_x: float | None = None) -> CutSystem:
+    """Delete every bond crossing x = ``cut_x`` (mod Lx).
 
     Parameters
     ----------
-    packing : Packing
-        A rigid (jammed or paper-convention) network.
+    packing : Packing or Network
+        A rigid network: a jammed or paper-convention packing, a lattice, any
+        :class:`packings.network.Network`.
     cut_x : float, optional
         The cut line; default 0 (the box edge), so that ``x`` is the stored x.
 
@@ -111,24 +118,30 @@ def cut_packing(packing: Packing, *, cut_x: float | None = None) -> CutSystem:
     CutError
         If the line is not finite or crosses no contact.
     """
-    lx = float(packing.box_length[0])
+    net = as_network(packing)
+    lx = float(net.box_length[0])
     cut_x = 0.0 if cut_x is None else float(cut_x)
     if not np.isfinite(cut_x):
         raise CutError(f"cut line x = {cut_x} is not finite")
-    x = cut_x + np.mod(packing.position[:, 0] - cut_x, lx)
-    i, j = packing.contact_i, packing.contact_j
-    dx = minimum_image(packing.position[j] - packing.position[i], packing.box_length)[:, 0]
+    x = cut_x + np.mod(net.position[:, 0] - cut_x, lx)
+    dx = net.bond_vectors()[:, 0]
+    if np.any(np.abs(dx) >= lx):
+        raise CutError("a bond is longer than the box along x: the cut would cross it twice")
     # the bond crosses the line exactly when following it from i leaves [X, X + Lx)
-    end = x[i] + dx
+    end = x[net.bond_i] + dx
     crosses = (end < cut_x) | (end >= cut_x + lx)
     cut = np.flatnonzero(crosses)
     if len(cut) == 0:
-        raise CutError(f"the line x = {cut_x:g} crosses no contact: nothing to cut")
+        raise CutError(f"the line x = {cut_x:g} crosses no bond (no contact): nothing to cut")
     return CutSystem(
-        packing=packing,
+        network=net,
+        source=packing,
         cut_x=cut_x,
         x=x,
-        particles=packing.backbone,
+        particles=net.backbone,
         cut=cut,
         kept=np.flatnonzero(~crosses),
     )
+
+
+cut_network = cut_packing

@@ -400,9 +400,9 @@ def spectrum_dataset(
         "n_sliding": spec.n_sliding,
         "n_paired": spec.n_paired,
         "precision_floor": spec.precision_floor,
-        "packing_seed": int(cut.packing.attrs.get("seed", -1)),
-        "packing_protocol": str(cut.packing.attrs.get("protocol", "")),
-        "packing_convention": str(cut.packing.attrs.get("convention", "")),
+        "packing_seed": int(cut.network.attrs.get("seed", -1)),
+        "packing_protocol": str(cut.network.attrs.get("protocol", "")),
+        "packing_convention": str(cut.network.attrs.get("convention", "")),
     }
     attrs.update(spec.attrs)
     # strips-only parameters are NaN for the direct method, so every file has them

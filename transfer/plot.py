@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from packings.geometry import minimum_image
-
 from .analysis import ModeAnalysis
 from .fits import rank_labels
 
@@ -42,7 +40,7 @@ def _subplots(axes, n: int, figsize):
 def _positions(res: ModeAnalysis) -> np.ndarray:
     """Backbone positions with x unwrapped into the cut system's frame, shape (M, 2)."""
     cut = res.cut
-    pos = cut.packing.position[cut.particles].copy()
+    pos = cut.network.position[cut.particles].copy()
     pos[:, 0] = cut.x[cut.particles]
     return pos
 
@@ -61,16 +59,16 @@ def plot_cut_mode(res: ModeAnalysis, *, axes=None):
     """
     ax, bx = _subplots(axes, 2, (11, 4.5))
     cut = res.cut
-    p = cut.packing
+    net = cut.network
     pos = _positions(res)
     mode, a = _cut_contact_mode(res)
     u = mode.reshape(-1, 2)
-    scale = 0.8 * np.median(np.hypot(*p.box_length)) / (np.abs(u).max() * np.sqrt(len(u)))
+    scale = 0.8 * np.median(np.hypot(*net.box_length)) / (np.abs(u).max() * np.sqrt(len(u)))
     ax.quiver(*pos.T, *(u * scale).T, angles="xy", scale_units="xy", scale=1, width=0.002)
-    i, j = p.contact_i[a], p.contact_j[a]
-    d = minimum_image(p.position[j] - p.position[i], p.box_length)
+    i, j = net.bond_i[a], net.bond_j[a]
+    d = net.bond_vectors([a])[0]
     xi = cut.x[i]
-    ax.plot([xi, xi + d[0]], [p.position[i, 1], p.position[i, 1] + d[1]], "r-", lw=2)
+    ax.plot([xi, xi + d[0]], [net.position[i, 1], net.position[i, 1] + d[1]], "r-", lw=2)
     ax.set_aspect("equal")
     ax.set_title(f"free mode of cut contact ({i}, {j}); n_cut = {cut.n_cut}", fontsize=9)
     bx.semilogy(pos[:, 0], _amplitude(mode), ".", ms=3)
@@ -220,7 +218,7 @@ def plot_spectrum(cut, results: dict, *, modes: ModeAnalysis | None = None, ax=N
     from .analysis import analyze_modes
 
     if modes is None:
-        modes = analyze_modes(cut.packing, cut_x=cut.cut_x, spectrum=False)
+        modes = analyze_modes(cut.source, cut_x=cut.cut_x, spectrum=False)
     _require_basis(modes, "plot_spectrum")
     (ax,) = _subplots(ax, 1, (6.5, 4.8))
     W = cut.width

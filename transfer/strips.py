@@ -74,13 +74,12 @@ import gmpy2
 import numpy as np
 import scipy.linalg as la
 
-from packings import compatibility_matrix
 from packings.compatibility import dof_indices
 
 from .cut import CutSystem
 from .lyapunov import qr_positive
 from .spectrum import END_LAYER, QUOTIENTS, cs_rates, uniform_pair_basis
-from .zero_modes import ZeroModeError, _convention
+from .zero_modes import ZeroModeError, require_rigid
 
 __all__ = [
     "END_LAYER",
@@ -151,9 +150,8 @@ def longest_contact(cut: CutSystem) -> float:
     -------
     float
     """
-    p = cut.packing
-    i, j = p.contact_i[cut.kept], p.contact_j[cut.kept]
-    return float(np.max(np.abs(cut.x[j] - cut.x[i]))) if len(i) else 0.0
+    dx = cut.network.bond_vectors(cut.kept)[:, 0]
+    return float(np.max(np.abs(dx))) if len(dx) else 0.0
 
 
 def slice_strips(
@@ -220,7 +218,8 @@ def _null(M: np.ndarray, tol: float = RANK_TOL) -> np.ndarray:
     """Orthonormal basis of the null space of an O(1) matrix (absolute tolerance)."""
     if M.shape[0] == 0:
         return np.eye(M.shape[1])
-    _, s, Vt = la.svd(M, full_matrices=True)
+    # a tall M has its whole right basis in the thin SVD
+    _, s, Vt = la.svd(M, full_matrices=M.shape[0] < M.shape[1])
     return Vt[int(np.count_nonzero(s > tol)) :].T
 
 
@@ -235,16 +234,52 @@ class _Geometry:
     """Backbone positions along the depth and the cut system's contacts."""
 
     def __init__(self, cut: CutSystem):
-        p = cut.packing
+        net = cut.network
         self.cut = cut
         self.x = cut.x[cut.particles] - cut.cut_x
-        local = np.full(p.n_particles, -1)
+        local = np.full(net.n_nodes, -1)
         local[cut.particles] = np.arange(len(cut.particles))
-        self.ci = local[p.contact_i[cut.kept]]
-        self.cj = local[p.contact_j[cut.kept]]
+        self.ci = local[net.bond_i[cut.kept]]
+        self.cj = local[net.bond_j[cut.kept]]
 
     def particles(self, lo: float, hi: float) -> np.ndarray:
         return np.flatnonzero((self.x >= lo) & (self.x < hi))
+
+    def translation(self, a: np.ndarray, b: np.ndarray, step: float) -> np.ndarray | None:
+        """Positions in ``b`` of the particles of ``a`` moved by ``step`` along x
+        and by one common shift along y (periodic), or None when ``b`` is not
+        ``a`` so translated."""
+        if len(a) != len(b) or len(a) == 0:
+            return None
+        net = self.cut.network
+        ly = net.box_length[1]
+        y = net.position[self.cut.particles, 1]
+        xa, ya, xb, yb = self.x[a] + step, y[a], self.x[b], y[b]
+        # the common y shift, from the particle of b nearest the first of a in x
+        first = int(np.argmin(np.abs(xb - xa[0]) + 0 * yb))
+        near = np.flatnonzero(np.abs(xb - xa[0]) < 1e-9 * max(1.0, abs(xa[0])))
+        best = None
+        for c in near if len(near) else [first]:
+            dy = yb[c] - ya[0]
+            order_a = np.lexsort((np.mod(ya + dy, ly).round(9), xa.round(9)))
+            order_b = np.lexsort((np.mod(yb, ly).round(9), xb.round(9)))
+            da = xa[order_a] - xb[order_b]
+            db = np.mod(ya[order_a] + dy - yb[order_b] + ly / 2, ly) - ly / 2
+            if np.all(np.abs(da) < 1e-9 * max(1.0, float(np.abs(xb).max()))) and np.all(
+                np.abs(db) < 1e-9 * max(1.0, ly)
+            ):
+                best = np.empty(len(a), dtype=np.int64)
+                best[order_a] = order_b
+                break
+        return best
+
+    def gram(self, idx: np.ndarray):
+        """``C^T C`` of the sub-network on particles ``idx`` (row-order free), sparse."""
+        inside = np.zeros(len(self.x), dtype=bool)
+        inside[idx] = True
+        keep = inside[self.ci] & inside[self.cj]
+        C = self.cut.network.compatibility(self.cut.kept[keep], particles=self.cut.particles[idx])
+        return (C.T @ C).tocsr()
 
     def modes(self, idx: np.ndarray) -> np.ndarray:
         """Orthonormal zero modes (2 len(idx), r) of the sub-network on particles ``idx``."""
@@ -253,13 +288,8 @@ class _Geometry:
         keep = inside[self.ci] & inside[self.cj]
         if not keep.any():
             return np.eye(2 * len(idx))
-        p = self.cut.packing
-        C = compatibility_matrix(
-            p.position,
-            p.box_length,
-            self.cut.particles[self.ci[keep]],
-            self.cut.particles[self.cj[keep]],
-            particles=self.cut.particles[idx],
+        C = self.cut.network.compatibility(
+            self.cut.kept[keep], particles=self.cut.particles[idx]
         ).toarray()
         # singular values of C are O(1) (its rows are unit bond vectors) and a
         # strip's smallest non-zero one is far above roundoff
@@ -287,10 +317,29 @@ def strip_relation(cut: CutSystem, slicing: StripSlicing, k: int) -> tuple[np.nd
     return _strip_relation(_Geometry(cut), slicing, k)
 
 
-def _strip_relation(geo: _Geometry, slicing: StripSlicing, k: int):
+def _strip_relation(geo: _Geometry, slicing: StripSlicing, k: int, cache: dict | None = None):
     s, e = slicing.strips[k]
     idx = geo.particles(s, e)
-    N = geo.modes(idx)
+    N = None
+    if cache is not None and "idx" in cache:
+        # a periodic medium: strip k may be strip k - 1 translated by the step;
+        # then its zero modes are the same, reordered (checked on C^T C)
+        match = geo.translation(cache["idx"], idx, s - cache["s"])
+        if match is not None:
+            perm = dof_indices(match)[np.argsort(np.argsort(dof_indices(np.arange(len(idx)))))]
+            G = geo.gram(idx)
+            Gp = G[perm][:, perm]
+            if abs(Gp - cache["gram"]).max() < 1e-12:
+                N = np.empty_like(cache["N"])
+                N[perm] = cache["N"]
+    if N is None:
+        N = geo.modes(idx)
+        if cache is not None:
+            cache["gram"] = geo.gram(idx)
+    if cache is not None:
+        cache.update(idx=idx, s=s, N=N)
+        if "gram" not in cache or N is not cache.get("N"):
+            pass
     pos = np.full(len(geo.x), -1)
     pos[idx] = np.arange(len(idx))
     left = geo.particles(*slicing.layers[k])
@@ -336,6 +385,20 @@ class StripSpectrum:
         What the end relation was taken modulo: ``"translations"`` or ``"finite"``.
     layer_dims : list of int
         dim W_k on each layer.
+    local_kappa : ndarray, shape (K, n_regular)
+        Local rates: minus the log growth of each regular frame column through
+        strip k, divided by the strip step (1/length, the sign of ``kappa``).
+        Columns are ordered by their mean, descending. In a medium periodic
+        along the depth, away from the end layers, they converge to the rates
+        of the transfer operator's eigenvalues (for a lattice: the Bloch rates);
+        in a packing they fluctuate strip to strip about the spectrum.
+    periodic_kappa : ndarray, shape (K', r)
+        With ``periodic_depth=True``: the rates ``-ln|mu| / step`` of the
+        eigenvalues mu of each interior strip's transfer (values on its left
+        layer to values on its right layer, the right layer identified with the
+        left one by the translation along x), descending; exact per strip, with
+        no convergence of a product needed. Rows for strips whose layers are not
+        translates (or whose transfer is not square) are NaN. Empty otherwise.
     """
 
     kappa: np.ndarray
@@ -354,6 +417,8 @@ class StripSpectrum:
     digits: int
     quotient: str
     layer_dims: list = field(default_factory=list)
+    local_kappa: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    periodic_kappa: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
 
 
 def _admissible(geo, slicing, relations):
@@ -381,14 +446,70 @@ def _admissible(geo, slicing, relations):
     return W
 
 
-def _pairs(A, B, W0, W1):
-    """Strip pairs restricted to the global values, in W coordinates: X (r0, g), Y (r1, g)."""
+def _uniform_first(W0: np.ndarray) -> np.ndarray:
+    """W_0 re-based so that its first two columns are the uniform x and y motions.
+
+    The translations are global zero modes, so their values lie in W_0. With
+    them as coordinate axes, the mean of every L-value on the left layer is a
+    single coordinate, carried by the sweep to its own (absolute) precision
+    rather than as a cancellation among components of size |L|: the end
+    problem's quotient by the translations then needs no digit the sweep lost
+    (a mode with zero mean on the left face, all of a lattice's q != 0 modes,
+    would otherwise have its rate capped near ln(1/eps) / d).
+    """
+    if W0.shape[1] < 2:
+        return W0
+    U = uniform_pair_basis(W0.shape[0], 0)
+    # the uniform directions lie in W_0 to roundoff; their complement in W_0
+    rest = W0 @ _null(U.T @ W0)
+    if rest.shape[1] != W0.shape[1] - 2:
+        return W0
+    return np.hstack([U, rest - U @ (U.T @ rest)])
+
+
+def _pairs(A, B, W0, W1, V0=None, V1=None):
+    """Strip pairs restricted to the global values W, in V coordinates (default
+    W; a subspace of W to take the pairs modulo its complement): X (r0, g), Y (r1, g)."""
+    V0 = W0 if V0 is None else V0
+    V1 = W1 if V1 is None else V1
     M = np.vstack([A - W0 @ (W0.T @ A), B - W1 @ (W1.T @ B)])
     N = _null(M)
-    X, Y = W0.T @ (A @ N), W1.T @ (B @ N)
+    X, Y = V0.T @ (A @ N), V1.T @ (B @ N)
     # drop interior modes (zero on both layers) and orthonormalise the pairs
     P = _orth(np.vstack([X, Y]))
     return P[: X.shape[0]], P[X.shape[0] :]
+
+
+def _graded_right_solve(hat: np.ndarray, logs: np.ndarray, R: np.ndarray):
+    """``X = L R^-1`` for graded columns ``L_j = hat_j exp(logs_j)``, R upper triangular.
+
+    Column by column, each at its own scale: ``X_j = (L_j - sum_{i<j} X_i R_ij) / R_jj``
+    with every term taken relative to the largest of them, so that columns
+    whose scales differ by more than double's exponent range (depths of
+    hundreds of decay lengths) neither underflow nor lose digits.
+
+    Returns
+    -------
+    hat : ndarray, shape (r, n)
+        Unit columns of X.
+    logs : ndarray, shape (n,)
+        Their log norms.
+    """
+    n = R.shape[0]
+    out_hat = np.empty_like(hat)
+    out_log = np.empty(n)
+    with np.errstate(divide="ignore"):
+        logR = np.log(np.abs(R))
+    for j in range(n):
+        cand = logs[j]
+        if j:
+            cand = max(cand, float(np.max(out_log[:j] + logR[:j, j])))
+        w = np.exp(out_log[:j] - cand) * R[:j, j]
+        v = (hat[:, j] * np.exp(logs[j] - cand) - out_hat[:, :j] @ w) / R[j, j]
+        nv = float(np.linalg.norm(v))
+        out_hat[:, j] = v / nv if nv > 0 else v
+        out_log[j] = cand + np.log(nv) if nv > 0 else -np.inf
+    return out_hat, out_log
 
 
 def _graded_sum(hat: np.ndarray, log_scale: np.ndarray, coef: np.ndarray):
@@ -409,6 +530,7 @@ def strip_spectrum(
     end_layer: float = END_LAYER,
     quotient: str | tuple[str, ...] = "translations",
     extended_precision: bool | None = None,
+    periodic_depth: bool = False,
 ) -> StripSpectrum | dict[str, StripSpectrum]:
     """Decay spectrum of the cut system by the exact, stable strip product.
 
@@ -417,15 +539,23 @@ def strip_spectrum(
     cut : CutSystem
     strip_width, shared_layer, end_layer : float, optional
         See :func:`slice_strips`.
-    quotient : {"translations", "finite"} or tuple of them
+    quotient : {"translations", "finite", "layers"} or tuple of the first two
         Take the end relation modulo the translations of the whole (the
         toolkit's convention) or also modulo every mode that vanishes on a face
         (:mod:`transfer.spectrum`). A tuple returns a dict by quotient from one
-        sweep (the end problems are small; the sweep is the cost).
+        sweep (the end problems are small; the sweep is the cost). ``"layers"``
+        (alone: a sweep of its own) takes every layer modulo its own uniform
+        motion: well conditioned where the translation convention is not, for
+        modes with zero mean on a face (a lattice's), see docs/networks.md.
     extended_precision : bool, optional
         Solve the end problem with mpmath (default: when the scales span > 1e8
         or double precision cannot resolve the end relation). ``False`` forces
         double.
+    periodic_depth : bool
+        The network is periodic along the depth with the strip step as a period
+        (a lattice, strips a whole number of rows apart): identical strips share
+        one null-space computation, and every interior strip's transfer
+        eigenvalues give ``periodic_kappa``.
 
     Returns
     -------
@@ -439,17 +569,39 @@ def strip_spectrum(
         If the network is floppy before the cut (a strip relation then carries
         more modes than the cut system can have).
     """
+    # the sweep is thousands of small factorizations, which BLAS threads slow
+    # down (measured 2x slower with two OpenBLAS threads on two cores)
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _strip_spectrum(
+            cut,
+            strip_width=strip_width,
+            shared_layer=shared_layer,
+            end_layer=end_layer,
+            quotient=quotient,
+            extended_precision=extended_precision,
+            periodic_depth=periodic_depth,
+        )
+
+
+def _strip_spectrum(
+    cut, *, strip_width, shared_layer, end_layer, quotient, extended_precision, periodic_depth
+):
     for q in (quotient,) if isinstance(quotient, str) else quotient:
-        if q not in QUOTIENTS:
-            raise ValueError(f"unknown quotient {q!r}; choose from {QUOTIENTS}")
-    # a network floppy before the cut has too few contacts for either convention
-    _convention(cut.packing.n_contacts, 2 * cut.n_backbone)
+        if q not in (*QUOTIENTS, "layers"):
+            raise ValueError(f"unknown quotient {q!r}; choose from {(*QUOTIENTS, 'layers')}")
+    layers = quotient == "layers"
+    if not layers and "layers" in quotient:
+        raise ValueError("quotient 'layers' needs a sweep of its own: ask for it alone")
+    require_rigid(cut)
     slicing = slice_strips(
         cut, strip_width=strip_width, shared_layer=shared_layer, end_layer=end_layer
     )
     geo = _Geometry(cut)
     K = slicing.n_strips
-    relations = [_strip_relation(geo, slicing, k) for k in range(K)]
+    cache = {} if periodic_depth else None
+    relations = [_strip_relation(geo, slicing, k, cache) for k in range(K)]
     W = _admissible(geo, slicing, relations)
     n_max = cut.n_cut + 2  # free modes + translations of a rigid network after a cut
     if W[0].shape[1] > n_max or W[-1].shape[1] > n_max:
@@ -457,7 +609,13 @@ def strip_spectrum(
             f"the end layers carry {max(W[0].shape[1], W[-1].shape[1])} zero modes, more than "
             f"m + 2 = {n_max}: the network is floppy before the cut"
         )
-    r0 = W[0].shape[1]
+    W = [_uniform_first(w) for w in W]
+    # the sweep's coordinates: W_k itself, or (quotient "layers") its part
+    # orthogonal to the layer's uniform motions, each layer modulo its own
+    # translation (exact: the translations are in every strip's relation, so
+    # the quotient commutes with the composition)
+    V = [w[:, 2:] for w in W] if layers else W
+    r0 = V[0].shape[1]
     # frame columns: born first (zero L-values), then regular (graded L-values)
     frame = np.eye(r0)
     n_born_cols = 0
@@ -466,8 +624,12 @@ def strip_spectrum(
     growth: list[list[float]] = [[] for _ in range(r0)]  # per-strip log R_jj
     dead: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []  # graded terms of L-values
     n_born = n_dying = n_interior = 0
+    step = slicing.strip_width - slicing.shared_layer
+    periodic = []
     for k in range(K):
-        X, Y = _pairs(*relations[k], W[k], W[k + 1])
+        X, Y = _pairs(*relations[k], W[k], W[k + 1], V[k], V[k + 1])
+        if periodic_depth and 0 < k < K - 1:
+            periodic.append(_transfer_rates(geo, slicing, V, k, X, Y, step))
         z, *_ = la.lstsq(X, frame)
         images = Y @ z
         new_born = Y @ _null(X) if X.shape[1] else np.zeros((Y.shape[0], 0))
@@ -510,17 +672,20 @@ def strip_spectrum(
             # regular L-values divided on the right by the regular block of R
             # (a triangular solve: faster columns, with smaller L-values, are
             # subtracted from slower ones)
-            top = Llog[idx].max()
-            Lsub = Lhat[:, idx] * np.exp(Llog[idx] - top)
-            scaled = la.solve_triangular(Rrr, Lsub.T, trans="T", lower=False).T
-            nrm = np.linalg.norm(scaled, axis=0)
-            Lhat, Llog = scaled / nrm, top + np.log(nrm)
+            Lhat, Llog = _graded_right_solve(Lhat[:, idx], Llog[idx], Rrr)
             diag = np.log(np.diag(Rrr))
             growth = [growth[i] + [float(diag[c])] for c, i in enumerate(idx)]
         else:
             Lhat, Llog, growth = np.zeros((r0, 0)), np.zeros(0), []
         frame = Q
         n_born_cols = nb
+    if n_interior and not layers:
+        # a mode zero on two layers, thicker than any bond, is a zero mode of the
+        # uncut network too: floppiness the counts above could not see
+        raise ZeroModeError(
+            f"the uncut network is floppy: {n_interior} zero modes live between two "
+            "layers and touch neither face"
+        )
     sweep = dict(
         frame=frame,
         n_born_cols=n_born_cols,
@@ -530,9 +695,10 @@ def strip_spectrum(
         growth=growth,
         counts=(n_born, n_dying, n_interior),
         extended_precision=extended_precision,
+        periodic=periodic,
     )
     quotients = (quotient,) if isinstance(quotient, str) else tuple(quotient)
-    out = _end_problems(cut, slicing, W, quotients=quotients, **sweep)
+    out = _end_problems(cut, slicing, V, quotients=quotients, **sweep)
     return out[quotient] if isinstance(quotient, str) else out
 
 
@@ -550,6 +716,7 @@ def _end_problems(
     counts,
     quotients,
     extended_precision,
+    periodic,
 ):
     """Generalized singular values of the end relation, translations of the whole removed
     (and, for the ``"finite"`` quotient, the modes that vanish on a face), for each
@@ -576,6 +743,11 @@ def _end_problems(
     nl = WL.shape[0]  # rows of the end layers (two per particle)
     U = uniform_pair_basis(nl, WR.shape[0])
     UW = np.vstack([WL.T @ U[:nl], WR.T @ U[nl:]])
+    # quotient "layers": the coordinates are already modulo each layer's
+    # uniform motions, the relation holds no translation to remove
+    n_trans = 0 if quotients == ("layers",) else 2
+    if not n_trans:
+        UW = UW[:, :0]
     n_total = len(top)
     d = cut.depth - slicing.end_layer
     rl = WL.shape[1]
@@ -585,7 +757,7 @@ def _end_problems(
         cols_L = np.hstack([cols_L, np.zeros((rl, n_bc))])
         cols_R = np.hstack([reg, np.zeros((WR.shape[1], n_dead)), born])
         Y0 = np.vstack([cols_L * np.exp(logL - top), cols_R * np.exp(logR - top)])
-        n_sliding = _sliding(cols_L[:, n_reg : n_reg + n_dead], UW[:rl])
+        n_sliding = _sliding(cols_L[:, n_reg : n_reg + n_dead], UW[:rl]) if n_trans else 0
         for q in quotients:
             Y, removed, resolved = Y0, UW, True
             if q == "finite":
@@ -621,6 +793,11 @@ def _end_problems(
     g = np.array([np.mean(x) if len(x) else np.nan for x in growth])
     step = slicing.strip_width - slicing.shared_layer
     errs = np.array([_block_error(growth[i]) / step for i in np.argsort(g)])
+    local = (
+        -np.array([growth[i] for i in np.argsort(g)]).T / step
+        if len(growth) and all(len(x) == len(growth[0]) for x in growth)
+        else np.zeros((0, len(growth)))
+    )
     out = {}
     for q, (kappa, finite, digits) in results.items():
         kappa_t = np.sort(kappa[~finite])[::-1]
@@ -629,8 +806,8 @@ def _end_problems(
         out[q] = StripSpectrum(
             kappa=kappa_t,
             kappa_stderr=err,
-            n_free_modes=int(n_total - 2),
-            n_finite=int(n_total - 2 - n),
+            n_free_modes=int(n_total - n_trans),
+            n_finite=int(n_total - n_trans - n),
             n_vanishing_left=int(n_born - n_interior),
             n_vanishing_right=int(n_dying),
             n_sliding=int(n_sliding),
@@ -643,8 +820,40 @@ def _end_problems(
             digits=int(digits),
             quotient=q,
             layer_dims=[w.shape[1] for w in W],
+            local_kappa=local,
+            periodic_kappa=_stack_rows(periodic),
         )
     return out
+
+
+def _transfer_rates(geo, slicing, W, k, X, Y, step) -> np.ndarray:
+    """Rates of the eigenvalues of strip k's transfer W_k -> W_{k+1}, the right
+    layer identified with the left one by the translation ``step`` along x."""
+    r = W[k].shape[1]
+    nan = np.full(r, np.nan)
+    if X.shape != (r, r) or Y.shape != (W[k + 1].shape[1], r):
+        return nan
+    left = geo.particles(*slicing.layers[k])
+    right = geo.particles(*slicing.layers[k + 1])
+    match = geo.translation(left, right, step)
+    if match is None or W[k + 1].shape[1] != r:
+        return nan
+    # rows of W_{k+1} reordered to the left layer's particles
+    Wr = W[k + 1][dof_indices(match)]
+    # the admissible spaces of a periodic medium are translates of each other
+    if np.linalg.norm(Wr - W[k] @ (W[k].T @ Wr)) > 1e-6:
+        return nan
+    T = la.solve(X.T, Y.T).T  # Y X^-1: W_k coordinates -> W_{k+1} coordinates
+    mu = la.eigvals((W[k].T @ Wr) @ T)
+    with np.errstate(divide="ignore"):
+        return np.sort(-np.log(np.abs(mu)) / step)[::-1]
+
+
+def _stack_rows(rows: list[np.ndarray]) -> np.ndarray:
+    if not rows:
+        return np.zeros((0, 0))
+    n = max(len(x) for x in rows)
+    return np.array([np.pad(x, (0, n - len(x)), constant_values=np.nan) for x in rows])
 
 
 def _block_error(logs: list[float], block: int = BLOCK) -> float:
@@ -704,7 +913,7 @@ def _end_mp(Lhat, Llog, reg, dead, born, UW, top, spread, d, *, quotients):
         UWx = X.from_float(UW)
         # rigid slidings: uniform directions of the left layer that dying modes span
         n_sliding = 0
-        if n_dead:
+        if n_dead and UW.shape[1]:
             Qd, _, _ = X.householder_qr(Y[:rl, n_reg : n_reg + n_dead])
             uL = UWx[:rl]
             uL = uL / np.array([gmpy2.sqrt(np.dot(uL[:, c], uL[:, c])) for c in range(2)])
@@ -715,13 +924,16 @@ def _end_mp(Lhat, Llog, reg, dead, born, UW, top, spread, d, *, quotients):
         log_tiny = -(digits - 2) * np.log(10.0)
         results = {}
         for q in quotients:
-            removed, k = UWx, 2
+            removed, k = UWx, UWx.shape[1]
             if q == "finite":
                 removed = np.hstack([UWx, Y[:, n_reg:]])
                 k = 2 + n_dead + n_bc - n_sliding
             # the complement of what is removed, in the relation's coefficient space
-            Qc, _, _ = X.householder_qr(Qy.T @ removed, pivot=True, steps=k, full=True)
-            Q = Qy @ Qc[:, k:]
+            if k:
+                Qc, _, _ = X.householder_qr(Qy.T @ removed, pivot=True, steps=k, full=True)
+                Q = Qy @ Qc[:, k:]
+            else:
+                Q = Qy
             n_out = ncol - k
             log_c = _padded(X.log_singular_values(Q[:rl]), n_out)  # ascending
             log_s = _padded(X.log_singular_values(Q[rl:]), n_out)[::-1]  # descending

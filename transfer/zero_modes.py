@@ -37,7 +37,14 @@ from packings.rigidity import _square, condition_1norm, self_stress
 
 from .cut import CutSystem
 
-__all__ = ["DENSE_LIMIT", "ZeroModeError", "ZeroModes", "translations", "zero_modes"]
+__all__ = [
+    "DENSE_LIMIT",
+    "ZeroModeError",
+    "ZeroModes",
+    "require_rigid",
+    "translations",
+    "zero_modes",
+]
 
 # Dense SVDs are used up to this many degrees of freedom (seconds, not minutes).
 DENSE_LIMIT = 5000
@@ -113,6 +120,54 @@ def _convention(nc: int, m2: int) -> str:
         f"the uncut network has Nc = {nc} contacts on 2M = {m2} degrees of freedom: "
         "neither jammed (2M - 1) nor the paper convention (2M - 2)"
     )
+
+
+def require_rigid(cut: CutSystem) -> str:
+    """Refuse a network floppy beyond the two translations before the cut.
+
+    Fewer than 2M - 2 bonds is floppy by counting. At the two conventions'
+    counts one sparse LU decides (a singular square matrix is a floppy mode);
+    at any other count a dense SVD does, up to ``DENSE_LIMIT`` degrees of
+    freedom (above it the strip sweep refuses interior floppy modes itself).
+
+    Parameters
+    ----------
+    cut : CutSystem
+
+    Returns
+    -------
+    str
+        ``"jammed"``, ``"paper"`` or ``"general"``: the count.
+
+    Raises
+    ------
+    ZeroModeError
+        For a floppy network, with a one-line message.
+    """
+    nb, m2 = cut.network.n_bonds, 2 * cut.n_backbone
+    if nb < m2 - 2:
+        raise ZeroModeError(
+            f"the uncut network is floppy: Nc = {nb} bonds on 2M = {m2} degrees of freedom "
+            f"leave at least {m2 - 2 - nb} zero modes besides the two translations"
+        )
+    if nb in (m2 - 1, m2 - 2):
+        C = cut.compatibility(which="all")
+        try:
+            spla.splu(sp.csc_matrix(_square(C, 0 if nb == m2 - 1 else None)))
+        except RuntimeError:
+            raise ZeroModeError(
+                f"the uncut network is floppy: its square compatibility matrix (Nc = {nb}, "
+                f"2M = {m2}) is singular"
+            ) from None
+        return "jammed" if nb == m2 - 1 else "paper"
+    if m2 <= DENSE_LIMIT:
+        from packings.network import NetworkError, check_rigid
+
+        try:
+            check_rigid(cut.network, dense_limit=DENSE_LIMIT)
+        except NetworkError as exc:
+            raise ZeroModeError(str(exc)) from None
+    return "general"
 
 
 def _sparse(cut: CutSystem) -> ZeroModes:
@@ -198,11 +253,24 @@ def zero_modes(cut: CutSystem, *, method: str = "sparse") -> ZeroModes:
     Raises
     ------
     ZeroModeError
-        If the uncut network is floppy or has neither convention's count, or if
-        the number of modes found differs from the count.
+        If the uncut network is floppy, or if the number of modes found differs
+        from the count. A network with neither convention's count (a lattice)
+        takes the dense path whatever ``method`` says (up to ``DENSE_LIMIT``).
     """
     if method not in ("sparse", "dense"):
         raise ValueError(f"unknown method {method!r}; use 'sparse' or 'dense'")
+    nc, m2 = cut.network.n_bonds, 2 * cut.n_backbone
+    if nc not in (m2 - 1, m2 - 2):
+        # a general network (a lattice, a diluted network): no square matrix to
+        # factor, so the count is checked and the dense path taken
+        require_rigid(cut)
+        if m2 > DENSE_LIMIT:
+            raise ZeroModeError(
+                f"the network has Nc = {nc} bonds on 2M = {m2} degrees of freedom (neither "
+                "jammed nor the paper convention): its free modes need a dense SVD, above "
+                f"DENSE_LIMIT = {DENSE_LIMIT}; use the strip product (transfer.strip_spectrum)"
+            )
+        method = "dense"
     modes = _sparse(cut) if method == "sparse" else _dense(cut)
     if modes.n_modes != modes.expected:
         raise ZeroModeError(

@@ -99,9 +99,9 @@ def run_modes(packing, *, out: Path, cut_x, method: str, plot_dir, call: str):
 
 
 def _cmd_modes(args) -> int:
-    from packings import read_packing
+    from packings import read_packing_or_network
 
-    packing = read_packing(args.file)
+    packing = read_packing_or_network(args.file)
     summary, _ = run_modes(
         packing,
         out=Path(args.out),
@@ -111,6 +111,43 @@ def _cmd_modes(args) -> int:
         call=_call(),
     )
     print(f"wrote {args.out}: {summary}")
+    return 0
+
+
+def _cmd_import(args) -> int:
+    from packings import import_packing, write_packing
+
+    box = None if args.box is None else (args.box if len(args.box) == 2 else args.box[0])
+    res = import_packing(
+        args.file,
+        format=args.format,
+        box=box,
+        gap_tol=args.gap_tol,
+        overlap_tol=args.overlap_tol,
+        frame=args.frame,
+        convention=args.convention,
+        call=_call(),
+    )
+    write_packing(res.packing, args.out)
+    print(f"wrote {args.out}: {res.summary()}")
+    return 0
+
+
+def _cmd_lattice(args) -> int:
+    from packings import kagome_cell, kagome_lattice, network_counts, write_network
+
+    cell = kagome_cell(*args.kagome)
+    net = kagome_lattice(
+        cell, width=args.width, rows=args.rows, disorder=args.disorder, rng=args.seed
+    )
+    net.attrs.update(seed=args.seed, call=_call())
+    write_network(net, args.out)
+    c = network_counts(net)
+    extra = "" if c.n_floppy is None else f", floppy {c.n_floppy}, self-stress {c.n_self_stress}"
+    print(
+        f"wrote {args.out}: kagome {cell.params} {args.width} cells x {args.rows} rows, "
+        f"{net.n_nodes} nodes, {net.n_bonds} bonds (2M - B = {c.maxwell}{extra})"
+    )
     return 0
 
 
@@ -159,17 +196,17 @@ def save_spectrum_figures(cut, results: dict, out_dir, *, modes=None) -> list[Pa
 
     out = Path(out_dir)
     if modes is None:
-        modes = analyze_modes(cut.packing, cut_x=cut.cut_x, spectrum=False)
+        modes = analyze_modes(cut.source, cut_x=cut.cut_x, spectrum=False)
     fig = save_figure(plot_spectrum(cut, results, modes=modes), out / "fig_spectrum.png", dpi=130)
     table = write_text(out / "spectrum_table.csv", spectrum_table(cut, results, modes=modes))
     return [fig, table]
 
 
 def _cmd_spectrum(args) -> int:
-    from packings import read_packing, write_dataset
+    from packings import read_packing_or_network, write_dataset
     from transfer import cut_packing, direct_decay_rates, spectrum_dataset, strip_decay_rates
 
-    packing = read_packing(args.file)
+    packing = read_packing_or_network(args.file)
     cut = cut_packing(packing, cut_x=args.cut_x)
     W = cut.width
     results = {}
@@ -324,7 +361,7 @@ def build_parser() -> argparse.ArgumentParser:
     i.set_defaults(func=_cmd_inspect)
 
     md = sub.add_parser("modes", help="free modes of the cut packing (direct method)")
-    md.add_argument("file", help="a packing file")
+    md.add_argument("file", help="a packing file or a network file")
     md.add_argument("--out", required=True, help="the modes file to write (netCDF-4)")
     md.add_argument(
         "--cut-x", type=float, default=None, help="the cut line x (largest radii; default 0)"
@@ -341,7 +378,7 @@ def build_parser() -> argparse.ArgumentParser:
     md.set_defaults(func=_cmd_modes)
 
     sp = sub.add_parser("spectrum", help="decay exponents by the strip product or directly")
-    sp.add_argument("file", help="a packing file")
+    sp.add_argument("file", help="a packing file or a network file")
     sp.add_argument(
         "--method",
         choices=("strips", "direct", "both"),
@@ -374,10 +411,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sp.add_argument(
         "--quotient",
-        choices=("translations", "finite"),
+        choices=("translations", "finite", "layers"),
         default="translations",
-        help="remove the translations of the whole from the end relation (default), or "
-        "also every mode that vanishes on a face",
+        help="remove the translations of the whole from the end relation (default), "
+        "also every mode that vanishes on a face, or (strips only) take each end layer "
+        "modulo its own uniform motion (well conditioned for zero-mean modes: lattices)",
     )
     sp.add_argument(
         "--figures",
@@ -412,6 +450,66 @@ def build_parser() -> argparse.ArgumentParser:
         "--reference", nargs="*", default=[], help="reference CSV files to overlay (see README)"
     )
     th.set_defaults(func=_cmd_theory)
+
+    im = sub.add_parser("import", help="a packing made by another code, as a packing file")
+    im.add_argument("file", help="CSV/text, .npy/.npz, extended XYZ, GSD or LAMMPS data/dump file")
+    im.add_argument("--out", required=True, help="the packing file to write (netCDF-4)")
+    im.add_argument(
+        "--format",
+        choices=("csv", "npy", "npz", "xyz", "gsd", "lammps-data", "lammps-dump"),
+        default=None,
+        help="file format (default: from the suffix)",
+    )
+    im.add_argument(
+        "--box",
+        type=float,
+        nargs="+",
+        default=None,
+        metavar="L",
+        help="periodic box Lx [Ly] in the file's units, for files that hold none",
+    )
+    im.add_argument(
+        "--gap-tol",
+        type=float,
+        default=None,
+        help="pairs with |gap| at most this are contacts (largest radii; default: the "
+        "widest jump in the gaps, which must span a factor 100)",
+    )
+    im.add_argument(
+        "--overlap-tol",
+        type=float,
+        default=1e-8,
+        help="largest overlap accepted (largest radii; default 1e-8)",
+    )
+    im.add_argument("--frame", type=int, default=-1, help="trajectory frame (default: the last)")
+    im.add_argument(
+        "--convention",
+        choices=CONVENTIONS,
+        default=None,
+        help="the contact count wanted (default: whatever the file's count is)",
+    )
+    im.set_defaults(func=_cmd_import)
+
+    la = sub.add_parser("lattice", help="a deformed kagome lattice, as a network file")
+    la.add_argument(
+        "--kagome",
+        type=float,
+        nargs=4,
+        default=[0.1, 0.1, 0.1, 0.0],
+        metavar=("X1", "X2", "X3", "Z"),
+        help="Kane & Lubensky's parameters (default: the twisted kagome 0.1 0.1 0.1 0)",
+    )
+    la.add_argument("--width", type=int, required=True, help="cells along the periodic width")
+    la.add_argument("--rows", type=int, required=True, help="rows along the depth (even)")
+    la.add_argument(
+        "--disorder",
+        type=float,
+        default=0.0,
+        help="standard deviation of random node displacements (cells; default 0)",
+    )
+    la.add_argument("--seed", type=int, default=0, help="random seed of the displacements")
+    la.add_argument("--out", required=True, help="the network file to write (netCDF-4)")
+    la.set_defaults(func=_cmd_lattice)
 
     dg = sub.add_parser("diagnose", help="the uncut packing's checks against the literature")
     dg.add_argument("file", help="a packing file")
@@ -466,12 +564,14 @@ def _expected_errors() -> tuple[type[BaseException], ...]:
         ContactDetectionError,
         LPError,
         MaxwellCountError,
+        NetworkError,
         PackingFileError,
         SingularNetworkError,
     )
 
     return (
         PackingFileError,
+        NetworkError,
         MaxwellCountError,
         LPError,
         ContactDetectionError,

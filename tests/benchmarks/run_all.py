@@ -34,6 +34,7 @@ BENCHMARKS = {
     "modes": (["bench_modes.py"], "the direct method against N, sparse against dense"),
     "diagnose": (["bench_diagnose.py"], "the literature checks against N"),
     "strips": (["bench_strips.py"], "the strip product against depth, time against error"),
+    "lattice": (["bench_lattice.py"], "the strip product on a twisted kagome against Bloch"),
     "theory": (["bench_theory.py"], "the projection function against mpmath"),
     "study": (["bench_study.py"], "the paper study on dask.distributed"),
 }
