@@ -154,6 +154,29 @@ def read_dataset(path: str | os.PathLike):
         return xr.Dataset(data, coords=coords, attrs=attrs_of(f))
 
 
+def read_file_dataset(path: str | os.PathLike, error: type[Exception]):
+    """:func:`read_dataset`, with one-line ``error``s for a missing or non-netCDF file.
+
+    Parameters
+    ----------
+    path : path-like
+    error : exception class
+        Raised (with the path in its message) when the file does not exist or
+        is not netCDF-4.
+
+    Returns
+    -------
+    xarray.Dataset
+    """
+    path = Path(path)
+    if not path.exists():
+        raise error(f"{path}: no such file")
+    try:
+        return read_dataset(path)
+    except Exception as exc:
+        raise error(f"{path}: not a netCDF-4 file ({type(exc).__name__})") from exc
+
+
 def write_text(path: str | os.PathLike, text: str) -> Path:
     """Write a text file atomically (a trailing newline is added if missing).
 

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .files import read_dataset, write_dataset
+from .files import read_file_dataset, write_dataset
 
 __all__ = [
     "Network",
@@ -460,13 +460,7 @@ def read_network(path: str | os.PathLike) -> Network:
     NetworkError
         With a one-line message naming the problem.
     """
-    path = Path(path)
-    if not path.exists():
-        raise NetworkError(f"{path}: no such file")
-    try:
-        ds = read_dataset(path)
-    except Exception as exc:
-        raise NetworkError(f"{path}: not a netCDF-4 file ({type(exc).__name__})") from exc
+    ds = read_file_dataset(path, NetworkError)
     return Network.from_dataset(ds, source=str(path))
 
 
@@ -488,13 +482,7 @@ def read_packing_or_network(path: str | os.PathLike):
     """
     from .packing import Packing, PackingFileError
 
-    path = Path(path)
-    if not path.exists():
-        raise PackingFileError(f"{path}: no such file")
-    try:
-        ds = read_dataset(path)
-    except Exception as exc:
-        raise PackingFileError(f"{path}: not a netCDF-4 file ({type(exc).__name__})") from exc
+    ds = read_file_dataset(path, PackingFileError)
     if "bond_i" in ds:
         return Network.from_dataset(ds, source=str(path))
     return Packing.from_dataset(ds, source=str(path))

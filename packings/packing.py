@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .files import read_dataset, write_dataset
+from .files import read_file_dataset, write_dataset
 from .geometry import near_pairs, packing_fraction, pair_geometry
 
 __all__ = ["Packing", "PackingFileError", "read_packing", "write_dataset", "write_packing"]
@@ -219,11 +219,5 @@ def read_packing(path: str | os.PathLike) -> Packing:
     PackingFileError
         With a one-line message naming the problem.
     """
-    path = Path(path)
-    if not path.exists():
-        raise PackingFileError(f"{path}: no such file")
-    try:
-        ds = read_dataset(path)
-    except Exception as exc:
-        raise PackingFileError(f"{path}: not a netCDF-4 file ({type(exc).__name__})") from exc
+    ds = read_file_dataset(path, PackingFileError)
     return Packing.from_dataset(ds, source=str(path))

@@ -250,3 +250,56 @@ def test_study_plot_writes_every_figure(serial, tmp_path):
         assert (tmp_path / "figs" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     table = (tmp_path / "figs" / "chi_table.md").read_text()
     assert table.startswith("| W | depth | N | fit |")
+
+
+KAGOME = """
+[grid]
+width = [4, 6]
+depth = [12]
+seeds = 2
+protocol = "kagome"
+
+[lattice]
+disorder = 0.01
+
+[analyses]
+basis = true
+direct_spectrum = true
+strips = true
+comparison = true
+"""
+
+
+def test_lattice_study_runs_every_estimator(tmp_path):
+    """A kagome study: W in cells, D in rows; strips and direct agree on every
+    realisation (to the direct method's rounding, ~1e-12 at this depth) and the
+    counts are the lattice's 2W - 2 free modes."""
+    spec = parse_spec(KAGOME)
+    assert spec.lattice == (0.1, 0.1, 0.1, 0.0, 0.01)
+    assert [spec.n_particles(w, 12) for w in spec.width] == [144, 216]
+    summary = run_study(spec, tmp_path / "k.zarr", workers=0)
+    assert summary.n_failed == 0
+    ds = open_study(tmp_path / "k.zarr")
+    W = ds["width"].values[:, None, None]
+    np.testing.assert_array_equal(ds["n_free_modes"].values, np.broadcast_to(2 * W - 2, (2, 1, 2)))
+    np.testing.assert_array_equal(ds["n_compared"].values[..., 0], ds["n_free_modes"].values)
+    assert np.all(ds["max_difference"].values[..., 0] < 1e-9)
+    assert np.all(np.isnan(ds["packing_fraction"].values))
+    # realisations differ (the disorder is seeded per realisation)
+    k = ds["chi"].sel(estimator="fit").values
+    assert np.all(k[..., 0] != k[..., 1])
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (("depth = [12]", "depth = [13]"), "even integer"),
+        (("width = [4, 6]", "width = [4.5]"), "counts cells"),
+        (("disorder = 0.01", "disorder = 0.5"), "lattice.disorder must be in"),
+        (("disorder = 0.01", "twist = 1"), "unknown key 'lattice.twist'"),
+        (('protocol = "kagome"', 'protocol = "slp"\nconvention = "jammed"'), "needs grid.protocol"),
+    ],
+)
+def test_bad_lattice_spec(edit, message):
+    with pytest.raises(SpecError, match=message):
+        parse_spec(KAGOME.replace(*edit))

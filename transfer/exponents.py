@@ -228,6 +228,7 @@ def decay_spectra(
     methods: tuple[str, ...] = METHODS,
     quotients: tuple[str, ...] = QUOTIENTS,
     end_layer: float = END_LAYER,
+    shared_layer: float | None = None,
     zero: ZeroModes | None = None,
 ) -> dict[tuple[str, str], DecaySpectrum]:
     """Every requested spectrum of one cut, each costly step done once.
@@ -242,6 +243,8 @@ def decay_spectra(
     quotients : tuple of {"translations", "finite"}
     end_layer : float
         End-layer thickness b.
+    shared_layer : float, optional
+        Shared-layer thickness t of the strips (default: the longest bond + 1).
     zero : ZeroModes, optional
         This cut's free modes, if already computed (direct method).
 
@@ -251,7 +254,10 @@ def decay_spectra(
     """
     out = {}
     if "strips" in methods:
-        for q, s in strip_spectrum(cut, end_layer=end_layer, quotient=quotients).items():
+        spectra = strip_spectrum(
+            cut, end_layer=end_layer, shared_layer=shared_layer, quotient=quotients
+        )
+        for q, s in spectra.items():
             out["strips", q] = _from_strips(s)
     if "direct" in methods:
         zero = zero if zero is not None else zero_modes(cut)

@@ -164,6 +164,7 @@ def study_tasks(spec: StudySpec, *, cache: str | Path, call: str = "") -> list[T
                         analyses=analyses,
                         cache=str(cache),
                         call=call,
+                        lattice=spec.lattice,
                     )
                 )
     return tasks

@@ -188,9 +188,11 @@ def fit_midline_a(ds):
         return float(np.sum((_midline_model(m, r, a) - y) ** 2))
 
     # the theory is evaluated for a D / W <= 10 (theory.projection_function)
-    a = float(minimize_scalar(sse, bounds=(0.02, 10.0 / r.max()), method="bounded").x)
-    h = 1e-5 * a
-    J = (_midline_model(m, r, a + h) - _midline_model(m, r, a - h)) / (2 * h)
+    upper = 10.0 / r.max()
+    a = float(minimize_scalar(sse, bounds=(0.02, upper), method="bounded").x)
+    # a central difference, kept inside the theory's range when a sits at its bound
+    hi, lo = min(a * (1 + 1e-5), upper), a * (1 - 1e-5)
+    J = (_midline_model(m, r, hi) - _midline_model(m, r, lo)) / (hi - lo)
     s2 = sse(a) / (len(y) - 1)
     return a, float(np.sqrt(s2 / np.sum(J**2))), len(y)
 

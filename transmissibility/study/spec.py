@@ -18,6 +18,14 @@ A spec has a ``[grid]`` table and an ``[analyses]`` table, and an optional
     strips = false            # the strip product
     comparison = false        # strips against direct, per realisation (needs both)
 
+A lattice study (``protocol = "kagome"``) takes W in cells and D in rows (even
+integers), needs no ``convention``, and reads Kane & Lubensky's parameters and
+the disorder of the node positions from an optional ``[lattice]`` table::
+
+    [lattice]
+    x1 = 0.1                  # x1, x2, x3, z: default the twisted kagome 0.1 0.1 0.1 0
+    disorder = 0.02           # random node displacements (cells); seeds then differ
+
 N follows from the packing fraction: ``N = round(phi_J W D / (pi <a^2>))`` with
 ``phi_J = 0.842`` and ``<a^2> = 7/12`` for radii uniform in [0.5, 1]. Every
 problem (an unknown key, a negative width, no seeds, an analysis whose input is
@@ -66,7 +74,11 @@ _KEYS = {
     "study": {"name", "description"},
     "grid": {"width", "depth", "aspect", "seeds", "protocol", "convention", "cut_x"},
     "analyses": set(ANALYSES),
+    "lattice": {"x1", "x2", "x3", "z", "disorder"},
 }
+# the lattice "protocol": networks built, not jammed
+LATTICE = "kagome"
+_LATTICE_DEFAULTS = {"x1": 0.1, "x2": 0.1, "x3": 0.1, "z": 0.0, "disorder": 0.0}
 SHIPPED_SPECS = (
     "paper",
     "paper_convention",
@@ -75,6 +87,7 @@ SHIPPED_SPECS = (
     "protocol_paper",
     "protocol_slp",
     "small",
+    "kagome",
 )
 
 
@@ -108,6 +121,8 @@ class StudySpec:
         Every analysis of :data:`ANALYSES`, switched on or off.
     text : str
         The spec as written (kept in the store's attributes).
+    lattice : tuple of float or None
+        ``(x1, x2, x3, z, disorder)`` of a kagome study, else None.
     """
 
     name: str
@@ -121,6 +136,7 @@ class StudySpec:
     cut_x: float | None
     analyses: dict = field(default_factory=dict)
     text: str = ""
+    lattice: tuple | None = None
 
     def box(self, width: float, depth: float) -> tuple[float, float]:
         """(W, D) of a grid point (``depth`` is D or D / W as the spec gives it).
@@ -135,7 +151,7 @@ class StudySpec:
         Returns
         -------
         (float, float)
-            The box (W, D) in largest radii.
+            The box (W, D) in largest radii (for a lattice: W cells, D rows).
         """
         return width, depth * width if self.depth_kind == "aspect" else depth
 
@@ -152,8 +168,10 @@ class StudySpec:
         Returns
         -------
         int
-            Disks in the box (:func:`n_particles`).
+            Disks in the box (:func:`n_particles`; for a lattice, 3 nodes per cell).
         """
+        if self.lattice is not None:
+            return 3 * round(width) * round(self.box(width, depth)[1])
         return n_particles(*self.box(width, depth))
 
     @property
@@ -259,7 +277,10 @@ def parse_spec(text: str, *, source: str = "spec") -> StudySpec:
         if table not in raw:
             _fail(source, f"missing table [{table}]")
     grid, analyses, study = raw["grid"], raw["analyses"], raw.get("study", {})
-    for key in ("width", "seeds", "protocol", "convention"):
+    lattice_study = grid.get("protocol") == LATTICE
+    if "lattice" in raw and not lattice_study:
+        _fail(source, f"a [lattice] table needs grid.protocol = {LATTICE!r}")
+    for key in ("width", "seeds", "protocol") + (() if lattice_study else ("convention",)):
         if key not in grid:
             _fail(source, f"missing key 'grid.{key}'")
     if ("depth" in grid) == ("aspect" in grid):
@@ -268,10 +289,16 @@ def parse_spec(text: str, *, source: str = "spec") -> StudySpec:
     width = _numbers(source, "width", grid["width"])
     depth = _numbers(source, depth_kind, grid[depth_kind])
     seeds = _seeds(source, grid["seeds"])
-    protocol, convention = grid["protocol"], grid["convention"]
-    if protocol not in PROTOCOLS:
-        _fail(source, f"grid.protocol {protocol!r} is not one of {', '.join(PROTOCOLS)}")
-    if convention not in CONVENTIONS:
+    protocol, convention = grid["protocol"], grid.get("convention", "general")
+    lattice = None
+    if lattice_study:
+        lattice = _lattice(source, raw.get("lattice", {}), width, depth, depth_kind)
+    elif protocol not in PROTOCOLS:
+        _fail(
+            source,
+            f"grid.protocol {protocol!r} is not one of {', '.join((*PROTOCOLS, LATTICE))}",
+        )
+    elif convention not in CONVENTIONS:
         _fail(source, f"grid.convention {convention!r} is not one of {', '.join(CONVENTIONS)}")
     cut_x = grid.get("cut_x")
     if cut_x is not None and (
@@ -305,7 +332,10 @@ def parse_spec(text: str, *, source: str = "spec") -> StudySpec:
         cut_x=None if cut_x is None else float(cut_x),
         analyses=flags,
         text=text,
+        lattice=lattice,
     )
+    if lattice is not None:
+        return spec
     for w in spec.width:
         for d in spec.depth:
             W, D = spec.box(w, d)
@@ -318,6 +348,26 @@ def parse_spec(text: str, *, source: str = "spec") -> StudySpec:
             if spec.n_particles(w, d) < _MIN_N:
                 _fail(source, f"a {W:g} x {D:g} box holds fewer than {_MIN_N} disks")
     return spec
+
+
+def _lattice(source, table: dict, width, depth, depth_kind) -> tuple[float, ...]:
+    """``(x1, x2, x3, z, disorder)`` of a kagome study, its grid checked."""
+    if depth_kind != "depth":
+        _fail(source, "a lattice study gives grid.depth in rows, not grid.aspect")
+    for w in width:
+        if w != round(w) or w < 1:
+            _fail(source, f"grid.width of a lattice counts cells: a positive integer, got {w:g}")
+    for d in depth:
+        if d != round(d) or d < 4 or round(d) % 2:
+            _fail(source, f"grid.depth of a lattice counts rows: an even integer >= 4, got {d:g}")
+    values = dict(_LATTICE_DEFAULTS)
+    for key, value in table.items():
+        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+            _fail(source, f"lattice.{key} must be a finite number, got {value!r}")
+        values[key] = float(value)
+    if not 0 <= values["disorder"] < 0.1:
+        _fail(source, f"lattice.disorder must be in [0, 0.1) cells, got {values['disorder']:g}")
+    return tuple(values[k] for k in ("x1", "x2", "x3", "z", "disorder"))
 
 
 def load_spec(spec: str | Path) -> StudySpec:

@@ -70,6 +70,8 @@ class Task:
         Directory of cached packing files.
     call : str
         Provenance of generated packings.
+    lattice : tuple of float or None
+        ``(x1, x2, x3, z, disorder)`` of a kagome study (width in cells, depth in rows).
     """
 
     index: tuple[int, int, int]
@@ -84,6 +86,7 @@ class Task:
     analyses: tuple[str, ...]
     cache: str
     call: str = ""
+    lattice: tuple | None = None
 
     @property
     def aspect(self) -> float:
@@ -142,6 +145,9 @@ def cached_packing(task: Task):
         write_packing,
     )
 
+    if task.lattice is not None:
+        return _lattice_network(task), 0.0, False
+
     cache = Path(task.cache)
     seed = packing_seed(task.seed, task.n, task.aspect)
     derive = task.convention == "paper" and task.protocol != "paper"
@@ -170,6 +176,23 @@ def cached_packing(task: Task):
     if derive:
         packing = to_paper_convention(packing)
     return packing, (0.0 if cached else time.perf_counter() - t0), cached
+
+
+def _lattice_network(task: Task):
+    """The kagome network of a lattice task (built in milliseconds: never cached)."""
+    from packings import kagome_cell, kagome_lattice
+
+    x1, x2, x3, z, disorder = task.lattice
+    seed = packing_seed(task.seed, task.n, task.aspect)
+    net = kagome_lattice(
+        kagome_cell(x1, x2, x3, z),
+        width=round(task.box[0]),
+        rows=round(task.box[1]),
+        disorder=disorder,
+        rng=seed,
+    )
+    net.attrs.update(seed=seed, protocol="kagome", call=task.call)
+    return net
 
 
 def _chi(values: dict, name: str, fit, n_points: int | None = None) -> None:
@@ -245,7 +268,13 @@ def _analyse(task: Task, packing, values: dict) -> None:
         _put(values, "profile_x", prof.x)
     methods = tuple(m for m in METHODS if {"direct": "direct_spectrum"}.get(m, m) in todo)
     if methods:
-        spectra = decay_spectra(cut, methods=methods, quotients=QUOTIENTS, zero=zero)
+        layers = {}
+        if task.lattice is not None:
+            # a lattice's rows are sqrt 3/2 apart and its bonds shorter than 0.53:
+            # end and shared layers of one row (the packings' 3 and 4 would not fit)
+            h = float(packing.attrs["row_spacing"])
+            layers = dict(end_layer=h, shared_layer=h)
+        spectra = decay_spectra(cut, methods=methods, quotients=QUOTIENTS, zero=zero, **layers)
         for (method, quotient), spec in spectra.items():
             i, j = METHODS.index(method), QUOTIENTS.index(quotient)
             _put_row(values, "spectrum_kappa", (i, j), spec.kappa)
@@ -319,11 +348,12 @@ def run_task(task: Task, template: dict) -> dict:
         try:
             packing, seconds, cached = cached_packing(task)
             values["packing_seed"] = int(packing.attrs.get("seed", -1))
-            values["n_particles"] = packing.n_particles
+            lattice = task.lattice is not None
+            values["n_particles"] = packing.n_nodes if lattice else packing.n_particles
             values["n_backbone"] = packing.n_backbone
-            values["n_contacts"] = packing.n_contacts
+            values["n_contacts"] = packing.n_bonds if lattice else packing.n_contacts
             values["n_lp"] = int(packing.attrs.get("n_lp", -1))
-            values["packing_fraction"] = packing.packing_fraction
+            values["packing_fraction"] = np.nan if lattice else packing.packing_fraction
             values["box_width"] = float(packing.box_length[1])
             values["box_depth"] = float(packing.box_length[0])
             values["packing_cached"] = int(cached)
