@@ -153,3 +153,26 @@ def test_bad_lattice_parameters():
         kagome_cell(np.nan, 0.1, 0.1)
     with pytest.raises(ValueError, match="disorder"):
         kagome_lattice(TWISTED, width=4, rows=6, disorder=0.5)
+
+
+def test_imported_packing_strips_equal_direct(tmp_path):
+    """A packing written as plain text by numpy and imported back: its network is
+    the original's, and the two spectra agree as for the toolkit's own packings
+    (to the direct method's rounding bound)."""
+    from packings import import_packing
+    from transfer import direct_decay_rates, strip_decay_rates
+
+    p = generate_packing(n=128, rng=2, call="pytest")
+    path = tmp_path / "p.csv"
+    header = f"box: {float(p.box_length[0])!r} {float(p.box_length[1])!r}\nx,y,radius"
+    np.savetxt(
+        path, np.column_stack([p.position, p.radius]), fmt="%.17g", delimiter=",", header=header
+    )
+    q = import_packing(path).packing
+    assert q.attrs["convention"] == "jammed" and q.n_contacts == p.n_contacts
+    cut = cut_packing(q)
+    strips, direct = strip_decay_rates(cut), direct_decay_rates(cut)
+    assert strips.n_free_modes == direct.n_free_modes == cut.n_cut - 1
+    assert strips.n_transmitting == direct.n_transmitting
+    bound = np.maximum(direct.kappa_rounding, 1e-12)
+    assert np.all(np.abs(strips.kappa - direct.kappa) <= bound)

@@ -199,7 +199,7 @@ def slice_strips(
         raise StripError(f"strip width {w:g} must exceed shared layer + end layer = {t + b:g}")
     K = max(1, round((D - t) / (w - t)))
     step = (D - t) / K
-    if step < b:
+    if step < b * (1 - 1e-12):  # roundoff of (D - t) / K when the step is exactly b
         raise StripError(f"strips of {step + t:.3f} leave no room for end layers of {b:g}")
     s = step * np.arange(K)
     e = s + step + t

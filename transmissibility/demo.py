@@ -29,6 +29,38 @@ def _demo_theory(res, out: Path) -> str:
     return cmp_.summary()
 
 
+def _demo_lattice(out: Path, call: str) -> str:
+    """A twisted-kagome strip: its strip spectrum against the exact Bloch rates."""
+    import numpy as np
+
+    from packings import TWISTED, kagome_lattice, write_network
+    from theory import edge_mode_rates
+    from transfer import cut_packing, strip_spectrum
+
+    width, rows = 8, 40
+    net = kagome_lattice(TWISTED, width=width, rows=rows)
+    net.attrs["call"] = call
+    write_network(net, out / "kagome.nc")
+    h = float(net.attrs["row_spacing"])
+    spec = strip_spectrum(
+        cut_packing(net),
+        strip_width=2 * h,
+        shared_layer=h,
+        end_layer=h,
+        quotient="layers",
+        periodic_depth=True,
+    )
+    exact = np.sort(edge_mode_rates(TWISTED, width).kappa.ravel())[::-1]
+    exact = exact[np.abs(exact) > 1e-6]  # q = 0: the translations
+    local = float(np.max(np.abs(spec.periodic_kappa - exact) / np.abs(exact)))
+    finite = float(np.max(np.abs(spec.kappa - exact)))
+    return (
+        f"twisted kagome {width} x {rows}: {spec.n_free_modes} free modes; per-strip rates "
+        f"equal the Bloch rates to {local:.1e} (relative), the finite-depth exponents to "
+        f"{finite:.1e} (the end layers' 1/depth correction)"
+    )
+
+
 def run_demo(*, out: Path, n: int = 256, seed: int = 0, call: str = "", study: bool = True) -> int:
     """Generate a packing, analyse it every way, write files and figures into ``out``.
 
@@ -82,6 +114,7 @@ def run_demo(*, out: Path, n: int = 256, seed: int = 0, call: str = "", study: b
         "strip decay rates kappa W: " + " ".join(f"{v * W:.3f}" for v in spectra["strips"].kappa)
     )
     print(f"theory: {theory}")
+    print(f"lattice: {_demo_lattice(out, call)}")
     if study:
         from .study import load_spec, run_study, save_study_figures
 
