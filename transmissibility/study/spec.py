@@ -362,7 +362,8 @@ def _lattice(source, table: dict, width, depth, depth_kind) -> tuple[float, ...]
             _fail(source, f"grid.depth of a lattice counts rows: an even integer >= 4, got {d:g}")
     values = dict(_LATTICE_DEFAULTS)
     for key, value in table.items():
-        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        number = isinstance(value, int | float) and not isinstance(value, bool)
+        if not number or not math.isfinite(value):
             _fail(source, f"lattice.{key} must be a finite number, got {value!r}")
         values[key] = float(value)
     if not 0 <= values["disorder"] < 0.1:
