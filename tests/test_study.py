@@ -297,7 +297,10 @@ def test_lattice_study_runs_every_estimator(tmp_path):
         (("width = [4, 6]", "width = [4.5]"), "counts cells"),
         (("disorder = 0.01", "disorder = 0.5"), "lattice.disorder must be in"),
         (("disorder = 0.01", "twist = 1"), "unknown key 'lattice.twist'"),
-        (('protocol = "kagome"', 'protocol = "slp"\nconvention = "jammed"'), "needs grid.protocol"),
+        (
+            ('protocol = "kagome"', 'protocol = "slp"\nconvention = "jammed"'),
+            "needs grid.protocol",
+        ),
     ],
 )
 def test_bad_lattice_spec(edit, message):
