@@ -102,6 +102,7 @@ def minimize_harmonic(
     dt: float = 0.05,
     max_steps: int = 200_000,
     skin: float = 0.3,
+    backend: str = "compiled",
 ) -> MinimizeResult:
     """Minimise the harmonic soft-disk energy.
 
@@ -124,6 +125,14 @@ def minimize_harmonic(
     max_steps : int
     skin : float
         Verlet-list skin.
+    backend : {"compiled", "numpy"}
+        ``"compiled"``: the whole loop in :func:`packings._kernels.fire_minimize`
+        (numba, with a cell-list neighbour list; 4 to 7 times faster per step
+        than the NumPy loop at N = 4096 to 16384).
+        ``"numpy"``: the reference loop over :func:`harmonic_forces`. Both take
+        the same steps on the same pairs and give bit-identical forces; the
+        scalar sums of FIRE (power, norms) are sequential in the compiled loop
+        and pairwise in NumPy, so long trajectories agree only to rounding.
 
     Returns
     -------
@@ -131,9 +140,33 @@ def minimize_harmonic(
     """
     if method not in ("fire", "gradient"):
         raise ValueError(f"unknown minimisation method {method!r}; use 'fire' or 'gradient'")
+    if backend not in ("compiled", "numpy"):
+        raise ValueError(f"unknown backend {backend!r}; use 'compiled' or 'numpy'")
     box = np.asarray(box, dtype=float)
     pos = np.array(position, dtype=float)
     n = len(pos)
+    if backend == "compiled" and n:
+        from ._kernels import fire_minimize
+
+        pos, energy, fmax, step, k, converged = fire_minimize(
+            np.ascontiguousarray(pos),
+            np.ascontiguousarray(radius, dtype=float),
+            np.ascontiguousarray(box),
+            method == "gradient",
+            float(step_tol),
+            float(force_tol),
+            float(dt),
+            int(max_steps),
+            float(skin),
+        )
+        return MinimizeResult(
+            position=np.mod(pos, box),
+            energy_per_particle=energy / n,
+            max_force=fmax,
+            last_step=step,
+            n_steps=int(k),
+            converged=bool(converged),
+        )
     nl = _NeighbourList(radius, box, skin)
     v = np.zeros_like(pos)
     dt_max, alpha, n_pos = 10.0 * dt, 0.1, 0

@@ -30,6 +30,10 @@ BENCHMARKS = {
         ["bench_packings.py", "--sizes", "--paper-sizes", "256", "1024"],
         "the paper's protocol at the paper's sizes",
     ),
+    "scale": (
+        ["bench_scale.py", "1024", "4096", "--seeds", "0", "1", "2"],
+        "the soft protocol with the compiled FIRE kernel: time split, checks",
+    ),
     "startup": (["bench_startup.py"], "whole-process times of the command line, imports"),
     "modes": (["bench_modes.py"], "the direct method against N, sparse against dense"),
     "diagnose": (["bench_diagnose.py"], "the literature checks against N"),
