@@ -45,10 +45,13 @@ out = dict(nodes=net.n_nodes, seconds=seconds, K=sp.slicing.n_strips, digits=sp.
 if direct:
     from transfer import direct_decay_rates
     t0 = time.perf_counter()
-    dr = direct_decay_rates(cut)
+    dr = direct_decay_rates(cut, end_layer=h)
     out["direct_seconds"] = time.perf_counter() - t0
-    ok = np.abs(dr.kappa) < dr.precision_floor if hasattr(dr, "precision_floor") else slice(None)
-    out["direct_max_err"] = float(np.max(np.abs(np.sort(dr.kappa)[::-1] - ref[nz])))
+    # the direct method resolves the rates below its precision floor only
+    k = np.asarray(dr.kappa)
+    out["direct_resolved"] = f"{len(k)}/{len(ref[nz])}"
+    out["direct_max_err"] = float(np.max(np.min(np.abs(k[:, None] - ref[nz][None]), axis=1))
+                                  if len(k) else np.nan)
 print(json.dumps(out))
 """
 
@@ -93,7 +96,8 @@ def main() -> None:
         if "direct_seconds" in r:
             print(
                 f"|  | direct | | | {r['direct_seconds']:.1f} | | "
-                f"max error {r['direct_max_err']:.2e} | | |"
+                f"{r['direct_resolved']} rates resolved, max error {r['direct_max_err']:.2e} "
+                "(nearest exact rate) | | |"
             )
 
 
