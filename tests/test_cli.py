@@ -195,3 +195,35 @@ def test_plot_functions_leave_the_backend_alone(packings_by_kind):
     finally:
         plt.close(fig)
     assert matplotlib.get_backend() == backend
+
+
+def test_import_and_lattice_commands(tmp_path, capsys):
+    """`import` turns a text file into a packing file (the same network), `lattice`
+    writes a network file that `spectrum` reads; bad input is one line, no file."""
+    from packings import read_network, read_packing
+
+    p = generate_packing(n=64, rng=1)
+    csv = tmp_path / "p.csv"
+    header = f"box: {float(p.box_length[0])!r} {float(p.box_length[1])!r}\nx,y,radius"
+    np.savetxt(
+        csv, np.column_stack([p.position, p.radius]), fmt="%.17g", delimiter=",", header=header
+    )
+    assert main(["import", str(csv), "--out", str(tmp_path / "p.nc")]) == 0
+    assert "separation" in capsys.readouterr().out
+    q = read_packing(tmp_path / "p.nc")
+    assert q.n_contacts == p.n_contacts and q.attrs["protocol"] == "imported"
+    (tmp_path / "junk.csv").write_text("x,y,radius\n1,2\n")
+    assert main(["import", str(tmp_path / "junk.csv"), "--out", str(tmp_path / "j.nc")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "junk.csv" in err and not (tmp_path / "j.nc").exists()
+
+    net = tmp_path / "k.nc"
+    assert main(["lattice", "--width", "4", "--rows", "12", "--out", str(net)]) == 0
+    assert "floppy 0, self-stress 2" in capsys.readouterr().out
+    assert read_network(net).n_nodes == 3 * 4 * 12
+    args = ["--end-layer", "0.8", "--shared-layer", "0.866", "--strip-width", "1.732"]
+    out = tmp_path / "s.nc"
+    assert main(["spectrum", str(net), "--out", str(out), "--quotient", "layers", *args]) == 0
+    assert "6 transmitting + 0 finite of 6 free modes" in capsys.readouterr().out
+    assert main(["lattice", "--width", "4", "--rows", "11", "--out", str(tmp_path / "x.nc")]) == 2
+    assert "rows must be even" in capsys.readouterr().err
