@@ -49,6 +49,12 @@ __all__ = ["SoftJammingPoint", "soft_jamming_point", "soft_network_excess"]
 # 2.4, 1 and 3 times the time of 0.9: the closer a dilation lands to jamming, the
 # slower FIRE.
 AIM = 0.9
+# FIRE steps per aimed decompression. Jammed states near the jamming point relax
+# slowly (up to ~1e6 steps at N = 16384); cut off earlier, the LPs start from a
+# network too far from the jammed one and wander (N = 16384, seed 0: 42 LPs and
+# 17 min with 2e5 steps, 7 LPs and 7.6 min with 1e6). Unjammed states relax in
+# a few hundred steps, so the cap costs nothing where it is not needed.
+_MAX_STEPS = 1_000_000
 # FIRE's residual forces, in units of the overlaps expected after the dilation.
 # The last state's contact network is where the LPs start: at 1e-3 the N = 4096
 # seed 0 network missed 24 contacts and took 29 LPs, at 1e-5 it was isostatic
@@ -176,6 +182,7 @@ def soft_jamming_point(
             box * (1.0 + s),
             force_tol=_FORCE_TOL * expected,
             step_tol=0.0,
+            max_steps=_MAX_STEPS,
         )
         n_min += 1
         n_steps += res.n_steps
