@@ -269,7 +269,7 @@ def _validate(net: Network, source: str) -> None:
     )
     if len(np.unique(key, axis=0)) != len(key):
         fail("a bond is listed twice")
-    vec = pos[j] + net.bond_shift * box - pos[i]
+    vec = net.bond_vectors()
     length = np.sqrt(np.einsum("ij,ij->i", vec, vec))
     if np.any(length == 0):
         fail(f"bond {int(np.argmin(length))} has zero length: its direction is undefined")
@@ -343,16 +343,15 @@ def network_counts(net: Network, *, dense_limit: int = 6000) -> NetworkCounts:
     """
     import scipy.linalg as la
 
+    from .rigidity import _numerical_rank
+
     m2 = 2 * net.n_backbone
     nb = net.n_bonds
     if m2 > dense_limit:
         return NetworkCounts(m2, nb, m2 - nb, None, None, float("nan"))
-    s = la.svd(net.compatibility().toarray(), compute_uv=False)
-    s_full = np.zeros(max(m2, nb))
-    s_full[: len(s)] = s
-    tol = np.finfo(float).eps * max(m2, nb) * s.max()
-    rank = int(np.count_nonzero(s > tol))
-    gap = float(s[rank - 1] / max(s_full[rank] if rank < len(s_full) else 0.0, tol))
+    s = la.svdvals(net.compatibility().toarray())
+    rank, kept, dropped, floor = _numerical_rank(s, (nb, m2))
+    gap = kept / max(dropped, floor)
     return NetworkCounts(m2, nb, m2 - nb, m2 - rank - 2, nb - rank, gap)
 
 

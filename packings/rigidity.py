@@ -64,6 +64,20 @@ def _splu(A: sp.spmatrix, what: str):
         raise SingularNetworkError(f"{what} is singular: the network has a floppy mode") from exc
 
 
+def _numerical_rank(s: np.ndarray, shape: tuple[int, int]) -> tuple[int, float, float, float]:
+    """Rank of a matrix of ``shape`` from its singular values ``s`` (descending).
+
+    The rank is where they drop below ``eps max(shape) s_max``. Returns the rank,
+    the smallest value kept, the largest value dropped (0 when the zeros are
+    implicit, fewer values than columns) and that roundoff floor.
+    """
+    floor = np.finfo(float).eps * max(shape) * float(s[0])
+    rank = int(np.count_nonzero(s > floor))
+    kept = float(s[rank - 1]) if rank else 0.0
+    dropped = float(s[rank]) if rank < len(s) else 0.0
+    return rank, kept, dropped, floor
+
+
 def self_stress(C: sp.spmatrix) -> np.ndarray:
     """The state of self-stress of a network with ``Nc = 2M - 1`` contacts.
 
@@ -175,13 +189,8 @@ def rigidity_report(C: sp.spmatrix) -> RigidityReport:
     rank = n_ss = n_zero = gap = None
     if m2 <= DENSE_LIMIT:
         s = la.svdvals(C.toarray())  # descending, min(nc, m2) values
-        full = np.zeros(max(nc, m2))
-        full[: len(s)] = s
-        floor = np.finfo(float).eps * max(nc, m2) * s[0]
-        # the rank is where the singular values drop below roundoff
-        rank = int(np.count_nonzero(s > floor))
-        lo = float(full[rank]) if rank < len(full) else 0.0
-        gap = (float(s[rank - 1]), lo)
+        rank, kept, dropped, _ = _numerical_rank(s, (nc, m2))
+        gap = (kept, dropped)
         n_ss = nc - rank
         n_zero = m2 - rank
     cond = min_s = max_s = None

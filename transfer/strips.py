@@ -255,23 +255,21 @@ class _Geometry:
         ly = net.box_length[1]
         y = net.position[self.cut.particles, 1]
         xa, ya, xb, yb = self.x[a] + step, y[a], self.x[b], y[b]
-        # the common y shift, from the particle of b nearest the first of a in x
-        first = int(np.argmin(np.abs(xb - xa[0]) + 0 * yb))
-        near = np.flatnonzero(np.abs(xb - xa[0]) < 1e-9 * max(1.0, abs(xa[0])))
-        best = None
-        for c in near if len(near) else [first]:
+        tol_x = 1e-9 * max(1.0, float(np.abs(xb).max()))
+        tol_y = 1e-9 * max(1.0, ly)
+        order_b = np.lexsort((np.mod(yb, ly).round(9), xb.round(9)))
+        # the common y shift: that of the first particle of a to one of b at its x
+        near = np.flatnonzero(np.abs(xb - xa[0]) < tol_x)
+        for c in near if len(near) else [int(np.argmin(np.abs(xb - xa[0])))]:
             dy = yb[c] - ya[0]
             order_a = np.lexsort((np.mod(ya + dy, ly).round(9), xa.round(9)))
-            order_b = np.lexsort((np.mod(yb, ly).round(9), xb.round(9)))
-            da = xa[order_a] - xb[order_b]
-            db = np.mod(ya[order_a] + dy - yb[order_b] + ly / 2, ly) - ly / 2
-            if np.all(np.abs(da) < 1e-9 * max(1.0, float(np.abs(xb).max()))) and np.all(
-                np.abs(db) < 1e-9 * max(1.0, ly)
-            ):
-                best = np.empty(len(a), dtype=np.int64)
-                best[order_a] = order_b
-                break
-        return best
+            dx_ab = xa[order_a] - xb[order_b]
+            dy_ab = np.mod(ya[order_a] + dy - yb[order_b] + ly / 2, ly) - ly / 2
+            if np.all(np.abs(dx_ab) < tol_x) and np.all(np.abs(dy_ab) < tol_y):
+                match = np.empty(len(a), dtype=np.int64)
+                match[order_a] = order_b
+                return match
+        return None
 
     def gram(self, idx: np.ndarray):
         """``C^T C`` of the sub-network on particles ``idx`` (row-order free), sparse."""
@@ -321,25 +319,21 @@ def _strip_relation(geo: _Geometry, slicing: StripSlicing, k: int, cache: dict |
     s, e = slicing.strips[k]
     idx = geo.particles(s, e)
     N = None
-    if cache is not None and "idx" in cache:
+    if cache is not None:
         # a periodic medium: strip k may be strip k - 1 translated by the step;
-        # then its zero modes are the same, reordered (checked on C^T C)
-        match = geo.translation(cache["idx"], idx, s - cache["s"])
+        # then its zero modes are the same, reordered (checked on C^T C, which
+        # does not depend on the order of the bonds)
+        G = geo.gram(idx)
+        match = geo.translation(cache["idx"], idx, s - cache["s"]) if cache else None
         if match is not None:
-            perm = dof_indices(match)[np.argsort(np.argsort(dof_indices(np.arange(len(idx)))))]
-            G = geo.gram(idx)
-            Gp = G[perm][:, perm]
-            if abs(Gp - cache["gram"]).max() < 1e-12:
+            perm = _particle_dofs(match)
+            if abs(G[perm][:, perm] - cache["gram"]).max() < 1e-12:
                 N = np.empty_like(cache["N"])
                 N[perm] = cache["N"]
     if N is None:
         N = geo.modes(idx)
-        if cache is not None:
-            cache["gram"] = geo.gram(idx)
     if cache is not None:
-        cache.update(idx=idx, s=s, N=N)
-        if "gram" not in cache or N is not cache.get("N"):
-            pass
+        cache.update(idx=idx, s=s, N=N, gram=G)
     pos = np.full(len(geo.x), -1)
     pos[idx] = np.arange(len(idx))
     left = geo.particles(*slicing.layers[k])
@@ -446,7 +440,7 @@ def _admissible(geo, slicing, relations):
     return W
 
 
-def _uniform_first(W0: np.ndarray) -> np.ndarray:
+def _uniform_first(W0: np.ndarray, *, required: bool = False) -> np.ndarray:
     """W_0 re-based so that its first two columns are the uniform x and y motions.
 
     The translations are global zero modes, so their values lie in W_0. With
@@ -455,14 +449,16 @@ def _uniform_first(W0: np.ndarray) -> np.ndarray:
     rather than as a cancellation among components of size |L|: the end
     problem's quotient by the translations then needs no digit the sweep lost
     (a mode with zero mean on the left face, all of a lattice's q != 0 modes,
-    would otherwise have its rate capped near ln(1/eps) / d).
+    would otherwise have its rate capped near ln(1/eps) / d). With ``required``
+    (the "layers" quotient, which drops those two columns) a layer that does
+    not hold both uniform motions is an error rather than left as it is.
     """
-    if W0.shape[1] < 2:
-        return W0
     U = uniform_pair_basis(W0.shape[0], 0)
     # the uniform directions lie in W_0 to roundoff; their complement in W_0
-    rest = W0 @ _null(U.T @ W0)
+    rest = W0 @ _null(U.T @ W0) if W0.shape[1] >= 2 else W0[:, :0]
     if rest.shape[1] != W0.shape[1] - 2:
+        if required:
+            raise StripError("a layer does not hold the uniform motions: no layer quotient")
         return W0
     return np.hstack([U, rest - U @ (U.T @ rest)])
 
@@ -609,7 +605,7 @@ def _strip_spectrum(
             f"the end layers carry {max(W[0].shape[1], W[-1].shape[1])} zero modes, more than "
             f"m + 2 = {n_max}: the network is floppy before the cut"
         )
-    W = [_uniform_first(w) for w in W]
+    W = [_uniform_first(w, required=layers) for w in W]
     # the sweep's coordinates: W_k itself, or (quotient "layers") its part
     # orthogonal to the layer's uniform motions, each layer modulo its own
     # translation (exact: the translations are in every strip's relation, so
@@ -826,6 +822,12 @@ def _end_problems(
     return out
 
 
+def _particle_dofs(p: np.ndarray) -> np.ndarray:
+    """Rows ``2 p + dim`` of particles ``p``, in the order of ``p`` (unlike
+    :func:`packings.compatibility.dof_indices`, which sorts)."""
+    return np.stack([2 * p, 2 * p + 1], axis=1).ravel()
+
+
 def _transfer_rates(geo, slicing, W, k, X, Y, step) -> np.ndarray:
     """Rates of the eigenvalues of strip k's transfer W_k -> W_{k+1}, the right
     layer identified with the left one by the translation ``step`` along x."""
@@ -839,7 +841,7 @@ def _transfer_rates(geo, slicing, W, k, X, Y, step) -> np.ndarray:
     if match is None or W[k + 1].shape[1] != r:
         return nan
     # rows of W_{k+1} reordered to the left layer's particles
-    Wr = W[k + 1][dof_indices(match)]
+    Wr = W[k + 1][_particle_dofs(match)]
     # the admissible spaces of a periodic medium are translates of each other
     if np.linalg.norm(Wr - W[k] @ (W[k].T @ Wr)) > 1e-6:
         return nan

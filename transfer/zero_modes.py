@@ -33,7 +33,7 @@ import scipy.linalg as la
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from packings.rigidity import _square, condition_1norm, self_stress
+from packings.rigidity import _numerical_rank, _square, condition_1norm, self_stress
 
 from .cut import CutSystem
 
@@ -48,7 +48,6 @@ __all__ = [
 
 # Dense SVDs are used up to this many degrees of freedom (seconds, not minutes).
 DENSE_LIMIT = 5000
-_EPS = np.finfo(float).eps
 
 
 class ZeroModeError(ValueError):
@@ -212,13 +211,10 @@ def _dense(cut: CutSystem) -> ZeroModes:
             "use method='sparse'"
         )
     _, s, Vt = la.svd(C, full_matrices=True)
-    s_full = np.zeros(m2)
-    s_full[: len(s)] = s
-    tol = _EPS * max(rows, m2) * s.max()
-    rank = int(np.count_nonzero(s_full > tol))
+    rank, kept, dropped, floor = _numerical_rank(s, (rows, m2))
     # the smallest non-zero singular value against the largest zero one (or the
     # roundoff threshold, when the zeros are implicit because rows < 2M)
-    gap = float(s_full[rank - 1] / max(s_full[rank] if rank < m2 else 0.0, tol))
+    gap = kept / max(dropped, floor)
     null = Vt[rank:].T
     t = translations(m2 // 2)
     resid = null - t @ (t.T @ null)
@@ -233,7 +229,7 @@ def _dense(cut: CutSystem) -> ZeroModes:
         n_self_stress=n_self_stress,
         expected=expected,
         gap=gap,
-        cond=float(s_full[0] / s_full[rank - 1]),
+        cond=float(s[0] / kept),
     )
 
 
