@@ -208,16 +208,10 @@ def fire_minimize(position, radius, box, gradient, step_tol, force_tol, dt, max_
     energy = 0.0
     fmax = 0.0
     k = 0
+    moved = 0.0  # largest squared displacement since the last build
     while k < max_steps:
         k += 1
         # rebuild once a particle has moved by half the skin since the last build
-        moved = 0.0
-        for a in range(n):
-            ddx = pos[a, 0] - ref[a, 0]
-            ddy = pos[a, 1] - ref[a, 1]
-            d2 = ddx * ddx + ddy * ddy
-            if d2 > moved:
-                moved = d2
         if moved > half_skin2:
             i, j, sigma, shift = build_pairs(pos, radius, box, skin)
             ref[:] = pos
@@ -239,34 +233,44 @@ def fire_minimize(position, radius, box, gradient, step_tol, force_tol, dt, max_
         if fmax <= force_tol or step < step_tol:
             converged = True
             break
+        # one pass updates velocities, positions, the largest step and the
+        # displacement since the last build (the same arithmetic as separate
+        # passes: FIRE's scalars are all set before it)
+        mix = 0.0
+        keep = 1.0 - alpha
+        reset = False
+        alpha_mix = alpha
+        if not gradient:
+            if power > 0.0:
+                mix = np.sqrt(vnorm2) / np.sqrt(fnorm2)
+                n_pos += 1
+                if n_pos > 5:
+                    dt = min(1.1 * dt, dt_max)
+                    alpha *= 0.99
+            else:
+                n_pos = 0
+                alpha = 0.1
+                dt *= 0.5
+                reset = True
         step = 0.0
-        if gradient:
-            for a in range(n):
-                for c in range(2):
-                    dx = dt * force[a, c]
-                    pos[a, c] += dx
-                    if abs(dx) > step:
-                        step = abs(dx)
-            continue
-        if power > 0.0:
-            mix = np.sqrt(vnorm2) / np.sqrt(fnorm2)
-            for a in range(n):
-                for c in range(2):
-                    v[a, c] = (1.0 - alpha) * v[a, c] + alpha * force[a, c] * mix
-            n_pos += 1
-            if n_pos > 5:
-                dt = min(1.1 * dt, dt_max)
-                alpha *= 0.99
-        else:
-            n_pos = 0
-            alpha = 0.1
-            dt *= 0.5
-            v[:] = 0.0
+        moved = 0.0
         for a in range(n):
             for c in range(2):
-                v[a, c] += dt * force[a, c]
-                dx = dt * v[a, c]
+                if gradient:
+                    dx = dt * force[a, c]
+                else:
+                    if reset:
+                        v[a, c] = 0.0
+                    else:
+                        v[a, c] = keep * v[a, c] + alpha_mix * force[a, c] * mix
+                    v[a, c] += dt * force[a, c]
+                    dx = dt * v[a, c]
                 pos[a, c] += dx
                 if abs(dx) > step:
                     step = abs(dx)
+            ddx = pos[a, 0] - ref[a, 0]
+            ddy = pos[a, 1] - ref[a, 1]
+            d2 = ddx * ddx + ddy * ddy
+            if d2 > moved:
+                moved = d2
     return pos, energy, fmax, step, k, converged

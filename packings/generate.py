@@ -36,7 +36,8 @@ PHI_START = 0.82
 # The slp protocol relaxes its random start as soft disks at this density, just
 # above jamming (~0.84), so that the first LP starts from a nearly rigid network.
 PHI_SOFT = 0.85
-# Largest trust region of the soft protocol's LPs.
+# First and largest trust region of the soft protocol's LPs.
+SOFT_DELTA0 = 2e-4
 SOFT_DELTA_MAX = 4e-3
 # Opening the weakest contact for the paper convention: the gap it is given.
 OPEN_GAP = 1e-9
@@ -196,11 +197,12 @@ def _jam(start: _Start, protocol: str, solver: str, callback, max_lps: int) -> J
                 position, start.radius, box, energy_per_particle=soft.energy_per_particle
             )
             position, box = point.position, point.box
-            geo = near_pairs(position, start.radius, box, 0.0)
-            # the LPs start from overlaps ~ the distance to jamming (< 1e-6): a
-            # trust region a few times the largest lets the first LP remove them
-            overlap = float(-geo.gap.min()) if len(geo.gap) else 0.0
-            delta0 = max(4.0 * overlap, 1e-6)
+            # the LPs start from overlaps ~ the distance to jamming (< 1e-6), but
+            # the first steps are set by the network's floppy modes, not by them:
+            # a trust region of 4 times the largest overlap (~1e-5) was the bound
+            # on the first five LPs at N = 16384 seed 0, doubling each time; from
+            # SOFT_DELTA0 the second LP is already free of it (6 LPs instead of 7)
+            delta0 = SOFT_DELTA0
             # the network is already nearly the jammed one: steps beyond a few
             # 1e-3 would only start the wandering the soft start is meant to skip
             delta_max = SOFT_DELTA_MAX

@@ -162,19 +162,23 @@ def growth_lp_step(
     A = sp.hstack(
         [bond_rows(geo.unit, geo.i, geo.j, n), sp.csr_matrix(-sigma[:, None])], format="csc"
     )
-    col_lo = np.full(2 * n + 1, -delta)
-    col_hi = np.full(2 * n + 1, delta)
+    # the LP is posed in units of the trust region (steps |dr| <= 1): bounds and
+    # right-hand sides of order 1 instead of 1e-5 to 1e-12 (HiGHS warns of bad
+    # scaling otherwise, and its interior point needs more, imprecise iterations).
+    # The row duals (forces, with sum sigma_a f_a = 1) are unchanged by it.
+    col_lo = np.full(2 * n + 1, -1.0)
+    col_hi = np.full(2 * n + 1, 1.0)
     col_lo[2 * fixed : 2 * fixed + 2] = 0.0
     col_hi[2 * fixed : 2 * fixed + 2] = 0.0
     cost = np.zeros(2 * n + 1)
-    col_lo[-1], col_hi[-1] = lo_eps, hi_eps
+    col_lo[-1], col_hi[-1] = lo_eps / delta, hi_eps / delta
     cost[-1] = 1.0
     sol = solver.solve(
         A,
         cost=cost,
         col_lower=col_lo,
         col_upper=col_hi,
-        row_lower=-geo.gap,
+        row_lower=-geo.gap / delta,
         row_upper=np.full(len(sigma), INF),
         maximize=True,
         context="growth LP",
@@ -182,8 +186,8 @@ def growth_lp_step(
     bound_force = sol.col_dual[:-1].reshape(n, 2).copy()
     bound_force[fixed] = 0.0  # the fixed particle's "bound" only removes translations
     return GrowthStep(
-        dr=sol.x[:-1].reshape(n, 2),
-        eps=float(sol.x[-1]),
+        dr=delta * sol.x[:-1].reshape(n, 2),
+        eps=float(delta * sol.x[-1]),
         pairs=geo,
         force=sol.row_dual,
         bound_force=bound_force,

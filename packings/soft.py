@@ -69,6 +69,23 @@ _MIN_AIM = AIM / 64
 # Pairs closer than this fraction of the median overlap count as contacts of a
 # relaxed soft packing (its weakest contacts sit within FIRE's residual of zero).
 _RESOLVED = 0.05
+# Verlet skin of the decompressions' FIRE. Near jamming the disks move far less
+# than it between rebuilds, and pairs beyond the overlap add exactly zero, so a
+# thinner skin changes no bit of the result and spares pair evaluations:
+# 10 to 20 % faster per step than the default 0.3 at N = 16384.
+_SKIN = 0.1
+
+
+def _spatial_order(position: np.ndarray, radius: np.ndarray, box: np.ndarray) -> np.ndarray:
+    """Disks sorted by column of cells (one pair reach wide), then by height.
+
+    FIRE's pair loop reads and writes both disks of each pair; with the disks in
+    random order those are random memory accesses. In this order neighbours sit
+    close in memory too (N = 16384: 10 to 15 % faster per step).
+    """
+    wrapped = np.mod(position, box)
+    column = np.floor(wrapped[:, 0] / (2.0 * float(radius.max()) + _SKIN)).astype(np.int64)
+    return np.lexsort((wrapped[:, 1], column))
 
 
 @dataclass(frozen=True)
@@ -169,6 +186,12 @@ def soft_jamming_point(
     energy = float(energy_per_particle)
     if energy <= 0.0:
         return SoftJammingPoint(pos, box, 0.0, 0.0, slope, -1, 0, 0, True)
+    # the relaxations run on disks in spatial order; the result is returned in
+    # the caller's order (every count here is invariant under the permutation)
+    order = _spatial_order(pos, radius, box)
+    unorder = np.empty_like(order)
+    unorder[order] = np.arange(n)
+    pos, radius = pos[order], np.asarray(radius)[order]
     _, excess, _ = soft_network_excess(pos, radius, box)
     aim, n_min, n_steps = AIM, 0, 0
     distance = np.sqrt(energy) / slope
@@ -183,6 +206,7 @@ def soft_jamming_point(
             force_tol=_FORCE_TOL * expected,
             step_tol=0.0,
             max_steps=_MAX_STEPS,
+            skin=_SKIN,
         )
         n_min += 1
         n_steps += res.n_steps
@@ -203,5 +227,5 @@ def soft_jamming_point(
         distance = np.sqrt(energy) / slope
         aim = min(AIM, 2.0 * aim)
     return SoftJammingPoint(
-        pos, box, energy, distance, slope, excess, n_min, n_steps, distance < distance_tol
+        pos[unorder], box, energy, distance, slope, excess, n_min, n_steps, distance < distance_tol
     )

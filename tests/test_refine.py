@@ -137,6 +137,49 @@ def test_growth_lp_reports_a_throttled_step():
     assert lp.eps <= 1e3 * _roundoff_gap(jammed.box_length)
 
 
+def test_growth_lp_in_trust_region_units_keeps_the_optimum():
+    """The growth LP is posed in units of the trust region (bounds of 1, not
+    1e-5); that must change neither its optimum nor its forces. The reference
+    is the unscaled LP solved by scipy's linprog. Rows hold to HiGHS's
+    feasibility tolerance 1e-10 in either LP and every row's eps coefficient is
+    sigma >= 1, so the two optima agree to a few 1e-10."""
+    import scipy.sparse as sp
+    from scipy.optimize import linprog
+
+    from packings.compatibility import bond_rows
+    from packings.harmonic import minimize_harmonic
+
+    start = random_start(64, 1.0, np.random.default_rng(5))
+    scale = np.sqrt(PHI_START / 0.80)  # below jamming: FIRE removes every overlap
+    box, radius = start.box * scale, start.radius
+    pos = minimize_harmonic(start.position * scale, radius, box, step_tol=0.0, force_tol=1e-12)
+    pos = pos.position
+    delta = 0.05
+    lp = growth_lp_step(pos, radius, box, delta=delta, solver=LPSolver())
+    geo = lp.pairs
+    sigma = radius[geo.i] + radius[geo.j]
+    A = sp.hstack([bond_rows(geo.unit, geo.i, geo.j, 64), sp.csr_matrix(-sigma[:, None])])
+    bounds = [(-delta, delta)] * 128 + [(None, delta)]
+    bounds[0] = bounds[1] = (0.0, 0.0)
+    cost = np.zeros(129)
+    cost[-1] = -1.0
+    ref = linprog(
+        cost,
+        A_ub=-A.tocsr(),
+        b_ub=geo.gap,
+        bounds=bounds,
+        method="highs",
+        options={"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10},
+    )
+    assert ref.status == 0
+    assert abs(lp.eps - ref.x[-1]) <= 1e-9
+    assert 0 < lp.eps < 0.5 * delta  # the contacts, not the bound, set the optimum
+    # forces are the LP duals, of one sign (HiGHS's for a maximisation) and
+    # normalised by |sum sigma_a f_a| = 1 in either units
+    assert abs(abs(float(sigma @ lp.force)) - 1.0) <= 1e-9
+    assert np.all(lp.force <= 0) or np.all(lp.force >= 0)
+
+
 def test_slp_regression_false_fixed_point():
     """N = 1024, seed 0 used to stall one contact short (Nc = 2M - 2) while the
     trust region shrank; with the throttle test and refinement it is jammed and
@@ -230,6 +273,30 @@ def test_soft_jamming_point_brackets_the_jamming_point():
         # the law's slope is measured to ~10 % between states; a factor 2 is safe
         assert relaxed_root_energy(point, start.radius, 0.5 * point.distance) > 0.25 * law
         assert relaxed_root_energy(point, start.radius, 2.0 * point.distance) < 1e-2 * law
+
+
+def test_soft_jamming_point_is_independent_of_the_disk_order():
+    """The decompressions run on the disks in a spatial order of their own and
+    return them in the caller's: relabelling the input disks must relabel the
+    output exactly, bit for bit (the internal order, hence every FIRE step, is
+    the same for both labellings)."""
+    from packings.harmonic import minimize_harmonic
+    from packings.soft import soft_jamming_point
+
+    start = random_start(128, 1.0, np.random.default_rng(2))
+    scale = np.sqrt(PHI_START / 0.85)
+    box = start.box * scale
+    soft = minimize_harmonic(start.position * scale, start.radius, box, force_tol=1e-6)
+    perm = np.random.default_rng(7).permutation(128)
+    a = soft_jamming_point(
+        soft.position, start.radius, box, energy_per_particle=soft.energy_per_particle
+    )
+    b = soft_jamming_point(
+        soft.position[perm], start.radius[perm], box, energy_per_particle=soft.energy_per_particle
+    )
+    assert a.n_minimisations > 1
+    assert np.array_equal(a.position[perm], b.position)
+    assert np.array_equal(a.box, b.box) and a.energy_per_particle == b.energy_per_particle
 
 
 def test_soft_protocol_recovers_from_an_unknown_lp_status():

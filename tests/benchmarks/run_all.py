@@ -31,8 +31,8 @@ BENCHMARKS = {
         "the paper's protocol at the paper's sizes",
     ),
     "scale": (
-        ["bench_scale.py", "1024", "4096", "--seeds", "0", "1", "2"],
-        "the soft protocol with the compiled FIRE kernel: time split, checks",
+        ["bench_scale.py", "1024", "4096", "16384", "--seeds", "0", "1", "2"],
+        "the soft protocol at scale: time split, memory, checks",
     ),
     "startup": (["bench_startup.py"], "whole-process times of the command line, imports"),
     "modes": (["bench_modes.py"], "the direct method against N, sparse against dense"),
