@@ -215,6 +215,7 @@ def _jam(start: _Start, protocol: str, solver: str, callback, max_lps: int) -> J
             solver=LPSolver(solver=solver),
             callback=callback,
             max_lps=max_lps,
+            scaled_lps=protocol == "soft",
         )
     init = minimize_harmonic(
         start.position, start.radius, start.box, method="gradient", step_tol=1e-5

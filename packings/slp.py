@@ -133,6 +133,7 @@ def growth_lp_step(
     solver: LPSolver,
     eps_bounds: tuple[float, float] | None = None,
     fixed: int = 0,
+    scaled: bool = False,
 ) -> GrowthStep:
     """Solve one growth LP.
 
@@ -150,6 +151,15 @@ def growth_lp_step(
         to remove overlaps, so it is always feasible).
     fixed : int
         Particle held at rest to remove the two uniform translations.
+    scaled : bool
+        Pose the LP in units of the trust region (displacements and strain
+        divided by ``delta``): the same LP, with bounds of 1 instead of
+        ``delta`` ~ 1e-5 and right-hand sides ``gap / delta``. HiGHS's interior
+        point then needs fewer iterations and no imprecise ones (N = 16384: 11.6 s
+        per LP instead of 21 s). The forces (row duals) are unchanged by it; the
+        vertex reached can differ by rounding where the optimum is degenerate
+        (rattlers), so the slp protocol keeps the unscaled form and with it the
+        packings of its earlier versions.
 
     Returns
     -------
@@ -162,23 +172,21 @@ def growth_lp_step(
     A = sp.hstack(
         [bond_rows(geo.unit, geo.i, geo.j, n), sp.csr_matrix(-sigma[:, None])], format="csc"
     )
-    # the LP is posed in units of the trust region (steps |dr| <= 1): bounds and
-    # right-hand sides of order 1 instead of 1e-5 to 1e-12 (HiGHS warns of bad
-    # scaling otherwise, and its interior point needs more, imprecise iterations).
-    # The row duals (forces, with sum sigma_a f_a = 1) are unchanged by it.
-    col_lo = np.full(2 * n + 1, -1.0)
-    col_hi = np.full(2 * n + 1, 1.0)
+    # the row duals (forces, |sum sigma_a f_a| = 1) are the same in either units
+    unit = delta if scaled else 1.0
+    col_lo = np.full(2 * n + 1, -delta / unit)
+    col_hi = np.full(2 * n + 1, delta / unit)
     col_lo[2 * fixed : 2 * fixed + 2] = 0.0
     col_hi[2 * fixed : 2 * fixed + 2] = 0.0
     cost = np.zeros(2 * n + 1)
-    col_lo[-1], col_hi[-1] = lo_eps / delta, hi_eps / delta
+    col_lo[-1], col_hi[-1] = lo_eps / unit, hi_eps / unit
     cost[-1] = 1.0
     sol = solver.solve(
         A,
         cost=cost,
         col_lower=col_lo,
         col_upper=col_hi,
-        row_lower=-geo.gap / delta,
+        row_lower=-geo.gap / unit,
         row_upper=np.full(len(sigma), INF),
         maximize=True,
         context="growth LP",
@@ -186,8 +194,8 @@ def growth_lp_step(
     bound_force = sol.col_dual[:-1].reshape(n, 2).copy()
     bound_force[fixed] = 0.0  # the fixed particle's "bound" only removes translations
     return GrowthStep(
-        dr=delta * sol.x[:-1].reshape(n, 2),
-        eps=float(delta * sol.x[-1]),
+        dr=unit * sol.x[:-1].reshape(n, 2),
+        eps=float(unit * sol.x[-1]),
         pairs=geo,
         force=sol.row_dual,
         bound_force=bound_force,
@@ -223,6 +231,7 @@ def jam_slp(
     max_lps: int = 500,
     solver: LPSolver | None = None,
     callback: Callable[[dict], None] | None = None,
+    scaled_lps: bool = False,
 ) -> JammingResult:
     """Drive a packing to its jamming point by sequential growth LPs.
 
@@ -241,6 +250,8 @@ def jam_slp(
     solver : LPSolver, optional
     callback : callable, optional
         Called after each LP with the history entry (for progress bars).
+    scaled_lps : bool
+        Pose each LP in units of its trust region (see :func:`growth_lp_step`).
 
     Returns
     -------
@@ -259,7 +270,13 @@ def jam_slp(
     for k in range(1, max_lps + 1):
         eps_hi = min(eps_hi, delta)
         lp = growth_lp_step(
-            pos, radius, box, delta=delta, solver=solver, eps_bounds=(-INF, eps_hi)
+            pos,
+            radius,
+            box,
+            delta=delta,
+            solver=solver,
+            eps_bounds=(-INF, eps_hi),
+            scaled=scaled_lps,
         )
         dr, eps, geo, dual = lp.dr, lp.eps, lp.pairs, lp.force
         capped = eps >= eps_hi * (1.0 - 1e-9)

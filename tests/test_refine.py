@@ -155,7 +155,7 @@ def test_growth_lp_in_trust_region_units_keeps_the_optimum():
     pos = minimize_harmonic(start.position * scale, radius, box, step_tol=0.0, force_tol=1e-12)
     pos = pos.position
     delta = 0.05
-    lp = growth_lp_step(pos, radius, box, delta=delta, solver=LPSolver())
+    lp = growth_lp_step(pos, radius, box, delta=delta, solver=LPSolver(), scaled=True)
     geo = lp.pairs
     sigma = radius[geo.i] + radius[geo.j]
     A = sp.hstack([bond_rows(geo.unit, geo.i, geo.j, 64), sp.csr_matrix(-sigma[:, None])])
@@ -173,6 +173,8 @@ def test_growth_lp_in_trust_region_units_keeps_the_optimum():
     )
     assert ref.status == 0
     assert abs(lp.eps - ref.x[-1]) <= 1e-9
+    plain = growth_lp_step(pos, radius, box, delta=delta, solver=LPSolver())
+    assert abs(plain.eps - ref.x[-1]) <= 1e-9
     assert 0 < lp.eps < 0.5 * delta  # the contacts, not the bound, set the optimum
     # forces are the LP duals, of one sign (HiGHS's for a maximisation) and
     # normalised by |sum sigma_a f_a| = 1 in either units
