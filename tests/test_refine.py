@@ -152,8 +152,8 @@ def test_growth_lp_in_trust_region_units_keeps_the_optimum():
     start = random_start(64, 1.0, np.random.default_rng(5))
     scale = np.sqrt(PHI_START / 0.80)  # below jamming: FIRE removes every overlap
     box, radius = start.box * scale, start.radius
-    pos = minimize_harmonic(start.position * scale, radius, box, step_tol=0.0, force_tol=1e-12)
-    pos = pos.position
+    relaxed = minimize_harmonic(start.position * scale, radius, box, step_tol=0.0, force_tol=1e-12)
+    pos = relaxed.position
     delta = 0.05
     lp = growth_lp_step(pos, radius, box, delta=delta, solver=LPSolver(), scaled=True)
     geo = lp.pairs
