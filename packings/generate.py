@@ -11,7 +11,7 @@ import scipy.sparse.linalg as spla
 
 from .compatibility import compatibility_matrix
 from .contacts import ContactNetwork, find_contacts, maxwell_count
-from .conventions import CONVENTIONS, PROTOCOLS
+from .conventions import CONVENTIONS, DEFAULT_LP_SOLVER, LP_SOLVERS, PROTOCOLS
 from .geometry import near_pairs, pair_geometry
 from .harmonic import minimize_harmonic
 from .lp import LPSolver
@@ -232,7 +232,7 @@ def generate_packing(
     convention: str = "jammed",
     strict: bool = False,
     max_tries: int = 10,
-    solver: str = "ipm",
+    solver: str | None = None,
     max_lps: int = 2000,
     progress: bool | None = None,
     call: str | None = None,
@@ -264,8 +264,9 @@ def generate_packing(
         raises :class:`MaxwellCountError` naming its count.
     max_tries : int
         Seeds tried with ``strict`` before giving up.
-    solver : {"ipm", "simplex"}
-        HiGHS solver of the growth LPs.
+    solver : {"ipm", "hipo", "simplex"}, optional
+        HiGHS solver of the growth LPs (:class:`packings.lp.LPSolver`); by
+        default ``"hipo"`` for the soft protocol and ``"ipm"`` for the others.
     max_lps : int
         Largest number of LPs of one protocol run.
     progress : bool, optional
@@ -281,6 +282,9 @@ def generate_packing(
         raise ValueError(f"unknown protocol {protocol!r}; choose from {PROTOCOLS}")
     if convention not in CONVENTIONS:
         raise ValueError(f"unknown convention {convention!r}; choose from {CONVENTIONS}")
+    solver = DEFAULT_LP_SOLVER[protocol] if solver is None else solver
+    if solver not in LP_SOLVERS:
+        raise ValueError(f"unknown LP solver {solver!r}; choose from {LP_SOLVERS}")
     if n < 16:
         raise ValueError(f"n = {n} is too small for a periodic packing; use n >= 16")
     if not aspect > 0:

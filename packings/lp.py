@@ -4,20 +4,30 @@ Both protocols pose LPs whose rows are the linearised non-overlap conditions of
 near pairs, ``u_ij . (dr_j - dr_i) [- sigma_ij eps] >= sigma_ij - l_ij``: the
 rows of the compatibility matrix (:func:`packings.compatibility.bond_rows`).
 
-Solver choice: for a growth LP, HiGHS's interior-point solver with crossover is
-about ten times faster than its dual simplex from scratch and on a par with a
-warm-started simplex (the benchmarks measure it), so it is the default; crossover
-stays on because the protocols read the active set (contacts) and the row duals
-(contact forces) off a vertex solution. HiGHS's presolve finds little to remove
-from a growth LP (every column is bounded, every row has 2 to 5 non-zeros), so it
-is off for that solver; the simplex LPs of the paper protocol keep it. Those are
-feasibility LPs posed again and again with a few more equalities, which
-:meth:`LPSolver.resolve` solves from the last basis.
+Solver choice: for a growth LP, HiGHS's interior-point solver IPX with crossover
+is about ten times faster than its dual simplex from scratch and on a par with a
+warm-started simplex (the benchmarks measure it), so it is the default
+(``"ipm"``); crossover gives a vertex solution, whose active set (contacts) and
+row duals (contact forces) the protocols read off. IPX solves its Newton systems
+by preconditioned conjugate gradients, which grow slow on large growth LPs: a
+first LP of the soft protocol took 17 s at N = 16384 and 538 s at N = 65536.
+HiGHS's newer interior point HiPO (``"hipo"``, from the ``highspy-extras``
+package) factorises them directly and took 7 s and 48 s. It runs without
+crossover, which cost more than the interior point itself at N = 65536 (65 s) and
+once, cleaning up an imprecise basis by simplex, 688 s at N = 16384; its solution
+is interior (``LPSolution.vertex`` is False) and the caller reads the active set
+off it by strict complementarity (:func:`packings.slp.growth_lp_step`).
+HiGHS's presolve finds little to remove from a growth LP (every column is
+bounded, every row has 2 to 5 non-zeros), so it is off for the interior points;
+the simplex LPs of the paper protocol keep it. Those are feasibility LPs posed
+again and again with a few more equalities, which :meth:`LPSolver.resolve`
+solves from the last basis.
 """
 
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import os
 import sys
 import time
@@ -28,6 +38,11 @@ import numpy as np
 import scipy.sparse as sp
 
 __all__ = ["INF", "LPError", "LPSolution", "LPSolver"]
+
+# HiGHS's ``solver`` option for each name of packings.conventions.LP_SOLVERS:
+# "ipm" names IPX explicitly, because with highspy-extras installed HiGHS's own
+# "ipm" means HiPO, and the "ipm" protocols keep their results bit for bit
+_HIGHS_SOLVER = {"ipm": "ipx", "hipo": "hipo", "simplex": "simplex"}
 
 INF = highspy.kHighsInf
 _STATUS = {int(v): v for v in highspy.HighsBasisStatus.__members__.values()}
@@ -71,6 +86,10 @@ class LPSolution:
         Wall time of ``Highs.run``.
     iterations : int
         Simplex plus interior-point iterations.
+    vertex : bool
+        True for a basic (vertex) solution: simplex, or interior point with
+        crossover. False for HiPO's interior solution, where the duals of
+        inactive rows and the slacks of active ones are small but not zero.
     """
 
     x: np.ndarray
@@ -80,6 +99,7 @@ class LPSolution:
     objective: float
     seconds: float
     iterations: int
+    vertex: bool = True
 
 
 @contextlib.contextmanager
@@ -112,8 +132,11 @@ class LPSolver:
 
     Parameters
     ----------
-    solver : {"ipm", "simplex"}
-        HiGHS solver; see the module docstring for the measurement behind the default.
+    solver : {"ipm", "hipo", "simplex"}
+        ``"ipm"``: HiGHS's interior point IPX with crossover (vertex solutions);
+        ``"hipo"``: its interior point HiPO without crossover (interior
+        solutions; needs the ``highspy-extras`` package); ``"simplex"``: dual
+        simplex. See the module docstring for the measurements behind them.
     threads : int
         HiGHS thread count, set explicitly so that runs are reproducible and do
         not oversubscribe the machine.
@@ -133,17 +156,30 @@ class LPSolver:
         feasibility_tol: float = 1e-10,
         presolve: bool | None = None,
     ):
-        if solver not in ("ipm", "simplex"):
-            raise ValueError(f"unknown LP solver {solver!r}; use 'ipm' or 'simplex'")
+        if solver not in _HIGHS_SOLVER:
+            raise ValueError(
+                f"unknown LP solver {solver!r}; use one of {', '.join(map(repr, _HIGHS_SOLVER))}"
+            )
+        if solver == "hipo" and importlib.util.find_spec("highspy_extras") is None:
+            raise ImportError(
+                "the 'hipo' LP solver needs the highspy-extras package "
+                "(pip install highspy-extras), or use solver='ipm'"
+            )
         self.solver = solver
         self._h = _new_highs()
         h = self._h
         h.setOptionValue("output_flag", False)
         h.setOptionValue("threads", int(threads))
-        h.setOptionValue("solver", solver)
-        h.setOptionValue("run_crossover", "on")
+        h.setOptionValue("solver", _HIGHS_SOLVER[solver])
+        h.setOptionValue("run_crossover", "off" if solver == "hipo" else "on")
+        if solver == "hipo":
+            # its products dual x slack ~ the barrier parameter blur the active set
+            # by the default gap of 1e-8: at N = 16384 seed 0 a contact of small
+            # force was missed in 5 of 16 LPs. At 1e-12 the same 14 LPs as IPX's
+            # vertices, exchanging the same contacts, for ~2 more iterations each
+            h.setOptionValue("ipm_optimality_tolerance", 1e-12)
         if presolve is None:
-            presolve = solver != "ipm"
+            presolve = solver == "simplex"
         h.setOptionValue("presolve", "on" if presolve else "off")
         h.setOptionValue("primal_feasibility_tolerance", feasibility_tol)
         h.setOptionValue("dual_feasibility_tolerance", feasibility_tol)
@@ -313,4 +349,6 @@ class LPSolver:
             objective=float(info.objective_function_value),
             seconds=seconds,
             iterations=int(info.simplex_iteration_count) + int(info.ipm_iteration_count),
+            # a retry by simplex (see _retry) leaves a vertex even for "hipo"
+            vertex=bool(h.getBasis().valid),
         )

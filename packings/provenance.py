@@ -8,7 +8,15 @@ from importlib import metadata
 
 __all__ = ["provenance"]
 
-_PACKAGES = ("transmissibility", "numpy", "scipy", "highspy", "xarray", "h5netcdf")
+_PACKAGES = (
+    "transmissibility",
+    "numpy",
+    "scipy",
+    "highspy",
+    "highspy-extras",
+    "xarray",
+    "h5netcdf",
+)
 
 
 def _version(name: str) -> str:
@@ -26,7 +34,7 @@ def provenance(call: str | None = None) -> dict[str, str]:
     call : str, optional
         The command line or Python call that produced the result; defaults to ``sys.argv``.
     """
-    attrs = {f"version_{name}": _version(name) for name in _PACKAGES}
+    attrs = {f"version_{name.replace('-', '_')}": _version(name) for name in _PACKAGES}
     attrs["version_python"] = platform.python_version()
     attrs["call"] = call if call is not None else " ".join(sys.argv)
     return attrs

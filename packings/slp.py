@@ -115,6 +115,10 @@ class GrowthStep:
         Row duals: contact forces, normalised so that ``sum sigma_a f_a = 1``.
     bound_force : ndarray, shape (N, 2)
         Column duals of ``dr``: non-zero where the trust region limits the step.
+    active : ndarray of bool, shape (P,)
+        Rows that carry force (the contacts of the step).
+    bound_active : ndarray of bool, shape (N, 2)
+        Displacements the trust region limits (the fixed particle excluded).
     """
 
     dr: np.ndarray
@@ -122,6 +126,8 @@ class GrowthStep:
     pairs: PairGeometry
     force: np.ndarray
     bound_force: np.ndarray
+    active: np.ndarray
+    bound_active: np.ndarray
 
 
 def growth_lp_step(
@@ -193,12 +199,30 @@ def growth_lp_step(
     )
     bound_force = sol.col_dual[:-1].reshape(n, 2).copy()
     bound_force[fixed] = 0.0  # the fixed particle's "bound" only removes translations
+    scale = float(np.abs(sol.row_dual).max()) if len(sigma) else 1.0
+    if sol.vertex:
+        active = _force_rows(geo, sol.row_dual)
+        bound_active = np.abs(bound_force) > _DUAL_TOL * scale
+    else:
+        # an interior solution: every dual and slack is positive, their products
+        # ~ the barrier parameter. Strict complementarity sorts them: a row is
+        # active if its dual, in units of the largest, exceeds its slack in units
+        # of the trust region (N = 16384, first soft LP: the 31074 rows it finds
+        # are all among the 31075 of the vertex IPX reaches)
+        slack = (sol.row_value + geo.gap / unit) * unit / delta
+        active = np.abs(sol.row_dual) > scale * slack
+        x = sol.x[:-1].reshape(n, 2)
+        room = np.minimum(x - col_lo[:-1].reshape(n, 2), col_hi[:-1].reshape(n, 2) - x)
+        bound_active = np.abs(bound_force) > scale * room * unit / delta
+        bound_active[fixed] = False
     return GrowthStep(
         dr=unit * sol.x[:-1].reshape(n, 2),
         eps=float(unit * sol.x[-1]),
         pairs=geo,
         force=sol.row_dual,
         bound_force=bound_force,
+        active=active,
+        bound_active=bound_active,
     )
 
 
@@ -280,10 +304,9 @@ def jam_slp(
         )
         dr, eps, geo, dual = lp.dr, lp.eps, lp.pairs, lp.force
         capped = eps >= eps_hi * (1.0 - 1e-9)
-        active = _force_rows(geo, dual)
+        active = lp.active
         step, excess = _backbone_step(dr, geo, active)
-        scale = float(np.abs(dual).max()) if len(dual) else 1.0
-        throttled = bool(np.abs(lp.bound_force).max() > _DUAL_TOL * scale)
+        throttled = bool(lp.bound_active.any())
         pos = np.mod((pos + dr) / (1.0 + eps), box / (1.0 + eps))
         box = box / (1.0 + eps)
         pairs = (geo.i, geo.j)

@@ -3,6 +3,7 @@
 import itertools
 
 import numpy as np
+import pytest
 
 from packings import compatibility_matrix, generate_packing, self_stress
 from packings.contacts import backbone
@@ -301,10 +302,83 @@ def test_soft_jamming_point_is_independent_of_the_disk_order():
     assert np.array_equal(a.box, b.box) and a.energy_per_particle == b.energy_per_particle
 
 
-def test_soft_protocol_recovers_from_an_unknown_lp_status():
+@pytest.mark.parametrize("solver", ["ipm", "hipo"])
+def test_soft_protocol_recovers_from_an_unknown_lp_status(solver):
     """Seeds 1 to 3 at N = 64 start their LPs from overlaps ~1e-8 with trust
-    regions ~1e-6; the interior-point solver without presolve ends there with
-    status "Unknown", and the solver must re-solve rather than fail."""
+    regions ~1e-6; before the LPs were posed in trust-region units, the
+    interior point without presolve ended there with status "Unknown" and the
+    solver had to re-solve. Both interior points must jam them."""
     for seed in (1, 2, 3):
-        p = generate_packing(n=64, rng=seed, protocol="soft")
+        p = generate_packing(n=64, rng=seed, protocol="soft", solver=solver)
         assert p.n_contacts == 2 * p.n_backbone - 1
+        assert p.attrs["lp_solver"] == solver
+
+
+def _relaxed_below_jamming(seed: int, n: int = 64):
+    from packings.harmonic import minimize_harmonic
+
+    start = random_start(n, 1.0, np.random.default_rng(seed))
+    scale = np.sqrt(PHI_START / 0.80)  # below jamming: FIRE removes every overlap
+    box, radius = start.box * scale, start.radius
+    relaxed = minimize_harmonic(start.position * scale, radius, box, step_tol=0.0, force_tol=1e-12)
+    return relaxed.position, radius, box
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_hipo_interior_solution_has_the_vertex_active_set(seed):
+    """HiPO runs without crossover: its solution is interior, with every dual
+    and slack positive. Read by strict complementarity (dual over the largest
+    against slack over the trust region), its contacts and trust-region bounds
+    must be exactly those of IPX's vertex, and its strain the same to the
+    tolerances both hold rows to (1e-10 in units of delta, and HiPO's duality
+    gap of 1e-12). The LPs are large growth steps from below jamming, with
+    tens of contacts and of bound displacements, none of them degenerate."""
+    pos, radius, box = _relaxed_below_jamming(seed)
+    delta = 0.05
+    vertex = growth_lp_step(pos, radius, box, delta=delta, solver=LPSolver(), scaled=True)
+    interior = growth_lp_step(
+        pos, radius, box, delta=delta, solver=LPSolver(solver="hipo"), scaled=True
+    )
+    assert vertex.active.sum() > 50 and vertex.bound_active.sum() > 0
+    assert np.array_equal(vertex.active, interior.active)
+    assert np.array_equal(vertex.bound_active, interior.bound_active)
+    assert abs(vertex.eps - interior.eps) <= 1e-10 * delta
+
+
+def test_hipo_interior_solution_finds_the_contacts_of_a_jammed_packing():
+    """A jammed packing nudged by 1e-8 and dilated by 1e-8: the growth LP must
+    find its contact network again, isostatic with one self-stress, from HiPO's
+    interior solution as from IPX's vertex."""
+    from pathlib import Path
+
+    from packings import read_packing
+
+    p = read_packing(Path(__file__).parent / "data" / "square_jammed.nc")
+    rng = np.random.default_rng(0)
+    pos = p.position + 1e-8 * rng.standard_normal(p.position.shape)
+    box = p.box_length * (1.0 + 1e-8)
+    steps = [
+        growth_lp_step(pos, p.radius, box, delta=1e-6, solver=LPSolver(solver=s), scaled=True)
+        for s in ("ipm", "hipo")
+    ]
+    for lp in steps:
+        key = np.sort(lp.pairs.i[lp.active] * p.n_particles + lp.pairs.j[lp.active])
+        assert np.array_equal(key, np.sort(p.contact_i * p.n_particles + p.contact_j))
+        assert not lp.bound_active.any()
+
+
+def test_hipo_without_highspy_extras_names_the_package(monkeypatch):
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(
+        importlib.util,
+        "find_spec",
+        lambda name, *a: None if name == "highspy_extras" else real(name, *a),
+    )
+    with pytest.raises(ImportError, match="highspy-extras"):
+        LPSolver(solver="hipo")
+    with pytest.raises(ValueError, match="unknown LP solver 'clp'"):
+        LPSolver(solver="clp")
+    with pytest.raises(ValueError, match="unknown LP solver 'clp'"):
+        generate_packing(n=64, rng=0, protocol="soft", solver="clp")

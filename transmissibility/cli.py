@@ -310,7 +310,7 @@ def _cmd_study(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from packings.conventions import CONVENTIONS, PROTOCOLS
+    from packings.conventions import CONVENTIONS, LP_SOLVERS, PROTOCOLS
 
     from . import __version__
 
@@ -348,9 +348,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     g.add_argument(
         "--solver",
-        choices=("ipm", "simplex"),
-        default="ipm",
-        help="HiGHS solver of the growth LPs",
+        choices=LP_SOLVERS,
+        default=None,
+        help="HiGHS solver of the growth LPs (default hipo for the soft protocol, ipm otherwise)",
     )
     g.add_argument("--out", required=True, help="the packing file to write (netCDF-4)")
     g.set_defaults(func=_cmd_generate)

@@ -34,6 +34,10 @@ BENCHMARKS = {
         ["bench_scale.py", "1024", "4096", "16384", "--seeds", "0", "1", "2"],
         "the soft protocol at scale: time split, memory, checks",
     ),
+    "scale 65536": (
+        ["bench_scale.py", "65536", "--seeds", "0", "1", "2"],
+        "the soft protocol at N = 65536 (about 45 minutes per seed)",
+    ),
     "startup": (["bench_startup.py"], "whole-process times of the command line, imports"),
     "modes": (["bench_modes.py"], "the direct method against N, sparse against dense"),
     "diagnose": (["bench_diagnose.py"], "the literature checks against N"),
@@ -74,7 +78,8 @@ def main() -> int:
         "script, run in a fresh process. Machine: "
         f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}; "
         f"transmissibility {prov['version_transmissibility']}, numpy {prov['version_numpy']}, "
-        f"scipy {prov['version_scipy']}, highspy {prov['version_highspy']}. "
+        f"scipy {prov['version_scipy']}, highspy {prov['version_highspy']} "
+        f"(extras {prov['version_highspy_extras']}). "
         f"Run on {time.strftime('%Y-%m-%d')}.",
         "",
     ]
