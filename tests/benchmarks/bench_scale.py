@@ -59,6 +59,9 @@ def solve(self, *a, **k):
     r = _solve(self, *a, **k)
     T["lp"] += time.perf_counter() - t
     T["n_lp"] += 1
+    # progress, so that a run stopped by the timeout still says how far it got
+    now = time.perf_counter()
+    print(f"LP {T['n_lp']}: {now - t:.1f} s, {now - t0:.0f} s in all", file=sys.stderr, flush=True)
     return r
 LP.LPSolver.solve = solve
 
@@ -129,8 +132,15 @@ def run(n: int, seed: int, twice: bool, timeout: float) -> dict:
         if not lines:
             return {"ok": False, "error": res.stderr.strip()[-300:], "seconds": 0, "peak_mb": 0}
         return json.loads(lines[-1])
-    except subprocess.TimeoutExpired:
-        return {"ok": False, "error": f"timeout {timeout:.0f}s", "seconds": timeout, "peak_mb": 0}
+    except subprocess.TimeoutExpired as exc:
+        err = exc.stderr.decode() if isinstance(exc.stderr, bytes) else exc.stderr or ""
+        last = err.strip().splitlines()[-1] if err.strip() else "before the first LP"
+        return {
+            "ok": False,
+            "error": f"timeout {timeout:.0f}s (last: {last})",
+            "seconds": timeout,
+            "peak_mb": 0,
+        }
 
 
 def _row(n: int, seed, r: dict) -> str:
