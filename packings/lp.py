@@ -37,12 +37,15 @@ import highspy
 import numpy as np
 import scipy.sparse as sp
 
+from .conventions import LP_SOLVERS
+
 __all__ = ["INF", "LPError", "LPSolution", "LPSolver"]
 
-# HiGHS's ``solver`` option for each name of packings.conventions.LP_SOLVERS:
-# "ipm" names IPX explicitly, because with highspy-extras installed HiGHS's own
-# "ipm" means HiPO, and the "ipm" protocols keep their results bit for bit
+# HiGHS's ``solver`` option for each name of LP_SOLVERS: "ipm" names IPX
+# explicitly, because with highspy-extras installed HiGHS's own "ipm" means
+# HiPO, and the "ipm" protocols keep their results bit for bit
 _HIGHS_SOLVER = {"ipm": "ipx", "hipo": "hipo", "simplex": "simplex"}
+assert set(_HIGHS_SOLVER) == set(LP_SOLVERS)
 
 INF = highspy.kHighsInf
 _STATUS = {int(v): v for v in highspy.HighsBasisStatus.__members__.values()}
@@ -156,10 +159,8 @@ class LPSolver:
         feasibility_tol: float = 1e-10,
         presolve: bool | None = None,
     ):
-        if solver not in _HIGHS_SOLVER:
-            raise ValueError(
-                f"unknown LP solver {solver!r}; use one of {', '.join(map(repr, _HIGHS_SOLVER))}"
-            )
+        if solver not in LP_SOLVERS:
+            raise ValueError(f"unknown LP solver {solver!r}; choose from {LP_SOLVERS}")
         if solver == "hipo" and importlib.util.find_spec("highspy_extras") is None:
             raise ImportError(
                 "the 'hipo' LP solver needs the highspy-extras package "
@@ -350,5 +351,5 @@ class LPSolver:
             seconds=seconds,
             iterations=int(info.simplex_iteration_count) + int(info.ipm_iteration_count),
             # a retry by simplex (see _retry) leaves a vertex even for "hipo"
-            vertex=bool(h.getBasis().valid),
+            vertex=info.basis_validity == 1,
         )

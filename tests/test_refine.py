@@ -138,6 +138,16 @@ def test_growth_lp_reports_a_throttled_step():
     assert lp.eps <= 1e3 * _roundoff_gap(jammed.box_length)
 
 
+def _relaxed_below_jamming(seed: int, n: int = 64):
+    from packings.harmonic import minimize_harmonic
+
+    start = random_start(n, 1.0, np.random.default_rng(seed))
+    scale = np.sqrt(PHI_START / 0.80)  # below jamming: FIRE removes every overlap
+    box, radius = start.box * scale, start.radius
+    relaxed = minimize_harmonic(start.position * scale, radius, box, step_tol=0.0, force_tol=1e-12)
+    return relaxed.position, radius, box
+
+
 def test_growth_lp_in_trust_region_units_keeps_the_optimum():
     """The growth LP is posed in units of the trust region (bounds of 1, not
     1e-5); that must change neither its optimum nor its forces. The reference
@@ -148,13 +158,8 @@ def test_growth_lp_in_trust_region_units_keeps_the_optimum():
     from scipy.optimize import linprog
 
     from packings.compatibility import bond_rows
-    from packings.harmonic import minimize_harmonic
 
-    start = random_start(64, 1.0, np.random.default_rng(5))
-    scale = np.sqrt(PHI_START / 0.80)  # below jamming: FIRE removes every overlap
-    box, radius = start.box * scale, start.radius
-    relaxed = minimize_harmonic(start.position * scale, radius, box, step_tol=0.0, force_tol=1e-12)
-    pos = relaxed.position
+    pos, radius, box = _relaxed_below_jamming(5)
     delta = 0.05
     lp = growth_lp_step(pos, radius, box, delta=delta, solver=LPSolver(), scaled=True)
     geo = lp.pairs
@@ -312,16 +317,6 @@ def test_soft_protocol_recovers_from_an_unknown_lp_status(solver):
         p = generate_packing(n=64, rng=seed, protocol="soft", solver=solver)
         assert p.n_contacts == 2 * p.n_backbone - 1
         assert p.attrs["lp_solver"] == solver
-
-
-def _relaxed_below_jamming(seed: int, n: int = 64):
-    from packings.harmonic import minimize_harmonic
-
-    start = random_start(n, 1.0, np.random.default_rng(seed))
-    scale = np.sqrt(PHI_START / 0.80)  # below jamming: FIRE removes every overlap
-    box, radius = start.box * scale, start.radius
-    relaxed = minimize_harmonic(start.position * scale, radius, box, step_tol=0.0, force_tol=1e-12)
-    return relaxed.position, radius, box
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
