@@ -36,7 +36,7 @@ BENCHMARKS = {
     ),
     "scale 65536": (
         ["bench_scale.py", "65536", "--seeds", "0", "1", "2"],
-        "the soft protocol at N = 65536 (half an hour to over an hour per seed)",
+        "the soft protocol at N = 65536 (half an hour to an hour and a half per seed)",
     ),
     "startup": (["bench_startup.py"], "whole-process times of the command line, imports"),
     "modes": (["bench_modes.py"], "the direct method against N, sparse against dense"),
