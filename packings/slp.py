@@ -187,12 +187,13 @@ def growth_lp_step(
     cost = np.zeros(2 * n + 1)
     col_lo[-1], col_hi[-1] = lo_eps / unit, hi_eps / unit
     cost[-1] = 1.0
+    row_lo = -geo.gap / unit
     sol = solver.solve(
         A,
         cost=cost,
         col_lower=col_lo,
         col_upper=col_hi,
-        row_lower=-geo.gap / unit,
+        row_lower=row_lo,
         row_upper=np.full(len(sigma), INF),
         maximize=True,
         context="growth LP",
@@ -209,7 +210,7 @@ def growth_lp_step(
         # active if its dual, in units of the largest, exceeds its slack in units
         # of the trust region (N = 16384, first soft LP: the 31074 rows it finds
         # are all among the 31075 of the vertex IPX reaches)
-        slack = (sol.row_value + geo.gap / unit) * unit / delta
+        slack = (sol.row_value - row_lo) * unit / delta
         active = np.abs(sol.row_dual) > scale * slack
         x = sol.x[:-1].reshape(n, 2)
         room = np.minimum(x - col_lo[:-1].reshape(n, 2), col_hi[:-1].reshape(n, 2) - x)

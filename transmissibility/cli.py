@@ -310,7 +310,7 @@ def _cmd_study(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from packings.conventions import CONVENTIONS, LP_SOLVERS, PROTOCOLS
+    from packings.conventions import CONVENTIONS, DEFAULT_LP_SOLVER, LP_SOLVERS, PROTOCOLS
 
     from . import __version__
 
@@ -350,7 +350,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--solver",
         choices=LP_SOLVERS,
         default=None,
-        help="HiGHS solver of the growth LPs (default hipo for the soft protocol, ipm otherwise)",
+        help="HiGHS solver of the growth LPs (default: "
+        + ", ".join(f"{v} for {k}" for k, v in DEFAULT_LP_SOLVER.items())
+        + ")",
     )
     g.add_argument("--out", required=True, help="the packing file to write (netCDF-4)")
     g.set_defaults(func=_cmd_generate)
