@@ -9,12 +9,13 @@ The public surface::
     find_contacts, maxwell_count, ContactNetwork
     compatibility_matrix
     rigidity_report, self_stress
-    mode_frequencies, single_bond_ipr, compression_scaling
+    mode_frequencies, single_bond_ipr, compression_scaling, diagnose_packing
                        -- the uncut packing's checks against the jamming literature
     plot_packing, plot_frequency_density, plot_single_bond_ipr, plot_compression_scaling
                        -- figures on matplotlib axes
     atomic_path, write_dataset, write_text
                        -- atomic output files (every file the toolkit writes)
+    progress_bar       -- the one progress bar (stderr, only on a terminal)
     Network, read_network, write_network, network_from_packing, read_packing_or_network,
     network_counts, check_rigid
                        -- any central-force network (bonds with periodic images)
@@ -63,16 +64,20 @@ __getattr__, __dir__, __all__ = attach(
         "inspect_packing": "inspect",
         "inverse_participation_ratio": "diagnostics",
         "maxwell_count": "contacts",
+        "nearby_jamming_point": "rejam",
         "mode_frequencies": "diagnostics",
         "plot_compression_scaling": "diagnostics",
         "plot_frequency_density": "diagnostics",
         "plot_packing": "plot",
         "plot_single_bond_ipr": "diagnostics",
         "provenance": "provenance",
+        "progress_bar": "_progress",
         "read_packing": "packing",
         "rigidity_report": "rigidity",
         "self_stress": "rigidity",
         "single_bond_ipr": "diagnostics",
+        "diagnose_packing": "diagnostics",
+        "Diagnosis": "diagnostics",
         "to_paper_convention": "generate",
         "write_dataset": "files",
         "write_packing": "packing",

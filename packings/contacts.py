@@ -14,17 +14,24 @@ __all__ = [
     "backbone",
     "coordination",
     "find_contacts",
+    "gap_separation",
     "maxwell_count",
+    "widest_gap_splits",
 ]
 
 # Contact gaps are searched below this (in units of the largest radius). The
 # protocols converge the contact gaps to ~1e-13, while a packing that is truly
 # jammed has no reason for a pair to sit within 1e-6 of touching.
 _GAP_SEARCH = 1e-6
-# The split between contacts and open pairs must be at least this wide (ratio of
-# the smallest open gap to the largest contact gap); below it the contact set is
-# not determined by the data and a clear error is better than a guess.
-MIN_GAP_RATIO = 1e3
+# The split between contacts and open pairs must be at least this wide (the
+# separation: smallest open gap over largest contact gap); below it the contact set
+# is not determined by the data and a clear error is better than a guess. Packings
+# jammed here have contact gaps at roundoff (~1e-13) and open gaps beyond 1e-10, so
+# a factor 1e3 is a margin no converged LP comes near; files written by other codes
+# are rounded to their own precision and are held to 100 instead
+# (packings.importers.MIN_SEPARATION).
+MIN_SEPARATION_GENERATED = 1e3
+MIN_GAP_RATIO = MIN_SEPARATION_GENERATED  # the former name
 # Gaps below this are treated as exact contacts whatever the split (roundoff on
 # distances of order 1).
 _ROUNDOFF_GAP = 1e-14
@@ -69,9 +76,12 @@ class ContactNetwork:
         return len(self.contact_i)
 
     @property
-    def gap_ratio(self) -> float:
-        """Smallest open gap over largest contact gap: how clearly contacts are defined."""
-        return self.smallest_open_gap / max(self.largest_contact_gap, np.finfo(float).tiny)
+    def separation(self) -> float:
+        """Smallest open gap over largest contact gap (floored at roundoff, 1e-14): how
+        clearly contacts are defined (:func:`gap_separation`)."""
+        return gap_separation(
+            self.largest_contact_gap, self.smallest_open_gap, floor=_ROUNDOFF_GAP
+        )
 
 
 def coordination(n_particles: int, i: np.ndarray, j: np.ndarray) -> np.ndarray:
@@ -100,18 +110,52 @@ def backbone(
         alive = new
 
 
+def widest_gap_splits(sorted_gaps: np.ndarray, *, n_candidates: int, floor: float) -> np.ndarray:
+    """Candidate splits of the near pairs into contacts and open pairs, widest first.
+
+    Splitting after the k-th smallest ``|gap|`` is scored by the ratio of the
+    (k+1)-th to the k-th value, each floored at the gap precision (gaps below it
+    are not resolved, so neither is their ratio).
+
+    Parameters
+    ----------
+    sorted_gaps : ndarray, shape (m,)
+        ``|gap|`` of the near pairs, ascending, then a bound on the next open gap
+        (``m > n_candidates``).
+    n_candidates : int
+        The splits after k = 1 .. n_candidates pairs are candidates.
+    floor : float
+        The gap precision.
+
+    Returns
+    -------
+    ndarray of int, shape (n_candidates,)
+        k, the number of contacts, of each candidate, by decreasing ratio (ties:
+        fewer contacts first).
+    """
+    floored = np.maximum(sorted_gaps[: n_candidates + 1], floor)
+    ratios = floored[1:] / floored[:-1]
+    return np.argsort(-ratios, kind="stable") + 1
+
+
+def gap_separation(largest_contact_gap: float, smallest_open_gap: float, *, floor: float) -> float:
+    """The separation of a split: smallest open gap over largest contact gap, the latter
+    floored at the gap precision ``floor``."""
+    return smallest_open_gap / max(largest_contact_gap, floor)
+
+
 def find_contacts(
     position: np.ndarray, radius: np.ndarray, box: np.ndarray, *, search: float = _GAP_SEARCH
 ) -> ContactNetwork:
     """Contacts from the final gaps, with a tolerance read off the data.
 
     The gaps of near pairs are sorted by absolute value; the tolerance sits at
-    the widest gap (largest ratio of consecutive values) below ``search``
-    (default ``1e-6``). That split is accepted only if the smallest open gap
-    exceeds the largest contact gap by ``MIN_GAP_RATIO``. A caller that has just
-    opened a contact by a known gap passes a smaller ``search``, so that the
-    opened gap is not mistaken for a contact when the next open gap is still
-    farther off.
+    the widest gap (largest ratio of consecutive values, :func:`widest_gap_splits`)
+    below ``search`` (default ``1e-6``). That split is accepted only if its
+    separation (:func:`gap_separation`) is at least ``MIN_SEPARATION_GENERATED``.
+    A caller that has just opened a contact by a known gap passes a smaller
+    ``search``, so that the opened gap is not mistaken for a contact when the
+    next open gap is still farther off.
 
     Parameters
     ----------
@@ -145,15 +189,16 @@ def find_contacts(
     n_small = int(np.count_nonzero(g < search))
     if n_small == 0:
         raise ContactDetectionError(f"no pair is within {search:g} of touching: not a packing")
-    floor = np.maximum(g, _ROUNDOFF_GAP)
     # split after the k-th smallest gap, k = 1 .. n_small, where the jump is widest
-    k = int(np.argmax(floor[1 : n_small + 1] / floor[:n_small])) + 1
+    k = int(widest_gap_splits(g, n_candidates=n_small, floor=_ROUNDOFF_GAP)[0])
     largest_contact, smallest_open = float(g[k - 1]), float(g[k])
-    if floor[k] / floor[k - 1] < MIN_GAP_RATIO:
+    if gap_separation(largest_contact, smallest_open, floor=_ROUNDOFF_GAP) < (
+        MIN_SEPARATION_GENERATED
+    ):
         raise ContactDetectionError(
             f"contacts are not separated from open pairs: largest contact gap "
             f"{largest_contact:.3g} vs smallest open gap {smallest_open:.3g} "
-            f"(ratio below {MIN_GAP_RATIO:g})"
+            f"(separation below {MIN_SEPARATION_GENERATED:g})"
         )
     tol = float(np.sqrt(max(largest_contact, _ROUNDOFF_GAP) * smallest_open))
     is_contact = np.zeros(len(geo.i), dtype=bool)

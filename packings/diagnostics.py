@@ -21,7 +21,6 @@ measurements, computed here from a :class:`~packings.packing.Packing`:
 
 from __future__ import annotations
 
-import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -29,6 +28,7 @@ import numpy as np
 import scipy.linalg as la
 import scipy.sparse as sp
 
+from ._progress import progress_bar
 from .compatibility import compatibility_matrix
 from .contacts import backbone, maxwell_count
 from .geometry import near_pairs
@@ -259,7 +259,11 @@ def inverse_participation_ratio(u: np.ndarray) -> np.ndarray:
 
 
 def single_bond_ipr(
-    packing: Packing, *, drop: str = "strongest", chunk: int = 256
+    packing: Packing,
+    *,
+    drop: str = "strongest",
+    chunk: int = 256,
+    progress: bool | None = None,
 ) -> SingleBondIPR:
     """IPRs of the single-bond modes, the columns of ``C^-1`` (paper convention).
 
@@ -289,6 +293,9 @@ def single_bond_ipr(
         self-stress force. Ignored for a paper-convention packing.
     chunk : int
         Columns per block solve.
+    progress : bool, optional
+        Show a progress bar over the block solves (default: when stderr is a
+        terminal; seconds at N = 1024, ten at N = 4096).
 
     Returns
     -------
@@ -329,6 +336,7 @@ def single_bond_ipr(
     nb = len(contact)
     ipr = np.empty(nb)
     overlap = np.empty(nb)
+    bar = progress_bar(progress=progress, total=nb, desc="single-bond modes", unit="bond")
     for start in range(0, nb, chunk):
         k = min(chunk, nb - start)
         rhs = np.zeros((2 * m, k))
@@ -340,6 +348,8 @@ def single_bond_ipr(
             )
         ipr[start : start + k] = inverse_participation_ratio(cols.T.reshape(k, m, 2))
         overlap[start : start + k] = np.abs(soft @ cols) / np.linalg.norm(cols, axis=0)
+        bar.update(k)
+    bar.close()
     return SingleBondIPR(
         ipr=ipr,
         contact=contact,
@@ -424,6 +434,7 @@ def compression_scaling(
     rel_force_tol: float = 1e-12,
     max_steps: int = 100_000,
     rng: np.random.Generator | int | None = None,
+    progress: bool | None = None,
 ) -> CompressionScaling:
     """Compress a jammed packing, relax it, and fit ``z - z_c ~ (phi - phi_c)^beta``.
 
@@ -448,6 +459,9 @@ def compression_scaling(
         None starts each minimisation from the affine compression
         (deterministic); otherwise each start gets Gaussian displacements of
         ``0.1 * strain`` per component, to sample nearby minima.
+    progress : bool, optional
+        Show a progress bar over the strains (default: when stderr is a
+        terminal; a few seconds per strain at N ~ 1000).
 
     Returns
     -------
@@ -461,8 +475,6 @@ def compression_scaling(
     RuntimeError
         If a minimisation does not converge.
     """
-    from tqdm.auto import tqdm
-
     count = maxwell_count(packing.n_contacts, packing.n_backbone)
     if count not in ("jammed", "paper"):
         raise ValueError(_floppy_message(packing, "compression_scaling"))
@@ -477,9 +489,8 @@ def compression_scaling(
     ncon = np.zeros(k_pts, dtype=np.int64)
     steps = np.zeros(k_pts, dtype=np.int64)
     energy, overlap, open_gap = np.zeros(k_pts), np.zeros(k_pts), np.zeros(k_pts)
-    # a few seconds per strain at N ~ 1000: a progress bar when run from a terminal
-    bar = tqdm(strain, desc="compressing", unit="strain", disable=not sys.stderr.isatty())
-    for k, s in enumerate(bar):
+    bar = progress_bar(progress=progress, total=k_pts, desc="compressing", unit="strain")
+    for k, s in enumerate(strain):
         box = packing.box_length * (1.0 - s)
         start = packing.position * (1.0 - s)
         if gen is not None:
@@ -508,6 +519,8 @@ def compression_scaling(
         overlap[k] = -geo.gap[touching].max() if touching.any() else np.nan
         open_gaps = geo.gap[~touching]
         open_gap[k] = open_gaps.min() if len(open_gaps) else np.inf
+        bar.update()
+    bar.close()
     delta_phi = phi_c / (1.0 - strain) ** 2 - phi_c  # radii fixed, area scales (1 - s)^2
     m = np.maximum(nbb, 1)
     delta_z = 2.0 * ncon / m - 2.0 * (2 * nbb - 1) / m
@@ -539,14 +552,84 @@ def compression_scaling(
 # ---------------------------------------------------------------- figures
 
 
-def _axes(ax):
-    if ax is None:
-        import matplotlib.pyplot as plt
+# the house style lives with the figures (matplotlib itself is imported only to draw)
+@dataclass(frozen=True)
+class Diagnosis:
+    """The three checks of :func:`diagnose_packing`.
 
-        _, ax = plt.subplots(figsize=(4.5, 3.5))
+    Attributes
+    ----------
+    frequencies : ndarray, shape (n_modes,)
+        :func:`mode_frequencies`.
+    ipr : SingleBondIPR
+        :func:`single_bond_ipr`.
+    compression : CompressionScaling
+        :func:`compression_scaling`.
+    """
+
+    frequencies: np.ndarray
+    ipr: SingleBondIPR
+    compression: CompressionScaling
+
+    @property
+    def low_fraction(self) -> float:
+        """The fraction of frequencies below a tenth of the largest (flat density: ~0.1)."""
+        return float(np.mean(self.frequencies < 0.1 * self.frequencies.max()))
+
+    def summary(self) -> str:
+        """One line: the frequencies, the median IPR times M and the compression exponent."""
+        c = self.compression
+        return (
+            f"{len(self.frequencies)} frequencies ({100 * self.low_fraction:.1f}% below "
+            f"max/10), median IPR*M = {np.median(self.ipr.scaled):.2f} (overlap with the "
+            f"softest mode {self.ipr.soft_mode_overlap:.2f}), z - z_c ~ (phi - phi_c)^"
+            f"{c.exponent:.3f}+-{c.exponent_stderr:.3f} (O'Hern et al.: 0.5)"
+        )
+
+
+def diagnose_packing(packing: Packing, *, progress: bool | None = None) -> Diagnosis:
+    """Every check of the uncut packing against the jamming literature, with progress.
+
+    Seconds each at N = 1024, up to half a minute at N = 4096, so a bar on stderr
+    (``progress``; None: when stderr is a terminal) says which check runs.
+
+    Parameters
+    ----------
+    packing : Packing
+        A jammed packing.
+    progress : bool, optional
+        Show progress bars.
+
+    Returns
+    -------
+    Diagnosis
+    """
+    checks = progress_bar(progress=progress, total=3, desc="diagnose", unit="check")
+    checks.set_postfix_str("frequencies (dense SVD)")
+    omega = mode_frequencies(packing)
+    checks.update()
+    checks.set_postfix_str("single-bond IPRs")
+    ipr = single_bond_ipr(packing, progress=progress)
+    checks.update()
+    checks.set_postfix_str("compression")
+    comp = compression_scaling(packing, progress=progress)
+    checks.update()
+    checks.close()
+    return Diagnosis(frequencies=omega, ipr=ipr, compression=comp)
+
+
+from ._style import COLORS, place_legend, styled, subplots  # noqa: E402
+
+# frequencies of unit springs between unit masses are in units of sqrt(k / m)
+_OMEGA_UNIT = r"$\sqrt{k/m}$"
+
+
+def _axes(ax):
+    (ax,) = subplots(ax)
     return ax
 
 
+@styled
 def plot_frequency_density(frequencies: np.ndarray, *, bins: int = 30, ax=None):
     """The density of normal-mode frequencies D(omega) as a step histogram.
 
@@ -565,15 +648,17 @@ def plot_frequency_density(frequencies: np.ndarray, *, bins: int = 30, ax=None):
     ax = _axes(ax)
     _, density = frequency_density(frequencies, bins)
     # frequency_density's int bins are equal on [0, max(omega)]: rebuild the edges
-    ax.stairs(density, np.linspace(0.0, float(np.max(frequencies)), bins + 1))
+    edges = np.linspace(0.0, float(np.max(frequencies)), bins + 1)
+    ax.stairs(density, edges, color=COLORS[0], lw=1.8)
     ax.set_xlim(0, None)
     ax.set_ylim(0, None)
-    ax.set_xlabel(r"$\omega$")
-    ax.set_ylabel(r"$D(\omega)$")
-    ax.set_title(f"density of frequencies ({len(frequencies)} modes)", fontsize=9)
+    ax.set_xlabel(rf"frequency $\omega$ ({_OMEGA_UNIT})")
+    ax.set_ylabel(rf"density $D(\omega)$ (per {_OMEGA_UNIT})")
+    ax.set_title(f"normal modes of the backbone ({len(frequencies)} modes)", loc="left")
     return ax
 
 
+@styled
 def plot_single_bond_ipr(ipr: SingleBondIPR, *, bins: int = 30, ax=None):
     """Histogram of ``IPR * M`` of the single-bond modes, median marked.
 
@@ -592,20 +677,22 @@ def plot_single_bond_ipr(ipr: SingleBondIPR, *, bins: int = 30, ax=None):
     ax = _axes(ax)
     scaled = ipr.scaled
     lo, hi = float(scaled.min()), float(scaled.max())
-    ax.hist(scaled, bins=np.geomspace(lo, max(hi, 1.01 * lo), bins + 1), color="tab:green")
+    ax.hist(scaled, bins=np.geomspace(lo, max(hi, 1.01 * lo), bins + 1), color=COLORS[2])
     ax.set_xscale("log")
-    ax.axvline(float(np.median(scaled)), color="k", ls="--", lw=0.8, label="median")
-    ax.set_xlabel(r"IPR $\times M$")
+    median = float(np.median(scaled))
+    ax.axvline(median, color="k", ls="--", lw=1.2, label=rf"median ${median:.2f}$")
+    ax.set_xlabel(r"inverse participation ratio $\times\, M$")
     ax.set_ylabel("single-bond modes")
     ax.set_title(
-        f"single-bond modes, M = {ipr.n_backbone} ({ipr.convention} convention), "
-        f"softest-mode overlap {ipr.soft_mode_overlap:.2f}",
-        fontsize=9,
+        rf"$M = {ipr.n_backbone}$ ({ipr.convention}); overlap with the softest mode "
+        rf"${ipr.soft_mode_overlap:.2f}$",
+        loc="left",
     )
-    ax.legend(fontsize=7)
+    place_legend(ax)
     return ax
 
 
+@styled
 def plot_compression_scaling(compression: CompressionScaling, *, ax=None):
     """``z - z_c`` against ``phi - phi_c`` on log-log axes, the fit and a slope-1/2 line.
 
@@ -622,22 +709,21 @@ def plot_compression_scaling(compression: CompressionScaling, *, ax=None):
     ax = _axes(ax)
     c = compression
     f = c.fitted
-    ax.loglog(c.delta_phi[f], c.delta_z[f], "o", color="tab:red", label="relaxed")
+    ax.loglog(c.delta_phi[f], c.delta_z[f], "o", color=COLORS[1], label="relaxed packings")
     x = np.geomspace(c.delta_phi[f].min(), c.delta_phi[f].max(), 50)
     ax.loglog(
         x,
         c.prefactor * x**c.exponent,
         "-",
-        color="tab:red",
-        lw=0.8,
-        label=f"fit: slope {c.exponent:.3f} ± {c.exponent_stderr:.3f}",
+        color=COLORS[1],
+        label=rf"fit: slope ${c.exponent:.3f} \pm {c.exponent_stderr:.3f}$",
     )
     # the reference passes through the geometric centre of the fitted points
     x0 = np.exp(np.mean(np.log(c.delta_phi[f])))
     y0 = np.exp(np.mean(np.log(c.delta_z[f])))
-    ax.loglog(x, y0 * (x / x0) ** 0.5, "--", color="k", lw=0.8, label="slope 1/2")
-    ax.set_xlabel(r"$\phi - \phi_c$")
-    ax.set_ylabel(r"$z - z_c$")
-    ax.set_title(rf"compression above jamming, $\phi_c$ = {c.phi_c:.5f}", fontsize=9)
-    ax.legend(fontsize=7)
+    ax.loglog(x, y0 * (x / x0) ** 0.5, "--", color="k", lw=1.2, label="slope 1/2 (O'Hern et al.)")
+    ax.set_xlabel(r"packing fraction above jamming $\phi - \phi_c$")
+    ax.set_ylabel(r"excess contacts $z - z_c$")
+    ax.set_title(rf"compression above jamming, $\phi_c = {c.phi_c:.5f}$", loc="left")
+    place_legend(ax)
     return ax

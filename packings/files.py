@@ -5,6 +5,18 @@ place only once it is complete (``os.replace`` is atomic on POSIX), so a run tha
 fails or is killed mid-write leaves any earlier file untouched and no partial
 file behind. This module lives in the bottom layer so that every layer (and the
 application package) shares the one implementation.
+
+Output paths, as a command treats them: a single output file (``--out FILE``)
+needs its directory to exist, as ``xarray``'s ``to_netcdf`` and ``numpy.save``
+do, so that a typo in a path is refused before any work instead of creating a
+tree (:func:`require_output_directory`); a directory output (``--figures DIR``,
+``--out-dir DIR``) is created with its parents, and the directories created are
+returned for the command to announce (:func:`make_output_directory`).
+
+Reading: :func:`read_file_dataset` says what a file that cannot be read is
+(empty, truncated, netCDF-3, a format ``transmissibility import`` converts), and
+:func:`file_kind` what a toolkit file holds, for the message when a command
+gets the wrong kind.
 """
 
 from __future__ import annotations
@@ -15,7 +27,72 @@ import uuid
 from collections.abc import Iterator
 from pathlib import Path
 
-__all__ = ["atomic_path", "read_dataset", "write_dataset", "write_text"]
+__all__ = [
+    "atomic_path",
+    "describe_file",
+    "file_kind",
+    "make_output_directory",
+    "read_dataset",
+    "read_file_dataset",
+    "require_output_directory",
+    "write_dataset",
+    "write_text",
+]
+
+# the first bytes of an HDF5 file (netCDF-4 is HDF5) and of a netCDF-3 (classic) one
+_HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
+_NETCDF3_SIGNATURE = b"CDF"
+
+
+def require_output_directory(path: str | os.PathLike) -> Path:
+    """The path of a single output file, refused when its directory does not exist.
+
+    Parameters
+    ----------
+    path : path-like
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    FileNotFoundError
+        If the directory is missing (a one-line message naming it).
+    IsADirectoryError
+        If ``path`` is a directory.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise IsADirectoryError(f"cannot write {path}: it is a directory")
+    if not path.parent.is_dir():
+        raise FileNotFoundError(f"cannot write {path}: the directory {path.parent} does not exist")
+    return path
+
+
+def make_output_directory(path: str | os.PathLike) -> list[Path]:
+    """Create a directory output and its missing parents.
+
+    Parameters
+    ----------
+    path : path-like
+
+    Returns
+    -------
+    list of Path
+        The directories created, outermost first (empty if it existed).
+
+    Raises
+    ------
+    FileExistsError
+        If ``path`` exists and is not a directory.
+    """
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise FileExistsError(f"cannot write into {path}: it exists and is not a directory")
+    created = [p for p in (path, *path.parents) if not p.exists()][::-1]
+    path.mkdir(parents=True, exist_ok=True)
+    return created
 
 
 @contextlib.contextmanager
@@ -25,7 +102,8 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     Parameters
     ----------
     path : path-like
-        The file to write; its directory is created if missing.
+        The file to write; its directory is created if missing (a command
+        checks a single output file's directory first, see the module docstring).
 
     Yields
     ------
@@ -171,10 +249,80 @@ def read_file_dataset(path: str | os.PathLike, error: type[Exception]):
     path = Path(path)
     if not path.exists():
         raise error(f"{path}: no such file")
+    if path.is_dir():
+        raise error(f"{path}: a directory, not a netCDF-4 file")
     try:
         return read_dataset(path)
     except Exception as exc:
-        raise error(f"{path}: not a netCDF-4 file ({type(exc).__name__})") from exc
+        raise error(f"{path}: {_unreadable(path, exc)}") from exc
+
+
+def _unreadable(path: Path, exc: Exception) -> str:
+    """What a file that h5netcdf cannot open is, from its size, first bytes and suffix."""
+    size = path.stat().st_size
+    with open(path, "rb") as f:
+        head = f.read(len(_HDF5_SIGNATURE))
+    if size == 0:
+        return "an empty file (0 bytes), not a netCDF-4 file"
+    if head == _HDF5_SIGNATURE:
+        return (
+            f"a truncated or corrupt netCDF-4 file ({size} bytes): HDF5 cannot read it "
+            f"({type(exc).__name__})"
+        )
+    if head.startswith(_NETCDF3_SIGNATURE):
+        return "a netCDF-3 (classic) file: the toolkit reads netCDF-4 files (nccopy -k nc4)"
+    from .importers import FORMATS
+
+    fmt = next((name for name, ends in FORMATS.items() if path.suffix.lower() in ends), None)
+    if fmt is not None:
+        return (
+            f"a {fmt} file, not netCDF-4: convert it with `transmissibility import` "
+            "(packings.import_packing)"
+        )
+    return f"not a netCDF-4 file ({type(exc).__name__})"
+
+
+def file_kind(ds) -> str | None:
+    """What a toolkit file holds, from its variables and attributes.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+
+    Returns
+    -------
+    str or None
+        ``"network"``, ``"packing"``, ``"modes"``, ``"spectrum"``, ``"study"``, or
+        None for a file the toolkit did not write.
+    """
+    if ds.attrs.get("schema") == "transmissibility network" or "bond_i" in ds:
+        return "network"
+    if "zero_mode" in ds:
+        return "modes"
+    if "kappa" in ds and ds["kappa"].dims == ("rank",):
+        return "spectrum"
+    if "spectrum_kappa" in ds and "status" in ds:
+        return "study"
+    if "contact_i" in ds or "rattler" in ds:
+        return "packing"
+    return None
+
+
+# the command that writes each kind of file
+_WRITTEN_BY = {
+    "network": "`transmissibility lattice`",
+    "packing": "`transmissibility generate` or `import`",
+    "modes": "`transmissibility modes`",
+    "spectrum": "`transmissibility spectrum`",
+    "study": "`transmissibility study run`",
+}
+
+
+def describe_file(ds) -> str | None:
+    """What a toolkit file is, in words (``"a modes file (written by `transmissibility
+    modes`)"``); None for a file the toolkit did not write (see :func:`file_kind`)."""
+    kind = file_kind(ds)
+    return None if kind is None else f"a {kind} file (written by {_WRITTEN_BY[kind]})"
 
 
 def write_text(path: str | os.PathLike, text: str) -> Path:

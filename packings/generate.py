@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse.linalg as spla
 
+from ._progress import progress_bar
 from .compatibility import compatibility_matrix
 from .contacts import ContactNetwork, find_contacts, maxwell_count
 from .conventions import CONVENTIONS, DEFAULT_LP_SOLVER, LP_SOLVERS, PROTOCOLS
@@ -320,11 +321,9 @@ def generate_packing(
 
 
 def _generate_once(*, n, aspect, gen, seed, protocol, convention, solver, max_lps, progress, call):
-    from tqdm.auto import tqdm
-
     t0 = time.perf_counter()
     start = random_start(n, aspect, gen)
-    bar = tqdm(desc=f"jamming ({protocol})", unit="LP", disable=not progress, leave=False)
+    bar = progress_bar(progress=progress, desc=f"jamming ({protocol})", unit="LP")
 
     def callback(entry):
         bar.update(max(entry["lp"] - bar.n, 0))

@@ -20,19 +20,25 @@ networks only); anything else that is not closed or overlaps is refused.
 
 from __future__ import annotations
 
+import io
 import math
 import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .contacts import backbone, maxwell_count
+from ._validation import check_box, check_box_size, check_finite, check_radii
+from .contacts import backbone, gap_separation, maxwell_count, widest_gap_splits
 from .conventions import CONVENTIONS
 from .geometry import minimum_image, near_pairs
 from .packing import CONTACT_GAP_LIMIT, Packing, PackingFileError, _validate
 from .provenance import provenance
+
+if TYPE_CHECKING:
+    from .rejam import NearbyJammingPoint
 
 __all__ = ["FORMATS", "MIN_SEPARATION", "ImportResult", "PackingImportError", "import_packing"]
 
@@ -50,8 +56,11 @@ _SUFFIX = {suffix: name for name, suffixes in FORMATS.items() for suffix in suff
 _ALIASES = {"text": "csv", "txt": "csv", "dat": "csv", "extxyz": "xyz", "data": "lammps-data"}
 _ALIASES |= {"lmp": "lammps-data", "dump": "lammps-dump", "lammpstrj": "lammps-dump"}
 
-# The smallest open gap must exceed the largest contact gap by this factor, or
-# the contact set is not determined by the data.
+# The separation (smallest open gap over largest contact gap, floored at the gap
+# precision) must be at least this, or the contact set is not determined by the
+# data. A file is rounded to its own precision (float32, %g text), so its contact
+# gaps sit at that floor rather than at roundoff: 100 rather than the 1e3 held
+# to packings jammed here (packings.contacts.MIN_SEPARATION_GENERATED).
 MIN_SEPARATION = 100.0
 # Near pairs are searched within this many mean diameters for contacts ...
 _CUTOFF_DIAMETERS = 1e-3
@@ -107,6 +116,12 @@ class ImportResult:
         Whether the contacts were refined onto their exact jamming point.
     displacement_max : float
         Largest displacement of a particle by that refinement (0 if none).
+    jam : NearbyJammingPoint, optional
+        With ``jam=True``: how the file's packing was taken to its jamming point
+        (displacements, contact changes, radius scale; see
+        :func:`~packings.rejam.nearby_jamming_point`). The gap fields above then
+        describe the jammed packing, whose numbers are exact doubles, and
+        ``overlap_max`` the file.
     """
 
     packing: Packing
@@ -121,6 +136,7 @@ class ImportResult:
     gap_precision: float
     refined: bool = False
     displacement_max: float = 0.0
+    jam: NearbyJammingPoint | None = None
 
     def summary(self) -> str:
         """One line: counts, convention and the gap distribution."""
@@ -134,6 +150,8 @@ class ImportResult:
         )
         if self.refined:
             line += f", refined (moved <= {self.displacement_max:.2g})"
+        if self.jam is not None:
+            line += f", jammed: {self.jam.summary()}"
         return line
 
 
@@ -329,8 +347,10 @@ def _read_csv(path, frame: int) -> _Raw:
 
 
 def _load_numpy(path):
+    # read into memory first: np.load leaves its own file handle open when a damaged
+    # .npz archive fails to parse
     try:
-        return np.load(path, allow_pickle=False)
+        return np.load(io.BytesIO(Path(path).read_bytes()), allow_pickle=False)
     except (ValueError, OSError, EOFError) as exc:
         kind = "NumPy .npz archive" if Path(path).suffix == ".npz" else "NumPy array"
         _fail(path, f"not a readable {kind} ({type(exc).__name__}: {exc})")
@@ -775,13 +795,17 @@ def _resolve_format(path: Path, format: str | None) -> str:
         name = str(format).lower().lstrip(".")
         name = _ALIASES.get(name, name)
         if name not in FORMATS:
-            raise ValueError(f"unknown format {format!r}; choose from {', '.join(FORMATS)}")
+            raise ValueError(
+                f"unknown format= (--format) {format!r}; choose from {', '.join(FORMATS)}"
+            )
         return name
     suffix = path.suffix.lower()
     if suffix not in _SUFFIX:
         known = " ".join(sorted(_SUFFIX))
         _fail(
-            path, f"unknown file suffix {suffix or '(none)'!r}: pass format= (suffixes: {known})"
+            path,
+            f"unknown file suffix {suffix or '(none)'!r}: pass format= (--format) "
+            f"(suffixes: {known})",
         )
     return _SUFFIX[suffix]
 
@@ -793,11 +817,11 @@ def _resolve_box(path, file_box, box, resolution):
                 ".npy": "an .npy array holds no box",
                 ".npz": "the archive has no 'box_length' (or 'box') array",
             }.get(Path(path).suffix.lower(), "the file has no '# box: Lx Ly' line")
-            _fail(path, f"no box: {hint}; pass box=(Lx, Ly)")
+            _fail(path, f"no box: {hint}; pass box=(Lx, Ly) (--box Lx Ly)")
         return np.asarray(file_box, dtype=float), resolution
     arg = np.asarray(box, dtype=float).ravel()
     if arg.size not in (1, 2):
-        raise ValueError(f"box must be (Lx, Ly) or one L, got {box!r}")
+        raise ValueError(f"box= (--box) must be (Lx, Ly) or one L, got {box!r}")
     arg = np.resize(arg, 2)
     if not np.all(np.isfinite(arg)) or np.any(arg <= 0):
         raise ValueError(f"box lengths must be positive and finite, got {arg.tolist()}")
@@ -813,25 +837,18 @@ def _resolve_box(path, file_box, box, resolution):
 
 
 def _check_values(path, position, radius, box, ids) -> None:
+    def fail(message: str):
+        _fail(path, message)
+
+    def label(k: int) -> str:
+        return _label(k, ids)
+
     if len(radius) == 0:
-        _fail(path, "no particles")
-    if not np.all(np.isfinite(box)):
-        _fail(path, f"the box {box.tolist()} has non-finite lengths")
-    if np.any(box <= 0):
-        _fail(path, f"box lengths must be positive, got {box.tolist()}")
-    for name, arr in (("position", position), ("radius", radius)):
-        bad = np.flatnonzero(~np.all(np.isfinite(arr.reshape(len(radius), -1)), axis=1))
-        if len(bad):
-            _fail(path, f"{name} of {_label(bad[0], ids)} is not finite ({arr[bad[0]]})")
-    bad = np.flatnonzero(radius <= 0)
-    if len(bad):
-        _fail(path, f"radii must be positive: {_label(bad[0], ids)} has radius {radius[bad[0]]}")
-    if 2.0 * radius.max() >= 0.5 * box.min():
-        _fail(
-            path,
-            f"the box {box.tolist()} is smaller than four largest diameters "
-            f"(largest radius {radius.max():.6g})",
-        )
+        fail("no particles")
+    check_box(box, fail)
+    check_finite("position", position, fail, label)
+    check_radii(radius, fail, label)
+    check_box_size(radius, box, fail)
 
 
 def _label(k, ids) -> str:
@@ -864,16 +881,22 @@ def _splits(gap: np.ndarray, cutoff: float, floor: float):
 
     The pairs with ``gap < cutoff`` are sorted by ``|gap|``; splitting after the
     k-th is scored by the ratio of the (k+1)-th to the k-th value, each floored
-    at the gap precision. Yields :class:`_Split` objects, built on demand.
+    at the gap precision. An overlapping pair is a contact candidate, never an
+    open pair: only splits with every overlapping pair below them are yielded.
+    Yields :class:`_Split` objects, built on demand.
     """
     absgap = np.abs(gap)
     near = np.flatnonzero(gap < cutoff)
     order = near[np.argsort(absgap[near], kind="stable")]
     beyond = gap[gap >= cutoff]
     following = float(beyond.min()) if len(beyond) else math.inf
-    floored = np.maximum(np.append(absgap[order], following), floor)
-    ratios = floored[1:] / floored[:-1]
-    for k in np.argsort(-ratios, kind="stable") + 1:  # k contacts: order[:k]
+    sorted_gaps = np.append(absgap[order], following)
+    overlapping = np.flatnonzero(gap[order] < 0)
+    fewest = int(overlapping[-1]) + 1 if len(overlapping) else 1
+    for k in widest_gap_splits(sorted_gaps, n_candidates=len(order), floor=floor):
+        # k contacts: order[:k]
+        if k < fewest:
+            continue
         contact = np.zeros(len(gap), dtype=bool)
         contact[order[:k]] = True
         yield _split_of(gap, contact, floor)
@@ -882,7 +905,7 @@ def _splits(gap: np.ndarray, cutoff: float, floor: float):
 def _split_of(gap: np.ndarray, contact: np.ndarray, floor: float) -> _Split:
     cmax = float(np.abs(gap[contact]).max()) if contact.any() else 0.0
     omin = float(gap[~contact].min()) if (~contact).any() else math.inf
-    separation = omin / max(cmax, floor)
+    separation = gap_separation(cmax, omin, floor=floor)
     if not math.isfinite(omin):
         tolerance = 10.0 * max(cmax, floor)
     else:
@@ -904,6 +927,7 @@ def import_packing(
     overlap_tol: float = 1e-8,
     frame: int = -1,
     convention: str | None = None,
+    jam: bool = False,
     call: str | None = None,
 ) -> ImportResult:
     """Import a packing written by another code, with its contacts read off the gaps.
@@ -925,9 +949,10 @@ def import_packing(
         none (``.npy``, text without a box line); checked against the file's
         box where it has one, and then used (it may be more precise).
     gap_tol : float, optional
-        Pairs with ``|gap| <= gap_tol`` (in largest radii) are contacts. By
-        default the tolerance sits at the widest jump in the sorted ``|gaps|``,
-        which must be at least ``MIN_SEPARATION`` (100) wide.
+        Pairs with ``gap <= gap_tol`` (in largest radii; every overlapping pair)
+        are contacts. By default the tolerance sits at the widest jump in the
+        sorted ``|gaps|`` that has every overlapping pair below it, which must be
+        at least ``MIN_SEPARATION`` (100) wide.
     overlap_tol : float
         Largest overlap accepted (in largest radii; the packing file allows 1e-8).
     frame : int
@@ -940,6 +965,13 @@ def import_packing(
         contact by the widest split); a jammed packing asked for as ``"paper"``
         has its weakest contact opened (:func:`~packings.to_paper_convention`);
         any other mismatch is refused.
+    jam : bool
+        Take a packing of soft disks at a small positive pressure (overlapping,
+        as LAMMPS, HOOMD-blue and jax-md jam) to a nearby exact jamming point
+        first (:func:`~packings.rejam.nearby_jamming_point`): the file's order,
+        box and radius ratios are kept, the radii scaled by one common factor;
+        the contacts are then those of the jamming point. ``overlap_tol`` does
+        not apply, and ``gap_tol`` cannot be given.
     call : str, optional
         The command or call recorded in the provenance (default: this call).
 
@@ -963,11 +995,18 @@ def import_packing(
     path = Path(path)
     fmt = _resolve_format(path, format)
     if convention is not None and convention not in CONVENTIONS:
-        raise ValueError(f"unknown convention {convention!r}; choose from {CONVENTIONS}")
+        raise ValueError(
+            f"unknown convention= (--convention) {convention!r}; choose from {CONVENTIONS}"
+        )
     if gap_tol is not None and not 0 <= gap_tol < _OPEN_REACH:
-        raise ValueError(f"gap_tol must lie in [0, {_OPEN_REACH:g}), got {gap_tol}")
+        raise ValueError(f"gap_tol = {gap_tol} (--gap-tol) must lie in [0, {_OPEN_REACH:g})")
     if not overlap_tol >= 0:
-        raise ValueError(f"overlap_tol must be non-negative, got {overlap_tol}")
+        raise ValueError(f"overlap_tol = {overlap_tol} (--overlap-tol) must be non-negative")
+    if jam and gap_tol is not None:
+        raise ValueError(
+            "gap_tol (--gap-tol) does not apply with jam=True (--jam): the contacts are "
+            "those of the jamming point"
+        )
     if not path.is_file():
         _fail(path, "no such file")
     raw = _READERS[fmt](path, frame)
@@ -987,13 +1026,22 @@ def import_packing(
     precision += 32.0 * _EPS64 * max(float(box_length.max()), 1.0)
     n = len(radius)
     ids = raw.ids
+    jammed = None
+    if jam:
+        jammed = _jam(path, position, radius, box_length, precision)
+        # the file's box and order; its radii times the scale; exact doubles now
+        position, box_length = _wrap(jammed.position, jammed.box), jammed.box
+        unit *= jammed.radius_scale
+        precision = 32.0 * _EPS64 * max(float(box_length.max()), 1.0)
 
     geo = near_pairs(position, radius, box_length, _OPEN_REACH)
     overlap_max = float(max(0.0, -geo.gap.min())) if len(geo.gap) else 0.0
+    if jammed is not None:
+        overlap_max = jammed.overlap_max
     limit = max(overlap_tol, precision)
     if len(geo.gap) and -geo.gap.min() > limit:
         k = int(np.argmin(geo.gap))
-        beyond = f"overlap_tol {overlap_tol:g}"
+        beyond = f"overlap_tol {overlap_tol:g} (--overlap-tol)"
         if precision > overlap_tol:
             beyond += f" and the file's precision {precision:.2g}"
         _fail(
@@ -1008,8 +1056,13 @@ def import_packing(
         rattler, kept = backbone(n, ci, cj)
         return ci, cj, rattler, kept, maxwell_count(int(kept.sum()), int((~rattler).sum()))
 
-    if gap_tol is not None:
-        split = _split_of(geo.gap, np.abs(geo.gap) <= gap_tol, precision)
+    if jammed is not None:
+        # the jamming point's force-bearing contacts, not a split of its gaps
+        split = _jammed_split(geo, jammed, n, precision)
+        ci, cj, rattler, kept, count = count_of(split)
+    elif gap_tol is not None:
+        # an overlapping pair is a contact candidate, whatever its overlap
+        split = _split_of(geo.gap, geo.gap <= gap_tol, precision)
         split = _Split(
             split.contact,
             split.contact_gap_max,
@@ -1018,7 +1071,7 @@ def import_packing(
             float(gap_tol),
         )
         if not split.contact.any():
-            _fail(path, f"no pair has |gap| <= gap_tol {gap_tol:g}: no contacts")
+            _fail(path, f"no pair has |gap| <= gap_tol {gap_tol:g} (--gap-tol): no contacts")
         ci, cj, rattler, kept, count = count_of(split)
     else:
         if not np.any(geo.gap < cutoff):
@@ -1032,7 +1085,7 @@ def import_packing(
                 f"largest contact gap is {split.contact_gap_max:.3g} and the smallest open gap "
                 f"{split.open_gap_min:.3g} (ratio {split.separation:.3g}, at least "
                 f"{MIN_SEPARATION:g} needed; the file's gap precision is {precision:.2g}); "
-                "pass gap_tol to choose the contacts",
+                "pass gap_tol (--gap-tol) to choose the contacts",
             )
         ci, cj, rattler, kept, count = count_of(split)
         if convention is not None and count != convention:
@@ -1060,7 +1113,7 @@ def import_packing(
         k = int(np.argmax(np.abs(cgap)))
         if split.contact_gap_max > precision:
             what = (
-                f"overlap by {-cgap[k]:.3g} (beyond overlap_tol {overlap_tol:g})"
+                f"overlap by {-cgap[k]:.3g} (beyond overlap_tol {overlap_tol:g} (--overlap-tol))"
                 if cgap[k] < 0
                 else f"have gap {cgap[k]:.3g}"
             )
@@ -1094,7 +1147,7 @@ def import_packing(
         _fail(
             path,
             f"{_pair(final.i[k], final.j[k], ids)} overlap by {-final.gap[k]:.3g} "
-            f"(beyond overlap_tol {overlap_tol:g}): not a packing of hard disks",
+            f"(beyond overlap_tol {overlap_tol:g} (--overlap-tol)): not a packing of hard disks",
         )
 
     call = (
@@ -1107,6 +1160,7 @@ def import_packing(
             gap_tol=gap_tol,
             frame=frame,
             convention=convention,
+            jam=jam or None,
         )
     )
     attrs = {
@@ -1126,6 +1180,7 @@ def import_packing(
         "refined": int(refined),
         "refined_displacement": displacement,
         "opened_contact_gap": 0.0,
+        **(_jam_attrs(jammed) if jammed is not None else {}),
         **provenance(call),
     }
     packing = Packing(
@@ -1170,6 +1225,7 @@ def import_packing(
         gap_precision=float(precision),
         refined=refined,
         displacement_max=displacement,
+        jam=jammed,
     )
 
 
@@ -1188,3 +1244,44 @@ def _settle_rattlers(position, radius, box, rattler, precision, overlap_tol):
     from .refine import separate_rattlers
 
     return separate_rattlers(position, radius, box, rattler, delta=max(10.0 * precision, 1e-6))
+
+
+def _jam(path, position, radius, box, precision) -> NearbyJammingPoint:
+    """The file's soft packing at a nearby jamming point, or a one-line refusal."""
+    from .lp import LPError
+    from .rejam import JammingPointError, nearby_jamming_point
+
+    try:
+        return nearby_jamming_point(position, radius, box, touch_tol=precision)
+    except (JammingPointError, LPError) as exc:
+        _fail(path, f"cannot be taken to a jamming point (jam=True, --jam): {exc}")
+
+
+def _jammed_split(geo, jammed: NearbyJammingPoint, n: int, precision: float) -> _Split:
+    """The near pairs split into the jamming point's contacts and open pairs; the
+    pairs that touch at zero force are neither (see :mod:`packings.rejam`)."""
+    key = geo.i * n + geo.j
+    net = jammed.contacts
+    contact = np.isin(key, net.contact_i * n + net.contact_j)
+    zero = np.isin(key, jammed.zero_force_i * n + jammed.zero_force_j)
+    return _split_of(np.where(zero, np.inf, geo.gap), contact, precision)
+
+
+def _jam_attrs(jammed: NearbyJammingPoint) -> dict:
+    """The packing attributes that record how the file was taken to its jamming point."""
+    attrs = {
+        "jam": 1,
+        "jam_radius_scale": jammed.radius_scale,
+        "jam_displacement_max": jammed.displacement_max,
+        "jam_displacement_rms": jammed.displacement_rms,
+        "jam_contacts_kept": jammed.contacts_kept,
+        "jam_contacts_gained": jammed.contacts_gained,
+        "jam_contacts_lost": jammed.contacts_lost,
+        "jam_touch_tol": jammed.touch_tol,
+        "jam_n_lp": jammed.n_lp,
+        "jam_zero_force_pairs": len(jammed.zero_force_i),
+    }
+    if len(jammed.zero_force_i):
+        attrs["jam_zero_force_i"] = jammed.zero_force_i
+        attrs["jam_zero_force_j"] = jammed.zero_force_j
+    return attrs

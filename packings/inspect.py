@@ -2,50 +2,66 @@
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 
+from ._progress import progress_bar
 from .compatibility import compatibility_matrix
+from .contacts import maxwell_count
 from .geometry import near_pairs
 from .packing import Packing
-from .rigidity import rigidity_report
+from .rigidity import rigidity_report, self_stress
 
 __all__ = ["inspect_packing"]
 
+# Pairs within this gap of touching are searched for the smallest open gap and the
+# largest overlap (in units of the radii, which lie in [0.5, 1]).
+_GAP_REACH = 1.0
+# What the progress bar names: the cheap stages, then the dense SVDs of `conditioning`.
+_STAGES = ("counts and gaps", "rank and conditioning (dense SVDs)")
 
-def inspect_packing(packing: Packing) -> dict:
+
+def inspect_packing(
+    packing: Packing, *, conditioning: bool = False, progress: bool | None = None
+) -> dict:
     """The quantities ``transmissibility inspect`` prints, as a dict.
+
+    By default only what is cheap at any size: the counts, the Maxwell count,
+    the gaps and overlaps, and the self-stress of a jammed packing (one sparse
+    LU; a hundredth of a second at N = 1024). The rank of C and the condition
+    number need dense SVDs of C (2M x 2M) up to ``DENSE_LIMIT`` degrees of
+    freedom, seconds at N = 1024, and are computed with ``conditioning=True``.
 
     Parameters
     ----------
     packing : Packing
+    conditioning : bool
+        Also the rank of C, its states of self-stress and zero modes, and the
+        condition number (:func:`~packings.rigidity.rigidity_report`).
+    progress : bool, optional
+        Show a progress bar over the stages (default: when stderr is a terminal
+        and ``conditioning`` is set; the default stages take well under a second).
 
     Returns
     -------
     dict
-        ``N``, ``M``, ``contacts`` and ``2M-1`` (the Maxwell count), the
-        convention, the packing fraction, the smallest open gap and largest
-        overlap among pairs within 1 of touching, the rattler count, the rank of
-        C and its states of self-stress (where a dense SVD is cheap), the
-        condition number, the smallest self-stress force, and the provenance
+        ``n_particles``, ``n_backbone`` (M), ``n_contacts`` (Nc) and
+        ``n_rattlers``; ``maxwell`` (``2M - Nc``: 1 at the jamming point) and
+        ``maxwell_count`` (its name, :func:`~packings.contacts.maxwell_count`);
+        the ``convention`` the file was made in; ``packing_fraction``;
+        ``smallest_open_gap`` and ``largest_overlap`` among the pairs within 1
+        of touching; ``min_stress`` and ``max_stress``, the extreme components
+        of the unit self-stress (None unless ``Nc = 2M - 1``). With
+        ``conditioning``: ``rank``, ``n_self_stress`` and ``n_zero_modes``
+        (None above ``DENSE_LIMIT``) and ``condition_number``. Then
+        ``provenance``, a dict of the file's version, call, seed and protocol
         attributes.
     """
-    geo = near_pairs(packing.position, packing.radius, packing.box_length, 1.0)
-    listed = set(zip(packing.contact_i.tolist(), packing.contact_j.tolist(), strict=True))
-    open_mask = np.array(
-        [(i, j) not in listed for i, j in zip(geo.i.tolist(), geo.j.tolist(), strict=True)],
-        dtype=bool,
-    )
-    info = {
-        "N": packing.n_particles,
-        "M": packing.n_backbone,
-        "contacts": packing.n_contacts,
-        "2M-1": 2 * packing.n_backbone - 1,
-        "convention": packing.attrs.get("convention"),
-        "packing_fraction": packing.packing_fraction,
-        "smallest_gap": float(geo.gap[open_mask].min()) if open_mask.any() else None,
-        "largest_overlap": float(max(0.0, -geo.gap.min())) if len(geo.gap) else 0.0,
-        "rattlers": int(packing.rattler.sum()),
-    }
+    if progress is None:
+        progress = conditioning and sys.stderr.isatty()
+    bar = _stage_bar(conditioning) if progress else None
+    info = {**_counts(packing), **_gaps(packing)}
     C = compatibility_matrix(
         packing.position,
         packing.box_length,
@@ -53,16 +69,68 @@ def inspect_packing(packing: Packing) -> dict:
         packing.contact_j,
         particles=packing.backbone,
     )
-    rep = rigidity_report(C)  # rank only where a dense SVD is cheap (DENSE_LIMIT)
-    info.update(
-        rank_C=rep.rank,
-        self_stress_states=rep.n_self_stress,
-        condition_number=rep.condition_number,
-        min_self_stress=rep.min_stress,
-    )
+    if conditioning:
+        if bar is not None:
+            bar.update()
+            bar.set_postfix_str(_STAGES[1])
+        rep = rigidity_report(C)
+        info.update(
+            min_stress=rep.min_stress,
+            max_stress=rep.max_stress,
+            rank=rep.rank,
+            n_self_stress=rep.n_self_stress,
+            n_zero_modes=rep.n_zero_modes,
+            condition_number=rep.condition_number,
+        )
+    elif C.shape[0] == C.shape[1] - 1:
+        sigma = self_stress(C)  # the same solve as rigidity_report's
+        info.update(min_stress=float(sigma.min()), max_stress=float(sigma.max()))
+    else:
+        info.update(min_stress=None, max_stress=None)
+    if bar is not None:
+        bar.update()
+        bar.close()
     info["provenance"] = {
-        k: v
+        k: v.item() if isinstance(v, np.generic) else v  # numpy scalars as JSON numbers
         for k, v in packing.attrs.items()
         if k.startswith(("version_", "call", "seed", "protocol"))
     }
     return info
+
+
+def _counts(packing: Packing) -> dict:
+    """Counts and the Maxwell count, by the names of :class:`Packing`."""
+    nc, m = packing.n_contacts, packing.n_backbone
+    return {
+        "n_particles": packing.n_particles,
+        "n_backbone": m,
+        "n_contacts": nc,
+        "n_rattlers": int(packing.rattler.sum()),
+        "maxwell": 2 * m - nc,
+        "maxwell_count": maxwell_count(nc, m),
+        "convention": packing.attrs.get("convention"),
+        "packing_fraction": packing.packing_fraction,
+    }
+
+
+def _gaps(packing: Packing) -> dict:
+    """Smallest gap among pairs that are not contacts, largest overlap among all pairs."""
+    geo = near_pairs(packing.position, packing.radius, packing.box_length, _GAP_REACH)
+    n = packing.n_particles
+    # each pair as one integer, smaller index first, to find the open ones at once
+    listed = np.minimum(packing.contact_i, packing.contact_j) * n + np.maximum(
+        packing.contact_i, packing.contact_j
+    )
+    near = np.minimum(geo.i, geo.j) * n + np.maximum(geo.i, geo.j)
+    open_mask = ~np.isin(near, listed)
+    return {
+        "smallest_open_gap": float(geo.gap[open_mask].min()) if open_mask.any() else None,
+        "largest_overlap": float(max(0.0, -geo.gap.min())) if len(geo.gap) else 0.0,
+    }
+
+
+def _stage_bar(conditioning: bool):
+    """A progress bar over the stages, on stderr (tqdm)."""
+    bar = progress_bar(progress=True, total=1 + conditioning, desc="inspect", unit="stage")
+    bar.set_postfix_str(_STAGES[0])
+    return bar

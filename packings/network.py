@@ -28,7 +28,16 @@ from pathlib import Path
 
 import numpy as np
 
-from .files import read_file_dataset, write_dataset
+from ._validation import (
+    check_box,
+    check_finite,
+    check_indices,
+    check_inside,
+    check_listed_once,
+    check_radii,
+    require_variables,
+)
+from .files import file_kind, read_file_dataset, write_dataset
 
 __all__ = [
     "Network",
@@ -200,22 +209,21 @@ class Network:
             "bond_j": ("bond",),
             "bond_shift": ("bond", "dim"),
         }
-        if "bond_i" not in ds and "contact_i" in ds:
-            raise NetworkError(
-                f"{source}: a packing file, not a network file (missing variable 'bond_i'; "
-                "read it with read_packing_or_network)"
-            )
-        for name in required:
-            if name not in ds:
-                raise NetworkError(f"{source}: missing variable '{name}' (not a network file)")
-        for name, dims in required.items():
-            if ds[name].dims != dims:
-                raise NetworkError(
-                    f"{source}: variable '{name}' has dims {ds[name].dims}, expected {dims}"
-                )
-        for name in ("bond_i", "bond_j", "bond_shift"):
-            if not np.issubdtype(ds[name].dtype, np.integer):
-                raise NetworkError(f"{source}: variable '{name}' must hold integers")
+
+        def fail(message: str):
+            raise NetworkError(f"{source}: {message}")
+
+        require_variables(ds, required, fail, accepted=("network",))
+        if not np.issubdtype(ds["bond_shift"].dtype, np.integer):
+            fail(f"bond shifts must be integers, got {ds['bond_shift'].dtype}")
+        check_indices(
+            ds["bond_i"].values,
+            ds["bond_j"].values,
+            ds.sizes["node"],
+            fail,
+            what="bond",
+            item="node",
+        )
         radius = ds["radius"].values if "radius" in ds else None
         try:
             return cls(
@@ -231,6 +239,10 @@ class Network:
             raise NetworkError(str(exc).replace("network:", f"{source}:", 1)) from None
 
 
+def _node(k: int) -> str:
+    return f"node {k}"
+
+
 def _validate(net: Network, source: str) -> None:
     def fail(msg: str):
         raise NetworkError(f"{source}: {msg}")
@@ -240,20 +252,15 @@ def _validate(net: Network, source: str) -> None:
         fail(f"positions must have shape (N, 2), got {pos.shape}")
     if box.shape != (2,):
         fail(f"box_length must have shape (2,), got {box.shape}")
-    if not np.all(np.isfinite(pos)):
-        fail("positions are not all finite")
-    if not np.all(np.isfinite(box)) or np.any(box <= 0):
-        fail("box lengths must be positive and finite")
-    if np.any(pos < 0) or np.any(pos >= box):
-        fail("positions lie outside the box [0, box_length)")
+    check_box(box, fail)
+    check_finite("position", pos, fail, _node)
+    check_inside(pos, box, fail, _node)
     n, i, j = len(pos), net.bond_i, net.bond_j
     if not (len(i) == len(j) == len(net.bond_shift)):
         fail("bond_i, bond_j and bond_shift have different lengths")
     if len(i) == 0:
         fail("the network has no bonds")
-    if i.min() < 0 or j.min() < 0 or i.max() >= n or j.max() >= n:
-        bad = int(np.flatnonzero((i < 0) | (j < 0) | (i >= n) | (j >= n))[0])
-        fail(f"bond {bad} names node ({i[bad]}, {j[bad]}), missing among {n} nodes")
+    check_indices(i, j, n, fail, what="bond", item="node")
     self_bond = (i == j) & np.all(net.bond_shift == 0, axis=1)
     if self_bond.any():
         fail(f"bond {int(np.flatnonzero(self_bond)[0])} joins a node to itself")
@@ -267,8 +274,7 @@ def _validate(net: Network, source: str) -> None:
         ],
         axis=1,
     )
-    if len(np.unique(key, axis=0)) != len(key):
-        fail("a bond is listed twice")
+    check_listed_once(key, fail, what="bond")
     vec = net.bond_vectors()
     length = np.sqrt(np.einsum("ij,ij->i", vec, vec))
     if np.any(length == 0):
@@ -285,8 +291,7 @@ def _validate(net: Network, source: str) -> None:
         r = net.radius
         if r.shape != (n,):
             fail(f"radius must have shape ({n},), got {r.shape}")
-        if not np.all(np.isfinite(r)) or np.any(r <= 0):
-            fail("radii must be positive and finite")
+        check_radii(r, fail, _node)
         gap = length - r[i] - r[j]
         k = int(np.argmax(np.abs(gap)))
         if abs(gap[k]) > _RADIUS_BOND_TOL:
@@ -479,9 +484,15 @@ def read_packing_or_network(path: str | os.PathLike):
     NetworkError or PackingFileError
         With a one-line message naming the problem.
     """
-    from .packing import Packing, PackingFileError
+    from .packing import _REQUIRED, Packing, PackingFileError
 
     ds = read_file_dataset(path, PackingFileError)
-    if "bond_i" in ds:
+    if file_kind(ds) == "network":
         return Network.from_dataset(ds, source=str(path))
+
+    def fail(message: str):
+        raise PackingFileError(f"{path}: {message}")
+
+    # a file of another kind is named as what it is, before the packing schema is checked
+    require_variables(ds, _REQUIRED, fail, accepted=("packing", "network"))
     return Packing.from_dataset(ds, source=str(path))

@@ -8,6 +8,16 @@ from pathlib import Path
 
 import numpy as np
 
+from ._validation import (
+    check_box,
+    check_box_size,
+    check_finite,
+    check_indices,
+    check_inside,
+    check_listed_once,
+    check_radii,
+    require_variables,
+)
 from .files import read_file_dataset, write_dataset
 from .geometry import near_pairs, packing_fraction, pair_geometry
 
@@ -129,60 +139,49 @@ def _fail(source: str, message: str):
     raise PackingFileError(f"{source}: {message}")
 
 
+def _disk(k: int) -> str:
+    return f"disk {k}"
+
+
 def _validate(ds, source: str) -> None:
-    for name, dims in _REQUIRED.items():
-        if name not in ds:
-            _fail(source, f"missing variable '{name}'")
-        if ds[name].dims != dims:
-            _fail(source, f"variable '{name}' has dims {ds[name].dims}, expected {dims}")
-    if ds.sizes["dim"] != 2:
-        _fail(source, f"dimension 'dim' has size {ds.sizes['dim']}, expected 2")
+    def fail(message: str):
+        _fail(source, message)
+
+    require_variables(ds, _REQUIRED, fail, accepted=("packing",))
     pos = ds["position"].values
     rad = ds["radius"].values
     box = ds["box_length"].values
-    for name, arr in (("position", pos), ("radius", rad), ("box_length", box)):
-        if not np.all(np.isfinite(arr)):
-            _fail(source, f"variable '{name}' has non-finite values")
-    if np.any(rad <= 0):
-        _fail(source, "radii must be positive")
-    if np.any(box <= 0):
-        _fail(source, "box lengths must be positive")
-    if np.any(pos < 0) or np.any(pos >= box):
-        _fail(source, "positions lie outside the box [0, box_length)")
+    check_box(box, fail)
+    check_finite("position", pos, fail, _disk)
+    check_radii(rad, fail, _disk)
+    check_inside(pos, box, fail, _disk)
     n = len(rad)
     ci, cj = ds["contact_i"].values, ds["contact_j"].values
-    if not (np.issubdtype(ci.dtype, np.integer) and np.issubdtype(cj.dtype, np.integer)):
-        _fail(source, "contact indices must be integers")
-    if len(ci) and (ci.min() < 0 or cj.min() < 0 or ci.max() >= n or cj.max() >= n):
-        _fail(source, f"contact indices out of range for {n} particles")
+    check_indices(ci, cj, n, fail, what="contact", item="disk")
     if np.any(ci >= cj):
-        _fail(source, "contact indices must satisfy contact_i < contact_j")
-    if len(np.unique(ci * n + cj)) != len(ci):
-        _fail(source, "a contact is listed twice")
+        fail("contact indices must satisfy contact_i < contact_j")
+    check_listed_once(np.stack([ci, cj], axis=1), fail, what="contact")
     rattler_values = ds["rattler"].values
     if rattler_values.dtype.kind not in "biu" or not np.all(np.isin(rattler_values, (0, 1))):
-        _fail(source, "variable 'rattler' must hold 0 or 1")
+        fail("variable 'rattler' must hold 0 or 1")
     rattler = rattler_values.astype(bool)
     if np.any(rattler[ci]) or np.any(rattler[cj]):
-        _fail(source, "a contact involves a particle marked as a rattler")
+        fail("a contact involves a particle marked as a rattler")
     if len(ci):
         geo = pair_geometry(pos, rad, box, ci, cj)
         worst = int(np.argmax(np.abs(geo.gap)))
         if abs(geo.gap[worst]) > CONTACT_GAP_LIMIT:
-            _fail(
-                source,
+            fail(
                 f"contact ({ci[worst]}, {cj[worst]}) contradicts the positions: "
-                f"gap {geo.gap[worst]:.3g}",
+                f"gap {geo.gap[worst]:.3g}"
             )
-    if 2.0 * rad.max() >= 0.5 * box.min():
-        _fail(source, f"the box {box.tolist()} is smaller than four largest diameters")
+    check_box_size(rad, box, fail)
     overlapping = near_pairs(pos, rad, box, -OVERLAP_LIMIT)
     if len(overlapping.gap):
         k = int(np.argmin(overlapping.gap))
-        _fail(
-            source,
+        fail(
             f"disks {overlapping.i[k]} and {overlapping.j[k]} overlap by "
-            f"{-overlapping.gap[k]:.3g}: not a packing of hard disks",
+            f"{-overlapping.gap[k]:.3g}: not a packing of hard disks"
         )
 
 

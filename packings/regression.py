@@ -1,4 +1,5 @@
-"""Ordinary least-squares lines with standard errors, shared by every layer's fits."""
+"""Ordinary least-squares lines with standard errors, shared by every layer's fits, and
+the window of the paper's chi fit, which transfer's estimators and the theory share."""
 
 from __future__ import annotations
 
@@ -6,7 +7,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["LineFit", "fit_line"]
+__all__ = ["P_FIT", "LineFit", "fit_line"]
+
+# chi and kappa_0 are fitted over |p| <= P_FIT, near p = 0 where kappa is linear in p
+# (the paper's window); theory.bloch predicts that fit over the same window
+P_FIT = 5
 
 
 @dataclass(frozen=True)

@@ -5,9 +5,15 @@ import pytest
 from packings import generate_packing
 
 
+def pytest_configure(config):
+    config.addinivalue_line(
+        "markers", "readme: runs a document's commands end to end (select with -m readme)"
+    )
+
+
 @pytest.fixture(scope="session")
 def packings_by_kind():
-    """Packings of both protocols and conventions at the sizes the issue names.
+    """Packings of both protocols and conventions at the sizes the tests need.
 
     The paper protocol is run at N = 64 (it needs ~1000 LPs there); slp at N = 128.
     """

@@ -60,11 +60,11 @@ MUTATIONS = [
     "bad_rattler_values",
 ]
 MESSAGES = {
-    "truncate": "not a netCDF-4 file",
-    "empty": "not a netCDF-4 file",
+    "truncate": "truncated or corrupt netCDF-4 file",
+    "empty": "an empty file (0 bytes)",
     "other_tool": "missing variable",
-    "nan_position": "non-finite",
-    "inf_radius": "non-finite",
+    "nan_position": "is not finite",
+    "inf_radius": "is not finite",
     "zero_radius": "radii must be positive",
     "negative_box": "box lengths must be positive",
     "outside_box": "outside the box",
@@ -295,3 +295,97 @@ def test_a_junk_reference_csv_is_refused_by_line(tmp_path_factory, header, rows,
         [np.ravel(v) for v in vars(data).values() if isinstance(v, np.ndarray)]
     )
     assert np.all(np.isfinite(values)) and np.all(values > 0)
+
+
+# ---------------------------------------------------------------------------
+# values that are out of range: refused by name, with the range, before any work
+
+
+def _no_work(*args, **kwargs):
+    raise AssertionError("the zero modes were computed before the arguments were checked")
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"end_layer": 1000.0}, "end_layer"),
+        ({"end_layer": 0.5}, "end_layer"),
+        ({"end_layer": float("nan")}, "end_layer"),
+        ({"shared_layer": 1000.0}, "shared_layer"),
+        ({"strip_width": 1000.0}, "strip_width"),
+        ({"strip_width": -1.0}, "strip_width"),
+    ],
+)
+def test_out_of_range_layers_are_refused_by_name(monkeypatch, kwargs, name):
+    import transfer.exponents
+    import transfer.strips
+    from transfer import cut_packing, direct_decay_rates, strip_decay_rates
+
+    cut = cut_packing(_base())
+    monkeypatch.setattr(transfer.strips, "require_rigid", _no_work)
+    monkeypatch.setattr(transfer.strips, "_Geometry", _no_work)
+    monkeypatch.setattr(transfer.exponents, "zero_modes", _no_work)
+    with pytest.raises(
+        ValueError, match=rf"^{name} = .* \(--{name.replace('_', '-')}\) must lie in"
+    ):
+        strip_decay_rates(cut, **kwargs)
+    if "end_layer" in kwargs:
+        with pytest.raises(ValueError, match=rf"^{name} = .* \(--end-layer\) must lie in"):
+            direct_decay_rates(cut, **kwargs)
+
+
+@pytest.mark.parametrize("x", [1000.0, -1.0])
+def test_a_cut_line_outside_the_box_is_refused_by_name(x):
+    from transfer import CutError, cut_packing
+
+    lx = _base().box_length[0]
+    with pytest.raises(CutError, match=rf"cut_x = {x:g} \(--cut-x\) must lie in \[0, {lx:.4g}\)"):
+        cut_packing(_base(), cut_x=x)
+
+
+def test_the_cli_refuses_out_of_range_values_in_one_line(tmp_path, capsys):
+    path = tmp_path / "p.nc"
+    write_packing(_base(), path)
+    out = tmp_path / "out.nc"
+    capsys.readouterr()
+    for argv, needle in (
+        (["modes", str(path), "--cut-x", "1000"], "cut_x = 1000 (--cut-x)"),
+        (["spectrum", str(path), "--end-layer", "1000"], "end_layer = 1000 (--end-layer)"),
+        (["spectrum", str(path), "--method", "direct", "--end-layer", "1000"], "end_layer"),
+    ):
+        _one_line_error(capsys, main([*argv, "--out", str(out)]), needle, "must lie in")
+        assert not out.exists()
+
+
+# ---------------------------------------------------------------------------
+# output paths: a single file needs its directory, a directory output is created
+
+
+@pytest.mark.parametrize("command", ["modes", "spectrum", "import"])
+def test_a_missing_output_directory_is_refused_before_any_work(tmp_path, capsys, command):
+    src = tmp_path / "p.nc"
+    write_packing(_base(), src)
+    if command == "import":
+        p = _base()
+        src = tmp_path / "p.csv"
+        header = f"box: {float(p.box_length[0])!r} {float(p.box_length[1])!r}\nx,y,radius"
+        np.savetxt(src, np.column_stack([p.position, p.radius]), fmt="%.17g", header=header)
+    out = tmp_path / "nodir" / "sub" / "x.nc"
+    capsys.readouterr()
+    _one_line_error(
+        capsys, main([command, str(src), "--out", str(out)]), str(out.parent), "does not exist"
+    )
+    assert not (tmp_path / "nodir").exists()
+
+
+@pytest.mark.parametrize("command", ["modes", "spectrum"])
+def test_a_figure_directory_is_created_and_announced(tmp_path, capsys, command):
+    src = tmp_path / "p.nc"
+    write_packing(_base(), src)
+    figures = tmp_path / "figs" / "sub"
+    argv = [command, str(src), "--out", str(tmp_path / "x.nc"), "--figures", str(figures)]
+    capsys.readouterr()
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert f"created directory {tmp_path / 'figs'}" in out
+    assert any(figures.iterdir())

@@ -14,7 +14,7 @@ def test_generate_and_inspect(tmp_path, capsys):
     assert "N=64" in capsys.readouterr().out
     assert main(["inspect", str(out), "--json"]) == 0
     info = json.loads(capsys.readouterr().out)
-    assert info["contacts"] == info["2M-1"]
+    assert info["n_contacts"] == 2 * info["n_backbone"] - 1
     assert info["largest_overlap"] <= 1e-10
     assert info["provenance"]["protocol"] == "slp"
 
@@ -227,3 +227,23 @@ def test_import_and_lattice_commands(tmp_path, capsys):
     assert "6 transmitting + 0 finite of 6 free modes" in capsys.readouterr().out
     assert main(["lattice", "--width", "4", "--rows", "11", "--out", str(tmp_path / "x.nc")]) == 2
     assert "rows must be even" in capsys.readouterr().err
+
+
+def test_the_executable_keeps_dask_out_of_commands_that_never_use_it(tmp_path):
+    """``inspect`` reads its file through xarray without importing dask (a quarter
+    of its start-up; see ``console``), and prints what ``main`` prints."""
+    import subprocess
+    import sys
+
+    path = _packing_file(tmp_path)
+    probe = (
+        "import atexit, sys; "
+        "atexit.register(lambda: print('dask.array' in sys.modules)); "
+        f"sys.argv = ['transmissibility', 'inspect', {str(path)!r}]; "
+        "from transmissibility.cli import console; console()"
+    )
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True)
+    assert (done.returncode, done.stderr) == (0, "")
+    *printed, imported = done.stdout.splitlines()
+    assert imported == "False"
+    assert "n_contacts" in "\n".join(printed)

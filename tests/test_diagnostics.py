@@ -210,6 +210,25 @@ def test_compression_scaling_with_random_starts(packings_by_kind):
         compression_scaling(p, strains=(1e-3, 1.5, 1e-1))
 
 
+# ---------------------------------------------------------------- progress
+
+
+def test_progress_bars_only_on_request(packings_by_kind, capsys):
+    """Silent off a terminal (the default here), a bar on stderr when asked; same results."""
+    p = packings_by_kind("slp", "jammed")
+    strains = (1e-3, 1e-2, 1e-1)
+    quiet = single_bond_ipr(p), compression_scaling(p, strains=strains)
+    assert capsys.readouterr().err == ""
+    shown = (
+        single_bond_ipr(p, progress=True),
+        compression_scaling(p, strains=strains, progress=True),
+    )
+    err = capsys.readouterr().err
+    assert "single-bond modes" in err and "compressing" in err
+    np.testing.assert_array_equal(shown[0].ipr, quiet[0].ipr)
+    np.testing.assert_array_equal(shown[1].delta_z, quiet[1].delta_z)
+
+
 # ---------------------------------------------------------------- bad input
 
 

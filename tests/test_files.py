@@ -37,7 +37,7 @@ def _corrupt(ds, kind):
         return ds, "has dims"
     if kind == "nan":
         ds["position"][0, 0] = np.nan
-        return ds, "non-finite"
+        return ds, "position of disk 0 is not finite"
     if kind == "radius":
         ds["radius"][3] = -1.0
         return ds, "radii must be positive"
@@ -162,3 +162,70 @@ def test_no_highs_banner_on_stdout():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout == ""
+
+
+# ---------------------------------------------------------------------------
+# a file that is not what the command reads says what it is
+
+
+def test_a_truncated_file_says_truncated_with_its_size(tmp_path, packings_by_kind):
+    path = tmp_path / "p.nc"
+    write_packing(packings_by_kind("slp", "jammed"), path)
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2])
+    half = len(data) // 2
+    with pytest.raises(
+        PackingFileError, match=rf"truncated or corrupt netCDF-4 file \({half} bytes\)"
+    ):
+        read_packing(path)
+    path.write_bytes(b"")
+    with pytest.raises(PackingFileError, match=r"an empty file \(0 bytes\)"):
+        read_packing(path)
+
+
+def test_a_modes_file_passed_as_a_packing_says_what_it_is(tmp_path, capsys):
+    from transmissibility.cli import main
+
+    packing = tmp_path / "p.nc"
+    write_packing(generate_packing(n=64, rng=5, call="t"), packing)
+    modes = tmp_path / "modes.nc"
+    assert main(["modes", str(packing), "--out", str(modes)]) == 0
+    spectrum = tmp_path / "spectrum.nc"
+    assert main(["spectrum", str(packing), "--out", str(spectrum)]) == 0
+    capsys.readouterr()
+    for path, kind in ((modes, "modes"), (spectrum, "spectrum")):
+        for command in ("modes", "spectrum", "inspect"):
+            argv = [command, str(path)] + (
+                ["--out", str(tmp_path / "x.nc")] * (command != "inspect")
+            )
+            assert main(argv) == 2
+            err = capsys.readouterr().err.strip()
+            assert err.count("\n") == 0
+            assert f"{path}: a {kind} file (written by `transmissibility {kind}`)" in err, err
+            assert "not a packing" in err
+
+
+def test_a_csv_passed_as_a_packing_points_at_import(tmp_path, capsys):
+    from transmissibility.cli import main
+
+    path = tmp_path / "packing.csv"
+    path.write_text("x,y,radius\n1,2,1\n")
+    assert main(["modes", str(path), "--out", str(tmp_path / "m.nc")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0
+    assert f"{path}: a csv file, not netCDF-4: convert it with `transmissibility import`" in err
+
+
+def test_an_output_file_needs_its_directory_and_a_directory_is_created(tmp_path, packings_by_kind):
+    from packings.files import make_output_directory, require_output_directory
+
+    p = packings_by_kind("slp", "jammed")
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        require_output_directory(tmp_path / "nodir" / "p.nc")
+    assert require_output_directory(tmp_path / "p.nc") == tmp_path / "p.nc"
+    created = make_output_directory(tmp_path / "a" / "b")
+    assert created == [tmp_path / "a", tmp_path / "a" / "b"]
+    assert make_output_directory(tmp_path / "a" / "b") == []
+    write_packing(p, tmp_path / "a" / "b" / "p.nc")
+    with pytest.raises(FileExistsError, match="not a directory"):
+        make_output_directory(tmp_path / "a" / "b" / "p.nc")

@@ -584,3 +584,17 @@ def test_gsd_needs_the_gsd_package(packing, tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "gsd", None)
     monkeypatch.setitem(sys.modules, "gsd.hoomd", None)
     refuses(path, "needs the gsd package")
+
+
+def test_refusals_name_the_option_both_ways(packing, tmp_path, capsys):
+    """The library's messages name the keyword and the command-line option alike."""
+    from transmissibility.cli import main
+
+    path = _csv(tmp_path, "x.png", packing.position, packing.radius, packing.box_length)
+    refuses(path, "format= (--format)")
+    assert main(["import", str(path), "--out", str(tmp_path / "p.nc")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "--format" in err
+    boxless = tmp_path / "p.npy"
+    np.save(boxless, np.column_stack([packing.position, packing.radius]))
+    refuses(boxless, "box=(Lx, Ly) (--box Lx Ly)")

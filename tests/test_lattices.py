@@ -6,8 +6,8 @@ hold the strip product, the direct method and the pessimistic basis to them.
 
 Tolerances. The per-strip transfer rates are eigenvalues of a ~2W x 2W matrix
 built from orthonormal bases accurate to ~1e-14, so they carry errors of a few
-1e-14 relative (measured <= 7e-14 at W = 64); the test asks 1e-8, the issue's
-figure, a million times looser than the data and a million times tighter than
+1e-14 relative (measured <= 7e-14 at W = 64); the test asks 1e-8, a
+million times looser than the data and a million times tighter than
 any finite-depth effect. The finite-depth exponents differ from the rates by
 the end layers' correction c / d (d the distance between the end layers), with
 c measured 0.0121 for every depth: the test asks that d * error stays within
@@ -156,3 +156,66 @@ def test_pessimistic_basis_follows_the_bloch_staircase():
     measured = res.chi.slope
     # the fitted kappas carry ~1% errors; the slope over 11 points inherits them
     assert abs(measured - predicted) < 0.05 * abs(predicted)
+
+
+# The end layers' correction to the finite-depth exponents is c / d with c = 0.0121
+# at every depth for layers one row thick (test above); 10% of it covers the
+# rounding of the rates (far below it where nothing warns).
+END_CORRECTION = 0.0121 * 1.1
+
+
+def _spectrum_cli(tmp_path, capsys, rows, *options):
+    from packings.files import read_dataset
+    from transmissibility.cli import main
+
+    net = tmp_path / f"kagome{rows}.nc"
+    assert main(["lattice", "--width", "4", "--rows", str(rows), "--out", str(net)]) == 0
+    capsys.readouterr()
+    out = tmp_path / f"s{rows}.nc"
+    assert main(["spectrum", str(net), "--out", str(out), *options]) == 0
+    printed = capsys.readouterr()
+    return read_dataset(out), printed.out, printed.err
+
+
+def test_spectrum_of_a_network_file_runs_with_the_defaults(tmp_path, capsys):
+    """No options: the layers come from the lattice's rows (not from radii it does not
+    have), the output says so, and the rates are the Bloch rates."""
+    ds, out, err = _spectrum_cli(tmp_path, capsys, 12)
+    assert err == ""
+    assert ds.attrs["end_layer"] == ds.attrs["shared_layer"] == H
+    assert ds.attrs["strip_width"] == 2 * H
+    assert "row spacing" in ds.attrs["layer_defaults"] and "row spacing" in out
+    assert ds["kappa"].attrs["units"] == "1 / length"
+    ref = _bloch(TWISTED, 4)
+    assert len(ds["kappa"]) == len(ref)
+    assert np.abs(ds["kappa"].values - ref).max() * ds.attrs["distance"] < END_CORRECTION
+
+
+def test_rates_near_the_translation_floor_are_warned_about_with_the_fix(tmp_path, capsys):
+    """kappa d = 0.94 * 33.8 = 31.8: the translation quotient's rounding of zero-mean modes
+    (eps exp(kappa d), measured 4e-4 here) reaches a tenth of the end correction; the
+    command says so and names the layer quotient, which has no floor."""
+    ds, _, err = _spectrum_cli(tmp_path, capsys, 40)
+    assert err.count("\n") == 1 and err.startswith("warning:") and "--quotient layers" in err
+    assert "--quotient layers" in ds.attrs["warning"]
+    fixed, _, err = _spectrum_cli(tmp_path, capsys, 40, "--quotient", "layers")
+    assert err == "" and fixed.attrs["warning"] == ""
+    ref = _bloch(TWISTED, 4)
+    assert np.abs(fixed["kappa"].values - ref).max() * fixed.attrs["distance"] < END_CORRECTION
+
+
+def test_no_floor_warning_for_modes_that_pair_with_the_translations():
+    """A packing's free modes have O(1) face means (measured 0.95 to 1): they pair with
+    the translations, the convention has no floor for them, and the warning cannot
+    fire whatever kappa d; a lattice's are zero to roundoff (measured 1e-15)."""
+    from packings import generate_packing
+    from transfer import strip_decay_rates
+    from transfer.strips import ZERO_FACE_MEAN
+
+    cut = cut_packing(generate_packing(n=64, rng=5, call="pytest"))
+    assert strip_spectrum(cut).face_mean > 1e-3 > ZERO_FACE_MEAN
+    spec = strip_decay_rates(cut)
+    assert spec.warning == ""
+    assert "largest radius" in spec.attrs["layer_defaults"]
+    lattice = strip_spectrum(cut_packing(kagome_lattice(TWISTED, width=4, rows=6)), **SLICING)
+    assert lattice.face_mean < ZERO_FACE_MEAN

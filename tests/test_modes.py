@@ -1,4 +1,4 @@
-"""The direct method (issue 3): cut, zero modes, pessimistic basis, fits, spectrum, projection."""
+"""The direct method: cut, zero modes, pessimistic basis, fits, spectrum, projection."""
 
 import dataclasses
 
@@ -246,3 +246,50 @@ def test_chi_on_packings_of_1024():
         assert 0.25 < chi.slope * W < 1.0
         # clearly slower than an elastic medium
         assert chi.slope * W < np.pi / 2 - 5 * chi.slope_stderr * W
+
+
+def _same_product(stored, rate, width):
+    """The stored product against ``rate * width``: one rounding each way, so 2 eps
+    relative (NaN where the rate is NaN)."""
+    expect = np.asarray(rate, dtype=float) * width
+    np.testing.assert_array_equal(np.isnan(stored), np.isnan(expect))
+    ok = ~np.isnan(expect)
+    assert np.all(np.abs(stored[ok] - expect[ok]) <= 2 * EPS * np.abs(expect[ok]))
+
+
+def test_modes_file_stores_chi_W_and_the_rates_times_W(cuts, tmp_path):
+    """chi W, kappa_0 W, f(0) W and the rates times W are variables of modes.nc, with
+    units, and equal the fit's values times the cut's own width."""
+    res = analyze_modes(cuts["jammed"].packing)
+    path = write_dataset(modes_dataset(res, call="pytest"), tmp_path / "modes.nc")
+    with xr.open_dataset(path, engine="h5netcdf") as back:
+        W = res.cut.width
+        assert W == float(res.cut.packing.box_length[1])
+        pairs = {
+            "chi_W": res.chi.slope,
+            "chi_W_stderr": res.chi.slope_stderr,
+            "kappa_0_W": res.chi.intercept,
+            "kappa_0_W_stderr": res.chi.intercept_stderr,
+            "f_mid_W": res.profile.f_mid,
+            "kappa_W": res.decay.kappa,
+            "transmission_kappa_W": res.spectrum.kappa,
+        }
+        for name, rate in pairs.items():
+            assert back[name].attrs["units"] == "1", name
+            assert back[name].attrs["long_name"], name
+            _same_product(np.atleast_1d(back[name].values), np.atleast_1d(rate), W)
+        assert back["kappa_W"].dims == ("p",) and back["transmission_kappa_W"].dims == ("mode",)
+        assert np.isfinite(float(back["chi_W"]))
+
+
+def test_modes_summary_reads_the_stored_chi_W(cuts):
+    """The CLI's summary line prints the file's own chi W, not a product of attributes."""
+    from transmissibility.cli import _modes_summary
+
+    ds = modes_dataset(analyze_modes(cuts["jammed"].packing, spectrum=False))
+    # distinct values that no product of the attributes gives
+    for k, name in enumerate(("chi_W", "chi_W_stderr", "kappa_0_W", "kappa_0_W_stderr")):
+        ds[name] = ds[name].copy(data=np.float64(7.125 + k))
+    ds["f_mid_W"] = ds["f_mid_W"].copy(data=np.float64(0.5))
+    line = _modes_summary(ds)
+    assert "chi W=7.125+-8.125 kappa_0 W=9.125+-10.125 f(0) W=0.500" in line

@@ -114,7 +114,7 @@ def test_floppy_network_is_refused():
             lambda n: dict(
                 position=np.where(np.arange(n.n_nodes)[:, None] == 2, np.nan, n.position)
             ),
-            "not all finite",
+            "position of node 2 is not finite",
         ),
         (
             lambda n: dict(

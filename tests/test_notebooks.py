@@ -51,3 +51,14 @@ def test_strip_argument_notebook_checks_itself(executed):
     line = next(x for x in text.splitlines() if x.startswith("partition:"))
     strips, direct = line.split("strips ")[1].split(", direct ")
     assert strips.strip() == direct.strip()
+
+
+@pytest.mark.parametrize("name", sorted(NOTEBOOKS))
+def test_notebook_prints_no_warning(executed, name):
+    """A clean run warns of nothing (a progress bar that wants ipywidgets, a deprecation)."""
+    warned = [
+        o["text"]
+        for o in executed(name)
+        if o.output_type == "stream" and o.name == "stderr" and "Warning" in o["text"]
+    ]
+    assert not warned, f"{name} printed: {warned[0]}"

@@ -258,3 +258,24 @@ def test_strips_equal_direct_in_both_orientations(packings_by_kind, seed):
                 d.n_vanishing,
                 d.n_sliding,
             ), (convention, q is p)
+
+
+def test_spectrum_file_stores_the_rates_times_W(cuts, tmp_path):
+    """spectrum.nc holds kappa W, dimensionless, the rates times the cut's own width."""
+    import xarray as xr
+
+    from packings import write_dataset
+    from transfer import spectrum_dataset
+
+    cut = cuts["jammed"]
+    spec = strip_decay_rates(cut)
+    path = write_dataset(spectrum_dataset(spec, cut, call="pytest"), tmp_path / "spectrum.nc")
+    with xr.open_dataset(path, engine="h5netcdf") as back:
+        assert back["kappa_W"].dims == ("rank",)
+        assert back["kappa_W"].attrs["units"] == "1" and back["kappa_W"].attrs["long_name"]
+        W = float(cut.packing.box_length[1])
+        expect = spec.kappa * W
+        # one rounding each way: 2 eps relative
+        assert np.all(
+            np.abs(back["kappa_W"].values - expect) <= 2 * np.finfo(float).eps * np.abs(expect)
+        )

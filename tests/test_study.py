@@ -5,6 +5,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -249,7 +250,7 @@ def test_study_plot_writes_every_figure(serial, tmp_path):
         assert name in names
         assert (tmp_path / "figs" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     table = (tmp_path / "figs" / "chi_table.md").read_text()
-    assert table.startswith("| W | depth | N | fit |")
+    assert "| W | depth | N | fit |" in table
 
 
 KAGOME = """
@@ -306,3 +307,266 @@ def test_lattice_study_runs_every_estimator(tmp_path):
 def test_bad_lattice_spec(edit, message):
     with pytest.raises(SpecError, match=message):
         parse_spec(KAGOME.replace(*edit))
+
+
+# one shape, N = 90: a task takes about a second
+ONE = GOOD.replace("depth = [14.0, 18.0]", "depth = [14.0]")
+
+
+def test_the_local_cluster_listens_on_loopback_only_on_ports_the_system_chooses():
+    """Another study on the machine holds the dashboard's default port 8787: the
+    toolkit's cluster warns of nothing and every socket it listens on is loopback."""
+    import socket
+    import warnings
+
+    import psutil
+    from distributed import Client
+
+    from transmissibility.study.engine import LOOPBACK, _local_cluster
+
+    with socket.socket() as held:
+        try:
+            held.bind((LOOPBACK, 8787))
+            held.listen()
+        except OSError:
+            pass  # another process holds it already: the same situation
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            cluster = _local_cluster(1)
+        with cluster, Client(cluster) as client:
+            assert cluster.scheduler_address.startswith(f"tcp://{LOOPBACK}:")
+            assert cluster.scheduler.http_server.port != 8787
+            workers = client.scheduler_info()["workers"]
+            assert all(a.startswith(f"tcp://{LOOPBACK}:") for a in workers)
+            pids = [os.getpid(), *client.run(os.getpid).values()]
+            listening = [
+                c.laddr
+                for pid in pids
+                for c in psutil.Process(pid).net_connections(kind="inet")
+                if c.status == psutil.CONN_LISTEN
+            ]
+            assert len(listening) > len(pids)  # the scheduler's sockets, the workers'...
+            assert {ip for ip, _ in listening} == {LOOPBACK}
+
+
+def test_a_clean_run_then_reading_its_store_warns_nothing(tmp_path):
+    """A run, its status, its figures and a plain ``xarray.open_zarr`` (consolidated
+    metadata: no fallback warning), with every warning an error."""
+    import warnings
+
+    from transmissibility.study import save_study_figures, study_status
+
+    spec = parse_spec(ONE.replace("seeds = 3", "seeds = 1"))
+    store = tmp_path / "w.zarr"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert run_study(spec, store, workers=0).n_done == 1
+        assert "1 done, 0 failed, 0 pending of 1" in study_status(store)
+        assert "partial" not in study_status(store)
+        save_study_figures(store, tmp_path / "figs")
+        assert int(xr.open_zarr(store)["status"].sum()) == 1
+
+
+def test_the_default_cache_is_beside_the_store_and_not_importable(tmp_path):
+    """A directory in the working directory named like a package shadows it for
+    every script run there (``from packings import ...`` fails)."""
+    spec = parse_spec(ONE.replace("seeds = 3", "seeds = 1"))
+    run_study(spec, tmp_path / "s.zarr", workers=0)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.zarr", "s.zarr.cache"]
+    assert len(list((tmp_path / "s.zarr.cache").glob("*.nc"))) == 1
+    assert not "s.zarr.cache".isidentifier()
+
+
+def test_studies_on_one_cluster_own_their_store_handles(tmp_path):
+    """Two studies, one after the other, on one long-lived cluster, into the same path
+    (the first store removed in between, the second of another width, so another
+    layout): the second writes through its own handles, not the first's."""
+    import shutil
+
+    from distributed import Client
+
+    from transmissibility.study.engine import _local_cluster
+    from transmissibility.study.store import StoreWriter, empty_record
+
+    first = parse_spec(ONE.replace("seeds = 3", "seeds = 1"))
+    second = parse_spec(ONE.replace("seeds = 3", "seeds = 2").replace("[14.0]", "[16.0]", 1))
+    store, cache = tmp_path / "s.zarr", tmp_path / "cache"
+    with _local_cluster(1) as cluster, Client(cluster):
+        address = cluster.scheduler_address
+        assert run_study(first, store, cache=cache, scheduler=address).n_done == 1
+        shutil.rmtree(store)
+        summary = run_study(second, store, cache=cache, scheduler=address)
+    assert (summary.n_done, summary.n_failed, summary.n_lost) == (2, 0, 0)
+    ds = open_study(store)
+    assert ds["width"].values.tolist() == [16.0]
+    assert np.all(ds["status"].values == 1)
+    assert np.all(ds["n_particles"].values == second.n_particles(16.0, 14.0))
+    # one store, two writers in one process: each writes its own region, both land
+    record = {"status": 2, "error": "by hand", "values": empty_record(second)}
+    StoreWriter(store).write({**record, "index": (0, 0, 0)})
+    StoreWriter(store).write({**record, "index": (0, 0, 1)})
+    assert np.all(read_status(store) == 2)
+
+
+def test_an_error_outside_the_physics_is_reported_with_its_text(tmp_path, monkeypatch):
+    """run_task records the physics' failures itself; anything else a worker raises
+    (here the KeyError a store missing a variable gives) leaves its task pending for
+    the next run, and the run's report keeps its text; the other tasks go on."""
+    from distributed import Client, LocalCluster
+
+    from transmissibility.study import engine
+
+    real = engine.run_task
+
+    def broken(task, template):
+        if task.index == (0, 0, 1):
+            raise KeyError("chi_W")
+        return real(task, template)
+
+    monkeypatch.setattr(engine, "run_task", broken)
+    # worker threads in this process: they see the patched run_task
+    with LocalCluster(n_workers=1, processes=False, dashboard_address=None) as cluster:
+        with Client(cluster):
+            summary = run_study(
+                parse_spec(ONE), tmp_path / "e.zarr", scheduler=cluster.scheduler_address
+            )
+    assert (summary.n_done, summary.n_failed, summary.n_lost) == (2, 0, 1)
+    assert read_status(tmp_path / "e.zarr").ravel().tolist() == [1, 0, 1]
+    (error,) = summary.errors
+    assert error.startswith("KeyError: 'chi_W' (test_study.py:")
+    assert f"1 not finished ({error}): run again to complete" in summary.line()
+
+
+def test_a_task_whose_worker_is_lost_stays_pending(tmp_path):
+    """The worker process is killed (SIGKILL) while it runs a task; with no retries
+    allowed the scheduler gives up on that task (KilledWorker): it stays pending,
+    with no error recorded, for the next run, and the restarted worker does the rest."""
+    import threading
+
+    import dask
+    from distributed import Client
+
+    from transmissibility.study import engine
+    from transmissibility.study.engine import _local_cluster
+
+    store = tmp_path / "l.zarr"
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        cluster = _local_cluster(1)
+    with cluster, Client(cluster) as client:
+        (pid,) = client.run(os.getpid).values()
+
+        def kill_when_busy():
+            deadline = time.monotonic() + 120
+            while time.monotonic() < deadline:
+                if any(client.processing().values()):
+                    time.sleep(0.2)  # into the task
+                    os.kill(pid, signal.SIGKILL)
+                    return
+                time.sleep(0.01)
+
+        killer = threading.Thread(target=kill_when_busy)
+        killer.start()
+        summary = run_study(parse_spec(ONE), store, scheduler=cluster.scheduler_address)
+        killer.join()
+    assert summary.n_lost >= 1 and summary.n_failed == 0
+    assert summary.n_done + summary.n_lost == 3
+    assert summary.errors == (engine.LOST_WORKER,)
+    status = read_status(store)
+    assert int(np.sum(status == 0)) == summary.n_lost
+    assert all(e == "" for e in open_study(store)["error"].values.ravel())
+
+
+def test_a_study_on_a_tls_scheduler_with_temporary_credentials(tmp_path):
+    """A cluster that requires TLS (mutual authentication, temporary credentials):
+    the CLI reads the client's credentials from dask's configuration (the worked
+    example of docs/studies.md) and runs the study; without them it refuses in one
+    line; from Python, ``security=`` passes them."""
+    pytest.importorskip("cryptography")  # Security.temporary() makes its certificates with it
+    from distributed import Security
+
+    from transmissibility.study.engine import LOOPBACK, _local_cluster
+
+    security = Security.temporary()
+    keys = tmp_path / "keys"
+    keys.mkdir()
+    for name, text in (
+        ("ca.pem", security.tls_ca_file),
+        ("client.pem", security.tls_client_cert),
+        ("client-key.pem", security.tls_client_key),
+    ):
+        (keys / name).write_text(text)
+    config = tmp_path / "dask"
+    config.mkdir()
+    (config / "tls.yaml").write_text(
+        "distributed:\n"
+        "  comm:\n"
+        "    require-encryption: true\n"
+        "    tls:\n"
+        f"      ca-file: {keys / 'ca.pem'}\n"
+        "      client:\n"
+        f"        cert: {keys / 'client.pem'}\n"
+        f"        key: {keys / 'client-key.pem'}\n"
+    )
+    (tmp_path / "one.toml").write_text(ONE.replace("seeds = 3", "seeds = 2"))
+    exe = str(Path(sys.executable).parent / "transmissibility")
+    with _local_cluster(1, security=security) as cluster:
+        address = cluster.scheduler_address
+        assert address.startswith(f"tls://{LOOPBACK}:")
+        command = [exe, "study", "run", "one.toml", "--out", "t.zarr", "--scheduler", address]
+        env = {k: v for k, v in os.environ.items() if not k.startswith("DASK_")}
+        refused = subprocess.run(command, cwd=tmp_path, env=env, capture_output=True, text=True)
+        assert refused.returncode == 2 and refused.stderr.count("\n") == 1
+        assert "needs a CA and a client certificate" in refused.stderr
+        done = subprocess.run(
+            command,
+            cwd=tmp_path,
+            env={**env, "DASK_CONFIG": str(config)},
+            capture_output=True,
+            text=True,
+        )
+        assert (done.returncode, done.stderr) == (0, ""), done.stderr
+        assert "2 done, 0 failed, 0 already there, of 2" in done.stdout
+        spec = parse_spec(ONE.replace("seeds = 3", "seeds = 1"))
+        summary = run_study(spec, tmp_path / "p.zarr", scheduler=address, security=security)
+        assert summary.n_done == 1
+
+
+def test_a_store_of_an_earlier_version_is_consolidated_when_resumed(tmp_path):
+    """Stores written without consolidated metadata (earlier versions) get it on the
+    next run, so that ``xarray.open_zarr`` stops warning about its absence."""
+    import warnings
+
+    from transmissibility.study import engine, store
+
+    spec = parse_spec(ONE.replace("seeds = 3", "seeds = 1"))
+    path = tmp_path / "old.zarr"
+    ds = store._template(spec, engine._attrs(spec, "pytest"))
+    ds.to_zarr(str(path), mode="w", encoding=store._encoding(ds), consolidated=False)
+    with pytest.warns(RuntimeWarning, match="consolidated metadata"):
+        xr.open_zarr(path)
+    assert run_study(spec, path, workers=0).n_done == 1
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert int(xr.open_zarr(path)["status"].sum()) == 1
+
+
+def test_plot_and_status_of_a_partial_store_say_so(serial, tmp_path, capsys):
+    """A store one shape of which has no realisation done (a run interrupted early):
+    ``study status`` and ``study plot`` say how much is done, and the figures show it."""
+    import shutil
+
+    import zarr
+
+    from transmissibility.cli import main
+
+    path, _ = serial
+    partial = tmp_path / "partial.zarr"
+    shutil.copytree(path, partial)
+    status = zarr.open_array(str(partial / "status"), mode="r+")
+    status[0, 1, :] = 0  # depth 18: pending again
+    note = "partial: 3 of 6 realisations done, 3 pending"
+    assert main(["study", "status", str(partial)]) == 0
+    assert note in capsys.readouterr().out
+    assert main(["study", "plot", str(partial), "--out-dir", str(tmp_path / "figs")]) == 0
+    assert note in capsys.readouterr().out
+    assert (tmp_path / "figs" / "fig7_chi_width.png").stat().st_size > 0

@@ -1,4 +1,4 @@
-"""The theory package (issue 5): exact expressions, the fast f(x), the elastic
+"""The theory package: exact expressions, the fast f(x), the elastic
 reference, signal capacity, the fit of a, reference data and the CLI entry point.
 
 Tolerances: ``ULP = 2.2e-16``. The fast f(x) is built from positive factors, each

@@ -39,6 +39,7 @@ import numpy as np
 import scipy.linalg as la
 
 from packings.lattices import KagomeCell
+from packings.regression import P_FIT
 
 __all__ = [
     "BlochRoots",
@@ -449,13 +450,15 @@ def _staircase_sum(p_max: int) -> float:
     return float(p @ k) / float(p @ p)
 
 
-def pessimistic_chi_prediction(cell: KagomeCell, width: int, *, p_max: int = 5) -> ChiPrediction:
+def pessimistic_chi_prediction(
+    cell: KagomeCell, width: int, *, p_max: int = P_FIT
+) -> ChiPrediction:
     """chi W of the pessimistic basis predicted from the exact Bloch rates.
 
     The free modes of the strip (all but the two translations) are the Bloch
     edge modes; the pessimistic basis orders them by decay, ``p = 0`` the last
     (slowest) mode, left modes ``p = 1, 2, ...`` and right modes ``-1, -2, ...``
-    (transfer.basis). As in transfer.analysis (``chi_fit``, ``P_FIT = 5``), chi
+    (transfer.basis). As in transfer's estimator ``fit`` (``chi_fit``), chi
     and kappa_0 are the ordinary least-squares line through ``(p, kappa_p)``,
     ``|p| <= p_max``.
 
@@ -477,7 +480,7 @@ def pessimistic_chi_prediction(cell: KagomeCell, width: int, *, p_max: int = 5) 
         Cells along the periodic edge (the fit needs at least ``p_max + 1``
         modes on each side).
     p_max : int
-        The window ``|p| <= p_max`` (the toolkit's ``P_FIT = 5``).
+        The window ``|p| <= p_max`` (default the toolkit's ``P_FIT``, 5, the paper's).
 
     Returns
     -------

@@ -10,7 +10,12 @@ The direct method, each step callable on its own::
     transmission_spectrum-- basis-free decay rates from the end layers
     projection, projection_profile -- f_i and f(x)
     analyze_modes, modes_dataset   -- all of it, and the modes.nc dataset
-    chi_estimates, fit_rank_slope  -- chi by every estimator
+
+The registries every layer above reads (:mod:`transfer.estimators`)::
+
+    ANALYSES, Analysis             -- the analyses, what each needs, the spectra's methods
+    CHI_ESTIMATORS, Estimator      -- the chi estimators: names, display names, functions
+    chi_estimates, chi_fit, P_FIT  -- chi by every estimator; the basis fit; its window
 
 The strip argument::
 
@@ -28,7 +33,12 @@ from packings._lazy import attach
 __getattr__, __dir__, __all__ = attach(
     __name__,
     {
-        "CHI_ESTIMATORS": "analysis",
+        "ANALYSES": "estimators",
+        "Analysis": "estimators",
+        "CHI_ESTIMATORS": "estimators",
+        "Estimator": "estimators",
+        "P_FIT": "estimators",
+        "SPECTRUM_METHODS": "estimators",
         "CutError": "cut",
         "CutSystem": "cut",
         "DecayFit": "fits",
@@ -39,7 +49,7 @@ __getattr__, __dir__, __all__ = attach(
         "ModeAnalysis": "analysis",
         "PessimisticBasis": "basis",
         "ProjectionProfile": "projection",
-        "QUOTIENTS": "spectrum",
+        "QUOTIENTS": "estimators",
         "StripError": "strips",
         "StripSlicing": "strips",
         "StripSpectrum": "strips",
@@ -47,8 +57,8 @@ __getattr__, __dir__, __all__ = attach(
         "ZeroModeError": "zero_modes",
         "ZeroModes": "zero_modes",
         "analyze_modes": "analysis",
-        "chi_estimates": "analysis",
-        "chi_fit": "analysis",
+        "chi_estimates": "estimators",
+        "chi_fit": "estimators",
         "compare_decay_rates": "exponents",
         "cut_network": "cut",
         "cut_packing": "cut",

@@ -1,13 +1,17 @@
-"""The direct method end to end: cut, zero modes, basis, fits, spectrum, projection.
+"""The direct method end to end: cut, zero modes, basis, fits, spectra, projection.
 
-:func:`analyze_modes` computes only what is asked for (the projection needs
-only orthonormal zero modes; the pessimistic basis and its fits are skipped
-with ``basis=False``) and returns the ``modes.nc`` dataset.
+:func:`analyze_modes` runs the analyses of :data:`~transfer.estimators.ANALYSES` that
+are asked for, each costly step once (the projection needs only orthonormal zero
+modes; the pessimistic basis and its fits are skipped with ``basis=False``; the strips
+need no zero modes at all), and :func:`modes_dataset` writes the ``modes.nc`` dataset.
+chi by every estimator is :func:`~transfer.estimators.chi_estimates` of the result.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Collection
+from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -17,13 +21,24 @@ from packings.provenance import provenance
 
 from .basis import PessimisticBasis, pessimistic_basis, side_decay_rates
 from .cut import CutSystem, cut_packing
-from .fits import DecayFit, LineFit, fit_decay, fit_line, fit_rank_slope, scaled_p_max
-from .projection import ProjectionProfile, projection, projection_profile
-from .spectrum import END_LAYER, TransmissionSpectrum, transmission_spectrum
+from .estimators import (
+    CHI_ESTIMATORS,
+    P_FIT,
+    SPECTRUM_METHODS,
+    chi_estimates,
+    chi_fit,
+    spectrum_analysis,
+)
+from .exponents import DecaySpectrum, compare_decay_rates, decay_spectra
+from .fits import DecayFit, LineFit, fit_decay
+from .projection import ProjectionProfile, projection_profile
+from .projection import projection as _projection
+from .spectrum import END_LAYER, QUOTIENTS, TransmissionSpectrum, transmission_spectrum
 from .zero_modes import ZeroModes, zero_modes
 
 __all__ = [
     "CHI_ESTIMATORS",
+    "P_FIT",
     "ModeAnalysis",
     "analyze_modes",
     "chi_estimates",
@@ -31,90 +46,107 @@ __all__ = [
     "modes_dataset",
 ]
 
-# chi and kappa_0 are fitted over |p| <= P_FIT, where kappa is linear in p
-# (PHYSICS.md section 3: "near p = 0").
-P_FIT = 5
-
 
 @dataclass
 class ModeAnalysis:
-    """Everything the direct method computed (``None`` for what was skipped)."""
+    """Everything the analyses computed (``None``, or empty, for what was skipped).
+
+    Attributes
+    ----------
+    cut : CutSystem
+    zero : ZeroModes or None
+        The free modes; None only when no analysis asked for needs them (the strips alone).
+    basis : PessimisticBasis or None
+    decay : DecayFit or None
+        The basis's decay fits.
+    chi : LineFit or None
+        The basis fit over ``|p| <= p_max``.
+    spectrum : TransmissionSpectrum or None
+        The direct method's transmission spectrum with every rate (``modes.nc``'s).
+    projection : ndarray, shape (M,), or None
+        ``f_i`` of the backbone particles.
+    profile : ProjectionProfile or None
+    p_max : int
+        The window of ``chi``.
+    spectra : dict of (str, str) to DecaySpectrum
+        The decay spectra asked for, by (method, quotient), in the order
+        :func:`~transfer.decay_spectra` returns them.
+    comparison : dict of str to ndarray or None
+        By quotient, where both methods' spectra were computed: strips minus direct
+        below the direct floor (:func:`~transfer.compare_decay_rates`); None where the
+        methods disagree on the count.
+    """
 
     cut: CutSystem
-    zero: ZeroModes
+    zero: ZeroModes | None
     basis: PessimisticBasis | None
     decay: DecayFit | None
     chi: LineFit | None
     spectrum: TransmissionSpectrum | None
-    projection: np.ndarray
-    profile: ProjectionProfile
+    projection: np.ndarray | None
+    profile: ProjectionProfile | None
     p_max: int = P_FIT
+    spectra: dict[tuple[str, str], DecaySpectrum] = field(default_factory=dict)
+    comparison: dict[str, np.ndarray | None] = field(default_factory=dict)
 
+    @property
+    def analyses(self) -> frozenset[str]:
+        """The analyses (:data:`~transfer.estimators.ANALYSES`) whose results this holds."""
+        out = {spectrum_analysis(method) for method, _ in self.spectra}
+        done = {
+            "basis": self.basis is not None,
+            "projection": self.profile is not None,
+            "direct_spectrum": self.spectrum is not None,
+            "comparison": bool(self.comparison),
+        }
+        return frozenset(out | {name for name, ran in done.items() if ran})
 
-def chi_fit(
-    p: np.ndarray, decay: DecayFit, *, p_max: int = P_FIT, kappa: np.ndarray | None = None
-) -> LineFit | None:
-    """``kappa = chi p + kappa_0`` over the exponential modes with ``|p| <= p_max``.
+    @cached_property
+    def kappa_side(self) -> np.ndarray | None:
+        """The basis's decay rates from the side intensities, shape (n,)
+        (:func:`~transfer.side_decay_rates`); None without the basis."""
+        return None if self.basis is None else side_decay_rates(self.cut, self.basis)
 
-    Parameters
-    ----------
-    p : ndarray of int, shape (n,)
-        Pessimistic-basis labels.
-    decay : DecayFit
-        Which modes are finite, and their least-squares rates.
-    p_max : int
-        The window ``|p| <= p_max``.
-    kappa : ndarray, shape (n,), optional
-        Rates to fit instead of ``decay.kappa`` (for example the side-intensity
-        rates); ``decay`` still says which modes are finite.
+    def decay_rates(self, method: str, quotient: str = "translations") -> np.ndarray | None:
+        """The trusted decay rates of one spectrum, or None if it was not computed.
 
-    Returns
-    -------
-    LineFit or None
-        ``None`` with fewer than three exponential modes in the window.
-    """
-    kappa = decay.kappa if kappa is None else np.asarray(kappa, dtype=float)
-    ok = ~decay.finite & (np.abs(p) <= p_max) & np.isfinite(kappa)
-    if np.count_nonzero(ok) < 3:
+        Parameters
+        ----------
+        method : {"direct", "strips"}
+        quotient : {"translations", "finite"}
+
+        Returns
+        -------
+        ndarray, shape (n_transmitting,), or None
+            From :attr:`spectra`; for the direct method's translation quotient also
+            from :attr:`spectrum` (its rates below the precision floor): the same numbers.
+        """
+        if (method, quotient) in self.spectra:
+            return self.spectra[method, quotient].kappa
+        if (method, quotient) == ("direct", "translations") and self.spectrum is not None:
+            return self.spectrum.kappa[self.spectrum.trusted]
         return None
-    return fit_line(p[ok], kappa[ok])
 
 
-# Estimators of chi on one packing (chi_estimates), by the name a study stores:
-CHI_ESTIMATORS = {
-    "fit": "least-squares kappa_p of the pessimistic basis, |p| <= 5 (the paper's)",
-    "fit_scaled": "least-squares kappa_p of the pessimistic basis, |p| <= n/8",
-    "side": "kappa_p from the side intensities, ln(I_L/I_R)/(2 Delta), |p| <= 5",
-    "direct_spectrum": "slope of the sorted transmission spectrum at zero, |p| <= 5",
-}
+def _checked_spectra(spectra: Collection[tuple[str, str]]) -> tuple[tuple[str, str], ...]:
+    out = tuple((str(m), str(q)) for m, q in spectra)
+    for method, quotient in out:
+        if method not in SPECTRUM_METHODS:
+            raise ValueError(f"unknown spectrum method {method!r}; choose from {SPECTRUM_METHODS}")
+        if quotient not in QUOTIENTS:
+            raise ValueError(f"unknown quotient {quotient!r}; choose from {QUOTIENTS}")
+    return out
 
 
-def chi_estimates(res: ModeAnalysis) -> dict[str, LineFit | None]:
-    """chi by every estimator the analysis allows (:data:`CHI_ESTIMATORS`).
-
-    Parameters
-    ----------
-    res : ModeAnalysis
-        The basis estimators need ``res.basis``; the spectrum estimator needs
-        ``res.spectrum`` (its rates below the precision floor, rank-labelled
-        from the slowest).
-
-    Returns
-    -------
-    dict of str to LineFit or None
-        By estimator name; those whose input was skipped are absent, ``None``
-        means too few modes in the window.
-    """
-    out: dict[str, LineFit | None] = {}
-    if res.basis is not None:
-        p, dec = res.basis.p, res.decay
-        n = res.zero.n_modes
-        out["fit"] = chi_fit(p, dec, p_max=P_FIT)
-        out["fit_scaled"] = chi_fit(p, dec, p_max=scaled_p_max(n))
-        out["side"] = chi_fit(p, dec, p_max=P_FIT, kappa=side_decay_rates(res.cut, res.basis))
-    if res.spectrum is not None:
-        spec = res.spectrum
-        out["direct_spectrum"] = fit_rank_slope(spec.kappa[spec.trusted], p_max=P_FIT)
+def _comparison(spectra: dict) -> dict[str, np.ndarray | None]:
+    """Strips minus direct by quotient, where both were computed (None: counts differ)."""
+    out = {}
+    for q in QUOTIENTS:
+        if ("strips", q) in spectra and ("direct", q) in spectra:
+            try:
+                out[q] = compare_decay_rates(spectra["strips", q], spectra["direct", q])
+            except ValueError:
+                out[q] = None
     return out
 
 
@@ -125,12 +157,15 @@ def analyze_modes(
     method: str = "sparse",
     basis: bool = True,
     spectrum: bool = True,
+    projection: bool = True,
+    spectra: Collection[tuple[str, str]] = (),
     end_layer: float = END_LAYER,
+    shared_layer: float | None = None,
     p_max: int = P_FIT,
     fit_all: bool = True,
     bin_width: float = 2.0,
 ) -> ModeAnalysis:
-    """Run the direct method on a packing or any rigid central-force network.
+    """Run the direct method, and any decay spectra, on a packing or a rigid network.
 
     Parameters
     ----------
@@ -142,11 +177,20 @@ def analyze_modes(
     method : {"sparse", "dense"}
         Zero-mode path.
     basis : bool
-        Build the pessimistic basis and fit its decay rates.
+        Build the pessimistic basis and fit its decay rates (analysis ``basis``).
     spectrum : bool
-        Compute the transmission spectrum.
+        Compute the transmission spectrum with every rate (``modes.nc``'s).
+    projection : bool
+        Compute the projection f_i and its profile (analysis ``projection``).
+    spectra : collection of (str, str)
+        Decay spectra to compute, as (method, quotient): method ``"direct"``
+        (analysis ``direct_spectrum``) or ``"strips"`` (analysis ``strips``),
+        quotient ``"translations"`` or ``"finite"``. Both methods of a quotient
+        are compared (analysis ``comparison``).
     end_layer : float
-        End-layer thickness of the transmission spectrum.
+        End-layer thickness of every spectrum.
+    shared_layer : float, optional
+        Shared-layer thickness of the strips (default: from the network).
     p_max : int
         Range ``|p| <= p_max`` of the chi fit.
     fit_all : bool
@@ -158,9 +202,16 @@ def analyze_modes(
     Returns
     -------
     ModeAnalysis
+
+    Raises
+    ------
+    ValueError
+        For an unknown spectrum method or quotient, before any work.
     """
+    spectra = _checked_spectra(spectra)
     cut = cut_packing(packing, cut_x=cut_x)
-    zero = zero_modes(cut, method=method)
+    direct = any(m == "direct" for m, _ in spectra)
+    zero = zero_modes(cut, method=method) if basis or spectrum or projection or direct else None
     pb = decay = chi = None
     if basis:
         pb = pessimistic_basis(cut, zero)
@@ -168,9 +219,34 @@ def analyze_modes(
         decay = fit_decay(cut.x[cut.particles], pb.modes, min_zero=2 * cut.n_cut, which=which)
         chi = chi_fit(pb.p, decay, p_max=p_max)
     spec = transmission_spectrum(cut, zero, end_layer=end_layer) if spectrum else None
-    f = projection(zero.Z)
-    prof = projection_profile(cut, f, bin_width=bin_width)
-    return ModeAnalysis(cut, zero, pb, decay, chi, spec, f, prof, p_max)
+    f = prof = None
+    if projection:
+        f = _projection(zero.Z)
+        prof = projection_profile(cut, f, bin_width=bin_width)
+    decay_specs = {}
+    if spectra:
+        computed = decay_spectra(
+            cut,
+            methods=tuple(dict.fromkeys(m for m, _ in spectra)),
+            quotients=tuple(dict.fromkeys(q for _, q in spectra)),
+            end_layer=end_layer,
+            shared_layer=shared_layer,
+            zero=zero,
+        )
+        decay_specs = {key: s for key, s in computed.items() if key in spectra}
+    return ModeAnalysis(
+        cut,
+        zero,
+        pb,
+        decay,
+        chi,
+        spec,
+        f,
+        prof,
+        p_max,
+        spectra=decay_specs,
+        comparison=_comparison(decay_specs),
+    )
 
 
 def _per_particle(cut: CutSystem, rows: np.ndarray) -> np.ndarray:
@@ -178,6 +254,56 @@ def _per_particle(cut: CutSystem, rows: np.ndarray) -> np.ndarray:
     k = rows.shape[1]
     out = np.zeros((k, cut.network.n_nodes, 2))
     out[:, cut.particles, :] = rows.T.reshape(k, -1, 2)
+    return out
+
+
+# what the dimensionless variables of modes.nc are scaled by: the cut's own width,
+# the periodic side of the packing that was analysed (a study's nominal width is not it)
+_TIMES_W = "times W = Ly, the packing's periodic width (attribute width)"
+
+
+def _times_width(result: ModeAnalysis) -> dict[str, tuple[tuple[str, ...], np.ndarray, dict]]:
+    """The dimensionless variables of ``modes.nc``: chi, kappa_0, the rates and f(0) times W.
+
+    Returns
+    -------
+    dict of str to (dims, values, attrs)
+        ``chi_W``, ``chi_W_stderr``, ``kappa_0_W``, ``kappa_0_W_stderr`` and
+        ``f_mid_W`` (dims ()); with the basis ``kappa_W`` (dims (p,)); with the
+        spectrum ``transmission_kappa_W`` (dims (mode,)). NaN where the fit was
+        skipped or had too few modes.
+    """
+    W = result.cut.width
+    chi, nan = result.chi, float("nan")
+    fit = {
+        "chi_W": (
+            chi.slope if chi else nan,
+            f"chi W: the slope of kappa = chi p + kappa_0 {_TIMES_W}",
+        ),
+        "chi_W_stderr": (chi.slope_stderr if chi else nan, "standard error of chi W"),
+        "kappa_0_W": (chi.intercept if chi else nan, f"kappa_0 W: the intercept {_TIMES_W}"),
+        "kappa_0_W_stderr": (chi.intercept_stderr if chi else nan, "standard error of kappa_0 W"),
+        "f_mid_W": (
+            result.profile.f_mid,
+            f"f(0) W: the projection profile at the mid-line {_TIMES_W}",
+        ),
+    }
+    out = {
+        name: ((), np.float64(value * W), {"long_name": long_name, "units": "1"})
+        for name, (value, long_name) in fit.items()
+    }
+    if result.basis is not None:
+        out["kappa_W"] = (
+            ("p",),
+            result.decay.kappa * W,
+            {"long_name": f"kappa_p W: the decay rate {_TIMES_W}", "units": "1"},
+        )
+    if result.spectrum is not None:
+        out["transmission_kappa_W"] = (
+            ("mode",),
+            result.spectrum.kappa * W,
+            {"long_name": f"transmission_kappa {_TIMES_W}", "units": "1"},
+        )
     return out
 
 
@@ -196,9 +322,19 @@ def modes_dataset(result: ModeAnalysis, *, call: str | None = None):
         Free modes, projection and profile; with the basis, its modes,
         intensities, decay rates and finite flags; with the spectrum, the
         transmission rates and the partition of the free modes (attributes).
+        chi W, kappa_0 W, f(0) W and the rates times W are dimensionless
+        variables (``chi_W``, ``kappa_0_W``, ``f_mid_W``, ``kappa_W``,
+        ``transmission_kappa_W``), W the cut's own width.
+
+    Raises
+    ------
+    ValueError
+        If ``result`` has no projection (``analyze_modes(projection=False)``).
     """
     import xarray as xr
 
+    if result.profile is None:
+        raise ValueError("modes.nc holds the projection: run analyze_modes(projection=True)")
     cut, zero = result.cut, result.zero
     n = zero.n_modes
     f_all = np.zeros(cut.network.n_nodes)
@@ -227,6 +363,8 @@ def modes_dataset(result: ModeAnalysis, *, call: str | None = None):
     if result.spectrum is not None:
         data["transmission_kappa"] = (("mode",), result.spectrum.kappa)
     ds = xr.Dataset(data, coords=coords)
+    for name, (dims, values, attrs) in _times_width(result).items():
+        ds[name] = xr.Variable(dims, values, attrs)
     units = {"units": "1 / largest radius"}
     ds["zero_mode"].attrs = {"long_name": "orthonormal free modes, orthogonal to translations"}
     ds["projection"].attrs = {"long_name": "f_i = (1/n) sum_k |dr_i^k|^2; sums to 1"}

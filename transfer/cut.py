@@ -107,7 +107,8 @@ def cut_packing(packing: Packing | Network, *, cut_x: float | None = None) -> Cu
         A rigid network: a jammed or paper-convention packing, a lattice, any
         :class:`packings.network.Network`.
     cut_x : float, optional
-        The cut line; default 0 (the box edge), so that ``x`` is the stored x.
+        The cut line, in ``[0, Lx)``; default 0 (the box edge), so that ``x`` is
+        the stored x.
 
     Returns
     -------
@@ -116,13 +117,16 @@ def cut_packing(packing: Packing | Network, *, cut_x: float | None = None) -> Cu
     Raises
     ------
     CutError
-        If the line is not finite or crosses no contact.
+        If the line is not finite, lies outside ``[0, Lx)`` or crosses no contact.
     """
     net = as_network(packing)
     lx = float(net.box_length[0])
     cut_x = 0.0 if cut_x is None else float(cut_x)
     if not np.isfinite(cut_x):
         raise CutError(f"cut line x = {cut_x} is not finite")
+    if not 0.0 <= cut_x < lx:
+        # x and x + Lx are the same line, but the stored cut_x would say otherwise
+        raise CutError(f"cut_x = {cut_x:g} (--cut-x) must lie in [0, {lx:.4g}), the box along x")
     x = cut_x + np.mod(net.position[:, 0] - cut_x, lx)
     dx = net.bond_vectors()[:, 0]
     if np.any(np.abs(dx) >= lx):

@@ -18,8 +18,8 @@ import numpy as np
 from packings.provenance import provenance
 
 from .cut import CutSystem
-from .spectrum import END_LAYER, QUOTIENTS, transmission_spectrum
-from .strips import StripSpectrum, strip_spectrum
+from .spectrum import QUOTIENTS, transmission_spectrum
+from .strips import StripSpectrum, end_layer_of, layer_defaults, strip_spectrum
 from .zero_modes import ZeroModes, zero_modes
 
 __all__ = [
@@ -71,7 +71,12 @@ class DecaySpectrum:
     quotient : str
         ``"translations"`` (the convention) or ``"finite"``.
     attrs : dict
-        Method parameters (end_layer, distance, strip_width, ...).
+        Method parameters (end_layer, distance, strip_width, ...) and
+        ``layer_defaults``: which layers were defaults and what they derive from.
+    warning : str
+        Why some rates may be wrong and the fix, when the method can tell (the
+        strips near the translation quotient's floor,
+        :attr:`transfer.strips.StripSpectrum.floor_warning`); empty otherwise.
     """
 
     method: str
@@ -86,6 +91,7 @@ class DecaySpectrum:
     n_sliding: int
     quotient: str = "translations"
     attrs: dict = field(default_factory=dict)
+    warning: str = ""
 
     @property
     def n_transmitting(self) -> int:
@@ -108,7 +114,7 @@ class DecaySpectrum:
 def direct_decay_rates(
     cut: CutSystem,
     *,
-    end_layer: float = END_LAYER,
+    end_layer: float | None = None,
     method: str = "sparse",
     quotient: str = "translations",
     zero: ZeroModes | None = None,
@@ -118,8 +124,10 @@ def direct_decay_rates(
     Parameters
     ----------
     cut : CutSystem
-    end_layer : float
-        End-layer thickness b.
+    end_layer : float, optional
+        End-layer thickness b, in ``(longest contact, depth / 2]``; default
+        from the network (:func:`transfer.strips.layer_defaults`: 3 for a
+        packing, one row of a lattice).
     method : {"sparse", "dense"}
         Zero-mode path (ignored when ``zero`` is given).
     quotient : {"translations", "finite"}
@@ -131,9 +139,15 @@ def direct_decay_rates(
     -------
     DecaySpectrum
         Only the rates below the precision floor; the others count as finite.
+
+    Raises
+    ------
+    ValueError
+        For an end layer outside its range, before any work.
     """
+    b = end_layer_of(cut, end_layer)
     zero = zero if zero is not None else zero_modes(cut, method=method)
-    spec = transmission_spectrum(cut, zero, end_layer=end_layer, quotient=quotient)
+    spec = transmission_spectrum(cut, zero, end_layer=b, quotient=quotient)
     kappa = spec.kappa[spec.trusted]
     with np.errstate(over="ignore"):
         rounding = _EPS * zero.cond * np.exp(np.abs(kappa) * spec.distance) / spec.distance
@@ -153,6 +167,9 @@ def direct_decay_rates(
             "end_layer": spec.end_layer,
             "distance": spec.distance,
             "zero_mode_cond": zero.cond,
+            "layer_defaults": (
+                f"end_layer from the {layer_defaults(cut).basis}" if end_layer is None else ""
+            ),
         },
     )
 
@@ -160,7 +177,7 @@ def direct_decay_rates(
 def strip_decay_rates(
     cut: CutSystem,
     *,
-    end_layer: float = END_LAYER,
+    end_layer: float | None = None,
     strip_width: float | None = None,
     shared_layer: float | None = None,
     quotient: str = "translations",
@@ -170,16 +187,20 @@ def strip_decay_rates(
     Parameters
     ----------
     cut : CutSystem
-    end_layer : float
-        End-layer thickness b.
-    strip_width : float, optional
-    shared_layer : float, optional
-        Thickness t of the layers neighbouring strips share.
-    quotient : {"translations", "finite"}
+    end_layer, strip_width, shared_layer : float, optional
+        End-layer thickness b, strip width and the thickness t of the layers
+        neighbouring strips share; each checked against its range and by
+        default derived from the network (:func:`transfer.strips.slice_strips`).
+    quotient : {"translations", "finite", "layers"}
 
     Returns
     -------
     DecaySpectrum
+
+    Raises
+    ------
+    transfer.strips.StripError
+        A ``ValueError``, for a layer outside its range, before any work.
     """
     s = strip_spectrum(
         cut,
@@ -218,7 +239,9 @@ def _from_strips(s: StripSpectrum) -> DecaySpectrum:
             "n_dying": s.n_dying,
             "n_interior": s.n_interior,
             "end_problem_digits": s.digits,
+            "layer_defaults": s.slicing.defaults,
         },
+        warning=s.floor_warning,
     )
 
 
@@ -227,7 +250,7 @@ def decay_spectra(
     *,
     methods: tuple[str, ...] = METHODS,
     quotients: tuple[str, ...] = QUOTIENTS,
-    end_layer: float = END_LAYER,
+    end_layer: float | None = None,
     shared_layer: float | None = None,
     zero: ZeroModes | None = None,
 ) -> dict[tuple[str, str], DecaySpectrum]:
@@ -241,10 +264,10 @@ def decay_spectra(
     cut : CutSystem
     methods : tuple of {"strips", "direct"}
     quotients : tuple of {"translations", "finite"}
-    end_layer : float
-        End-layer thickness b.
+    end_layer : float, optional
+        End-layer thickness b (default: from the network, as for either method).
     shared_layer : float, optional
-        Shared-layer thickness t of the strips (default: the longest bond + 1).
+        Shared-layer thickness t of the strips (default: from the network).
     zero : ZeroModes, optional
         This cut's free modes, if already computed (direct method).
 
@@ -369,7 +392,9 @@ def spectrum_dataset(
     import xarray as xr
 
     n = len(spec.kappa)
-    units = "1 / largest radius"
+    # a network without radii has lengths in its own unit (a lattice's: the cell)
+    length_unit = "largest radius" if cut.network.radius is not None else "length"
+    units = f"1 / {length_unit}"
     ds = xr.Dataset(
         {
             "kappa": (("rank",), spec.kappa),
@@ -391,6 +416,11 @@ def spectrum_dataset(
         "long_name": "rounding bound of the rate (0 for an extended-precision end problem)",
         "units": units,
     }
+    ds["kappa_W"] = (("rank",), spec.kappa * cut.width)
+    ds["kappa_W"].attrs = {
+        "long_name": "kappa W: the decay rate times W = Ly, the packing's periodic width",
+        "units": "1",
+    }
     attrs = {
         "method": spec.method,
         "quotient": spec.quotient,
@@ -411,9 +441,12 @@ def spectrum_dataset(
         "packing_convention": str(cut.network.attrs.get("convention", "")),
     }
     attrs.update(spec.attrs)
+    attrs["length_unit"] = length_unit
+    attrs["warning"] = spec.warning
     # strips-only parameters are NaN for the direct method, so every file has them
     for key in ("strip_width", "shared_layer"):
         attrs.setdefault(key, float("nan"))
+    attrs.setdefault("layer_defaults", "")
     if direct is not None and direct is not spec:
         try:
             paired = pair_decay_rates(spec, direct)

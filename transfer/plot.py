@@ -1,20 +1,52 @@
 """Figures of the direct method (the paper's figures 4, 5 and 6) and of the spectra,
-drawn on matplotlib axes."""
+drawn on matplotlib axes in the house style (:mod:`packings._style`)."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from .analysis import ModeAnalysis
-from .fits import rank_labels
+from packings._style import (
+    COLORS,
+    MARKERS,
+    length_label,
+    place_legend,
+    readable_log_ticks,
+    styled,
+    subplots,
+)
+
+from .estimators import ANALYSES
+from .fits import FINITE_FLOOR, rank_labels
+
+if TYPE_CHECKING:  # the analysis (and scipy) is loaded only to draw, not to import
+    from .analysis import ModeAnalysis
 
 __all__ = [
+    "SPECTRUM_LABELS",
     "plot_basis_modes",
     "plot_cut_mode",
     "plot_decay_rates",
     "plot_spectrum",
     "spectrum_table",
 ]
+
+# display names of the spectrum methods (the keys of the results dicts, a study's
+# ``spectrum`` coordinate), the registry's: the direct method's is the paper's
+# transmission spectrum
+SPECTRUM_LABELS = {a.method: a.label for a in ANALYSES.values() if a.method}
+
+# arrows of a mode field: one length, in largest radii (the colour carries the magnitude)
+_ARROW_LENGTH = 1.0
+# the colour scale of a mode field spans at most this many decades below its largest value
+_FIELD_DECADES = 4.0
+
+_X_LABEL = length_label("$x$")
+_Y_LABEL = length_label("$y$")
+_ELASTIC = r"elastic medium, $\kappa W = \pi p / 2$"
+_KAPPA_W = r"decay rate $\kappa_p W$"
+_P_LABEL = r"mode label $p$"
 
 
 def _amplitude(mode: np.ndarray) -> np.ndarray:
@@ -29,14 +61,6 @@ def _cut_contact_mode(res: ModeAnalysis) -> tuple[np.ndarray, int]:
     return res.zero.Z @ coeff, int(cut.cut[0])
 
 
-def _subplots(axes, n: int, figsize):
-    if axes is None:
-        import matplotlib.pyplot as plt
-
-        _, axes = plt.subplots(1, n, figsize=figsize)
-    return np.atleast_1d(axes)
-
-
 def _positions(res: ModeAnalysis) -> np.ndarray:
     """Backbone positions with x unwrapped into the cut system's frame, shape (M, 2)."""
     cut = res.cut
@@ -45,8 +69,55 @@ def _positions(res: ModeAnalysis) -> np.ndarray:
     return pos
 
 
+def _shape_title(cut) -> str:
+    return (
+        rf"$W = {cut.width:.1f}$, $D = {cut.depth:.1f}$ (largest radii), "
+        rf"$n_\mathrm{{cut}} = {cut.n_cut}$"
+    )
+
+
+def _mode_field(ax, res: ModeAnalysis, mode: np.ndarray):
+    """Arrows of one length along each backbone particle's displacement, coloured by
+    its magnitude on a log scale; returns the quiver."""
+    from matplotlib.colors import LogNorm
+
+    pos = _positions(res)
+    u = mode.reshape(-1, 2)
+    amp = np.hypot(*u.T)
+    top = float(amp.max())
+    norm = LogNorm(vmin=max(float(amp.min()), top * 10.0**-_FIELD_DECADES), vmax=top)
+    unit = u / np.where(amp > 0, amp, 1.0)[:, None] * _ARROW_LENGTH
+    q = ax.quiver(
+        *pos.T,
+        *unit.T,
+        amp,
+        norm=norm,
+        cmap="viridis",
+        angles="xy",
+        scale_units="xy",
+        scale=1.0,
+        pivot="middle",
+        width=0.005,
+        headwidth=3.5,
+        headlength=4.0,
+        headaxislength=3.5,
+    )
+    cut = res.cut
+    ax.set_xlim(cut.cut_x - _ARROW_LENGTH, cut.cut_x + cut.depth + _ARROW_LENGTH)
+    ax.set_ylim(-_ARROW_LENGTH, cut.width + _ARROW_LENGTH)
+    ax.set_aspect("equal")
+    ax.set_xlabel(_X_LABEL)
+    ax.set_ylabel(_Y_LABEL)
+    return q
+
+
+@styled
 def plot_cut_mode(res: ModeAnalysis, *, axes=None):
-    """The paper's figure 4: the free mode of one cut contact, as arrows and as |dr_i| against x.
+    """The paper's figure 4: the free mode of one cut contact, as a field and against x.
+
+    Left, every backbone particle's displacement: an arrow of one length along it,
+    coloured by its magnitude, and the cut contact in red; right, the magnitudes
+    against x on a log scale, in the same colours (the arrows' colour scale).
 
     Parameters
     ----------
@@ -57,23 +128,27 @@ def plot_cut_mode(res: ModeAnalysis, *, axes=None):
     -------
     ndarray of matplotlib.axes.Axes, shape (2,)
     """
-    ax, bx = _subplots(axes, 2, (11, 4.5))
+    ax, bx = subplots(axes, ncols=2, panel=(5.6, 4.6))
     cut = res.cut
     net = cut.network
-    pos = _positions(res)
     mode, a = _cut_contact_mode(res)
-    u = mode.reshape(-1, 2)
-    scale = 0.8 * np.median(np.hypot(*net.box_length)) / (np.abs(u).max() * np.sqrt(len(u)))
-    ax.quiver(*pos.T, *(u * scale).T, angles="xy", scale_units="xy", scale=1, width=0.002)
-    i, j = net.bond_i[a], net.bond_j[a]
+    q = _mode_field(ax, res, mode)
+    i = net.bond_i[a]
     d = net.bond_vectors([a])[0]
-    xi = cut.x[i]
-    ax.plot([xi, xi + d[0]], [net.position[i, 1], net.position[i, 1] + d[1]], "r-", lw=2)
-    ax.set_aspect("equal")
-    ax.set_title(f"free mode of cut contact ({i}, {j}); n_cut = {cut.n_cut}", fontsize=9)
-    bx.semilogy(pos[:, 0], _amplitude(mode), ".", ms=3)
-    bx.set_xlabel("x")
-    bx.set_ylabel("|dr_i|")
+    xi, yi = cut.x[i], net.position[i, 1]
+    ax.plot([xi, xi + d[0]], [yi, yi + d[1]], "-", color="red", lw=3.5, solid_capstyle="round")
+    ax.set_title(
+        rf"free mode of the cut contact (red), $n_\mathrm{{cut}} = {cut.n_cut}$", loc="left"
+    )
+    # the magnitudes in the arrows' colours: this panel is the arrows' colour scale
+    pos = _positions(res)
+    amp = _amplitude(mode)
+    bx.scatter(pos[:, 0], amp, c=amp, s=14, cmap=q.get_cmap(), norm=q.norm, edgecolors="none")
+    bx.set_yscale("log")
+    bx.set_xlabel(_X_LABEL)
+    bx.set_ylabel(r"$|\delta\mathbf{r}_i| \,/\, \delta l_\mathrm{cut}$")
+    bx.set_title("magnitudes (the arrows' colour scale)", loc="left")
+    readable_log_ticks(bx)
     return np.array([ax, bx])
 
 
@@ -82,8 +157,30 @@ def _require_basis(res: ModeAnalysis, what: str) -> None:
         raise ValueError(f"{what} needs the pessimistic basis: run analyze_modes(basis=True)")
 
 
+def _mode_profile(ax, x: np.ndarray, amp: np.ndarray, *, kappa: float, W: float, color: str):
+    """``|dr_i|`` against x on a log scale; with the least-squares line of
+    ``ln|dr_i| = c - kappa x`` over the particles above the finite floor, unless finite."""
+    ax.semilogy(x, amp, "o", ms=3.5, color=color, mec="none")
+    if np.isfinite(kappa):
+        ok = amp > FINITE_FLOOR * amp.max()
+        # the least-squares line passes through the centroid of the fitted points
+        c = np.mean(np.log(amp[ok])) + kappa * np.mean(x[ok])
+        xs = np.array([x.min(), x.max()])
+        ax.semilogy(
+            xs, np.exp(c - kappa * xs), "k--", label=rf"fit, $\kappa_p W = {kappa * W:.2f}$"
+        )
+    else:
+        ax.axhline(FINITE_FLOOR * amp.max(), color="k", ls=":", label=r"$10^{-10}$ of the largest")
+    ax.set_xlabel(_X_LABEL)
+    ax.set_ylabel(r"$|\delta\mathbf{r}_i|$ (unit-norm mode)")
+
+
+@styled
 def plot_basis_modes(res: ModeAnalysis, *, axes=None):
-    """The paper's figure 5: a finite mode, an exponential mode, the two slowest modes.
+    """The paper's figure 5: a finite mode, the fastest and the slowest exponential mode.
+
+    Each panel shows the magnitude of every backbone particle's displacement
+    against x (log scale); the exponential ones with their fitted decay.
 
     Parameters
     ----------
@@ -96,33 +193,44 @@ def plot_basis_modes(res: ModeAnalysis, *, axes=None):
     ndarray of matplotlib.axes.Axes, shape (3,)
     """
     _require_basis(res, "plot_basis_modes")
-    axes = _subplots(axes, 3, (14, 4))
+    axes = subplots(axes, ncols=3, panel=(4.6, 3.9))
     b, dec = res.basis, res.decay
-    pos = _positions(res)
-    xb = pos[:, 0]
+    W = res.cut.width
+    xb = _positions(res)[:, 0]
     fin = np.flatnonzero(dec.finite)
     expo = np.flatnonzero(~dec.finite)
-    if len(fin):
-        k = fin[np.argmin(np.abs(b.p[fin]))]
-        axes[0].semilogy(xb, _amplitude(b.modes[:, k]), ".", ms=3)
-        axes[0].set_title(f"finite mode p = {b.p[k]}", fontsize=9)
-    if len(expo):
-        k = expo[np.argmax(np.abs(b.p[expo]))]
-        axes[1].semilogy(xb, _amplitude(b.modes[:, k]), ".", ms=3)
-        axes[1].set_title(f"exponential mode p = {b.p[k]}", fontsize=9)
-    slow = np.argsort(np.abs(np.where(dec.finite, np.inf, dec.kappa)))[:2]
-    for k, c in zip(slow, ("tab:blue", "tab:red"), strict=False):
-        v = b.modes[:, k].reshape(-1, 2)
-        axes[2].quiver(*pos.T, *v.T, color=c, angles="xy", width=0.002, label=f"p={b.p[k]}")
-    axes[2].set_aspect("equal")
-    axes[2].legend(fontsize=7)
-    axes[2].set_title("the two slowest modes", fontsize=9)
-    for axx in axes[:2]:
-        axx.set_xlabel("x")
-        axx.set_ylabel("|dr_i|")
+    picks = [
+        ("finite mode", fin[np.argmin(np.abs(b.p[fin]))] if len(fin) else None),
+        (
+            "fastest exponential mode",
+            expo[np.argmax(np.abs(dec.kappa[expo]))] if len(expo) else None,
+        ),
+        (
+            "slowest exponential mode",
+            expo[np.argmin(np.abs(dec.kappa[expo]))] if len(expo) else None,
+        ),
+    ]
+    for axx, (what, k), color in zip(axes, picks, COLORS, strict=False):
+        if k is None:
+            axx.set_xlabel(_X_LABEL)
+            axx.set_ylabel(r"$|\delta\mathbf{r}_i|$ (unit-norm mode)")
+            axx.set_title(f"no {what}", loc="left")
+            continue
+        amp = _amplitude(b.modes[:, k])
+        _mode_profile(axx, xb, amp, kappa=dec.kappa[k], W=W, color=color)
+        axx.set_title(rf"{what}, $p = {b.p[k]}$", loc="left")
+        readable_log_ticks(axx)
+    for axx in axes:
+        place_legend(axx)
     return axes
 
 
+def _elastic_line(ax, p: np.ndarray) -> None:
+    pp = np.array([p.min(), p.max()], dtype=float)
+    ax.plot(pp, np.pi * pp / 2, "k--", lw=1.2, label=_ELASTIC)
+
+
+@styled
 def plot_decay_rates(res: ModeAnalysis, *, ax=None):
     """The paper's figure 6 for one packing: kappa_p W against p, the chi fit, the elastic line.
 
@@ -137,32 +245,36 @@ def plot_decay_rates(res: ModeAnalysis, *, ax=None):
     matplotlib.axes.Axes
     """
     _require_basis(res, "plot_decay_rates")
-    (ax,) = _subplots(ax, 1, (6, 4.5))
+    (ax,) = subplots(ax)
     b, dec, cut = res.basis, res.decay, res.cut
     W = cut.width
     ok = ~dec.finite
+    p = b.p[ok]
     ax.errorbar(
-        b.p[ok],
+        p,
         dec.kappa[ok] * W,
         yerr=dec.kappa_stderr[ok] * W,
-        fmt="s",
-        ms=4,
+        fmt=MARKERS[1],
+        color=COLORS[0],
         label="pessimistic basis",
     )
-    pp = np.linspace(b.p.min(), b.p.max(), 2)
-    ax.plot(pp, np.pi * pp / 2, "k--", label="elastic, pi p / (2W)")
+    if len(p):
+        _elastic_line(ax, p)
     if res.chi is not None:
         c = res.chi
+        pp = np.array([-res.p_max, res.p_max], dtype=float)
         ax.plot(
             pp,
             (c.slope * pp + c.intercept) * W,
-            "r-",
-            label=f"fit |p| <= {res.p_max}: chi W = {c.slope * W:.2f}",
+            "-",
+            color=COLORS[1],
+            label=rf"fit over $|p| \leq {res.p_max}$: $\chi W = {c.slope * W:.2f}$",
         )
-    ax.set_xlabel("p")
-    ax.set_ylabel("kappa W")
-    ax.legend(fontsize=8)
-    ax.set_title(f"W = {W:.1f}, D = {cut.depth:.1f}, n_cut = {cut.n_cut}", fontsize=9)
+    ax.axhline(0.0, color="0.6", lw=0.8, zorder=0)
+    ax.set_xlabel(_P_LABEL)
+    ax.set_ylabel(_KAPPA_W)
+    ax.set_title(_shape_title(cut), loc="left")
+    place_legend(ax)
     return ax
 
 
@@ -182,6 +294,18 @@ def spectrum_table(cut, results: dict, *, modes: ModeAnalysis) -> str:
 
     Columns ``p, kappa_W_basis, kappa_W_<method>..., kappa_W_elastic``; empty
     where a method has no value at that p.
+
+    Parameters
+    ----------
+    cut : CutSystem
+    results : dict of str to DecaySpectrum
+        Spectra by method name (``"strips"``, ``"direct"``).
+    modes : ModeAnalysis
+        The direct analysis of the same cut, with its pessimistic basis.
+
+    Returns
+    -------
+    str
     """
     points = _spectrum_points(cut, results, modes)
     table = {n: dict(zip(p.tolist(), k.tolist(), strict=True)) for n, (p, k, _) in points.items()}
@@ -193,6 +317,7 @@ def spectrum_table(cut, results: dict, *, modes: ModeAnalysis) -> str:
     return "\n".join(lines) + "\n"
 
 
+@styled
 def plot_spectrum(cut, results: dict, *, modes: ModeAnalysis | None = None, ax=None):
     """The decay spectrum by each method beside the pessimistic-basis kappa_p and
     the elastic pi p / (2W).
@@ -205,7 +330,7 @@ def plot_spectrum(cut, results: dict, *, modes: ModeAnalysis | None = None, ax=N
     ----------
     cut : CutSystem
     results : dict of str to DecaySpectrum
-        Spectra by method name (``"strips"``, ``"direct"``).
+        Spectra by method name (``"strips"``, ``"direct"``; :data:`SPECTRUM_LABELS`).
     modes : ModeAnalysis, optional
         The direct analysis of the same cut with its pessimistic basis
         (computed if not given).
@@ -220,19 +345,32 @@ def plot_spectrum(cut, results: dict, *, modes: ModeAnalysis | None = None, ax=N
     if modes is None:
         modes = analyze_modes(cut.source, cut_x=cut.cut_x, spectrum=False)
     _require_basis(modes, "plot_spectrum")
-    (ax,) = _subplots(ax, 1, (6.5, 4.8))
-    W = cut.width
+    (ax,) = subplots(ax)
     allp = []
+    styles = {"strips": ("o", COLORS[1], 8.0), "direct": ("x", COLORS[2], 6.0)}
     for name, (p, kW, errW) in _spectrum_points(cut, results, modes).items():
         if errW is None:
-            ax.plot(p, kW, "s", mfc="none", label="pessimistic basis")
+            ax.plot(
+                p, kW, "s", mfc="none", mec=COLORS[0], ms=8.0, mew=1.3, label="pessimistic basis"
+            )
         else:
-            ax.errorbar(p, kW, yerr=errW, fmt="o" if name == "strips" else "x", ms=4, label=name)
+            marker, color, ms = styles.get(name, ("^", COLORS[3], 6.0))
+            ax.errorbar(
+                p,
+                kW,
+                yerr=errW,
+                fmt=marker,
+                ms=ms,
+                color=color,
+                mfc="none",
+                mew=1.3,
+                label=SPECTRUM_LABELS.get(name, name),
+            )
         allp.extend(p.tolist())
-    pp = np.array([min(allp), max(allp)]) if allp else np.array([-1, 1])
-    ax.plot(pp, np.pi * pp / 2, "k--", label="elastic, pi p / (2W)")
-    ax.set_xlabel("p")
-    ax.set_ylabel("kappa W (decay rate x width)")
-    ax.set_title(f"W = {W:.1f}, D = {cut.depth:.1f}, n_cut = {cut.n_cut}", fontsize=9)
-    ax.legend(fontsize=8)
+    _elastic_line(ax, np.array(allp) if allp else np.array([-1, 1]))
+    ax.axhline(0.0, color="0.6", lw=0.8, zorder=0)
+    ax.set_xlabel(_P_LABEL)
+    ax.set_ylabel(r"decay rate $\kappa W$")
+    ax.set_title(_shape_title(cut), loc="left")
+    place_legend(ax)
     return ax

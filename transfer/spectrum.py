@@ -62,7 +62,9 @@ import scipy.linalg as la
 
 from packings.compatibility import dof_indices
 
+from ._linalg import orth
 from .cut import CutSystem
+from .estimators import QUOTIENTS  # the registry's: what a spectrum is taken modulo
 from .zero_modes import ZeroModes, translations
 
 __all__ = [
@@ -80,7 +82,6 @@ _EPS = np.finfo(float).eps
 # End-layer thickness b: thicker than the longest contact (2), so that every
 # cut contact has both particles inside an end layer.
 END_LAYER = 3.0
-QUOTIENTS = ("translations", "finite")
 
 
 @dataclass(frozen=True)
@@ -186,14 +187,6 @@ def cs_rates(QL: np.ndarray, QR: np.ndarray, distance: float) -> np.ndarray:
     return np.sort(rate)[::-1]
 
 
-def _orth(M: np.ndarray, tol: float) -> np.ndarray:
-    """Orthonormal basis of the columns of M above ``tol`` times its largest singular value."""
-    if M.shape[1] == 0:
-        return M
-    U, s, _ = la.svd(M, full_matrices=False)
-    return U[:, s > tol * max(s[0], 1e-300)] if len(s) else U
-
-
 def _null_coefficients(M: np.ndarray, tol: float) -> np.ndarray:
     """Orthonormal coefficient vectors a with ``|M a|`` below ``tol`` (relative to 1)."""
     _, s, Vt = la.svd(M, full_matrices=True)
@@ -247,7 +240,8 @@ def transmission_spectrum(
     n_sliding = _null_coefficients(both, tol).shape[1] - 2
     removed = U
     if quotient == "finite":
-        removed = _orth(np.hstack([U, Y @ vanish_left, Y @ vanish_right]), tol)
+        # U has orthonormal columns: the rank is read relative to the norm, >= 1
+        removed = orth(np.hstack([U, Y @ vanish_left, Y @ vanish_right]), tol)
     Y = Y - removed @ (removed.T @ Y)
     Q, sv, _ = la.svd(Y, full_matrices=False)
     # the finite quotient removes the translations and the n_vanishing modes

@@ -76,17 +76,24 @@ import scipy.linalg as la
 
 from packings.compatibility import dof_indices
 
+from ._linalg import orth
 from .cut import CutSystem
 from .lyapunov import qr_positive
 from .spectrum import END_LAYER, QUOTIENTS, cs_rates, uniform_pair_basis
 from .zero_modes import ZeroModeError, require_rigid
 
 __all__ = [
+    "DOUBLE_DIGITS",
     "END_LAYER",
+    "FLOOR_ROUNDING",
     "RANK_TOL",
+    "ZERO_FACE_MEAN",
+    "LayerDefaults",
     "StripError",
     "StripSlicing",
     "StripSpectrum",
+    "end_layer_of",
+    "layer_defaults",
     "longest_contact",
     "slice_strips",
     "strip_relation",
@@ -104,6 +111,37 @@ BLOCK = 5
 # this of 1: data accurate to ~1e-14 gives 1 - cos ~ 1e-28, and a direction that
 # is not in the span has 1 - cos of order one.
 _SLIDING_TOL = 1e-10
+
+# The end problem's thresholds.
+# Decimal digits of double precision, as a spectrum reports them.
+DOUBLE_DIGITS = 16
+# The last digits of the working precision are taken as roundoff: a pair whose
+# small member is below 10^-(digits - 2) is finite (double: 1e-14, ~50 eps, the
+# roundoff of unit columns of a relation of a few dozen dimensions).
+_GUARD_DIGITS = 2
+_FINITE_RATIO = 10.0 ** (DOUBLE_DIGITS - _GUARD_DIGITS)
+# Column scales spanning more than this send the end problem to extended
+# precision: double would keep fewer than half its digits for the smallest
+# column's part, and a relation that needs them (a rate near the floor) would
+# be resolved only to its largest columns.
+_EXTENDED_RANGE = 1e8
+# Extended precision carries this many digits beyond those the scales span: the
+# rates need ~16 of their own, and the QRs lose a few to the column count.
+_EXTRA_DIGITS = 30
+# Double resolves a basis when its smallest needed singular value exceeds this
+# times the largest (times the column count, for the relation): an SVD of unit
+# columns is exact to ~eps of the largest, and the factor 1000 leaves a margin
+# for the rounding the sweep accumulated in the columns.
+_RESOLVED = 1e3 * _EPS
+# Free modes have zero face means when their uniform components on the end
+# layers are below this: roundoff gives ~1e-15, the smallest genuine means
+# measured (a kagome lattice with node displacements of 1e-6) are 6e-6.
+ZERO_FACE_MEAN = 1e-10
+# The translation quotient rounds the rate of a zero-mean mode by up to
+# eps exp(|kappa| d) in kappa d (measured 3 to 30 times below that on the twisted
+# kagome); beyond this, a tenth of the end layers' 1/d correction on a lattice
+# (0.012), the spectrum carries a warning.
+FLOOR_ROUNDING = 1e-3
 
 
 class StripError(ValueError):
@@ -126,6 +164,9 @@ class StripSlicing:
         Shared-layer thickness t.
     strip_width : float
         Width of each strip.
+    defaults : str
+        Which of the three were defaults, and what they were derived from
+        (:func:`layer_defaults`); empty when all were given.
     """
 
     strips: np.ndarray
@@ -133,10 +174,33 @@ class StripSlicing:
     end_layer: float
     shared_layer: float
     strip_width: float
+    defaults: str = ""
 
     @property
     def n_strips(self) -> int:
         return len(self.strips)
+
+
+@dataclass(frozen=True)
+class LayerDefaults:
+    """The layers a cut system gets when none are given, in its own length unit.
+
+    Attributes
+    ----------
+    end_layer : float
+        End-layer thickness b.
+    shared_layer : float
+        Shared-layer thickness t.
+    strip_width : float or None
+        Strip width; None for three shared layers (about the fastest slicing).
+    basis : str
+        What they derive from, in words (recorded with every spectrum that uses them).
+    """
+
+    end_layer: float
+    shared_layer: float
+    strip_width: float | None
+    basis: str
 
 
 def longest_contact(cut: CutSystem) -> float:
@@ -154,12 +218,103 @@ def longest_contact(cut: CutSystem) -> float:
     return float(np.max(np.abs(dx))) if len(dx) else 0.0
 
 
+def layer_defaults(cut: CutSystem) -> LayerDefaults:
+    """Default end layer, shared layer and strip width, derived from the network.
+
+    * A packing (a network with radii), in its unit (radii up to 1): ``b = 3``
+      (thicker than the longest contact, one diameter, so that every cut
+      contact has both disks in an end layer), ``t = ell + 1`` with ``ell`` the
+      longest contact along x, strips of ``3 t``.
+    * A lattice (``attrs["row_spacing"]`` h, thicker than every bond along x): end
+      and shared layers of one row, strips two rows wide, so that consecutive
+      strips are one row, one period, apart (identical strips).
+    * Any other network: the packing rule with half the longest bond as the
+      unit (``b = 1.5`` longest bonds, ``t = ell +`` half of one).
+
+    Parameters
+    ----------
+    cut : CutSystem
+
+    Returns
+    -------
+    LayerDefaults
+    """
+    net = cut.network
+    ell = longest_contact(cut)
+    if net.radius is not None:
+        # a packing's unit: its radii are drawn up to 1 (the largest is 1 or just below)
+        return LayerDefaults(
+            end_layer=END_LAYER,
+            shared_layer=ell + 1.0,
+            strip_width=None,
+            basis=f"largest radius, the packing's unit: end layer {END_LAYER:g}, shared layer "
+            "the longest contact + 1, strips 3 shared layers wide",
+        )
+    h = net.attrs.get("row_spacing")
+    if h is not None and float(h) > ell:
+        h = float(h)
+        return LayerDefaults(
+            end_layer=h,
+            shared_layer=h,
+            strip_width=2.0 * h,
+            basis=f"row spacing {h:.4g}: end and shared layers one row, strips two rows wide",
+        )
+    vec = net.bond_vectors(cut.kept)
+    a = 0.5 * float(np.sqrt(np.einsum("ij,ij->i", vec, vec)).max())
+    return LayerDefaults(
+        end_layer=END_LAYER * a,
+        shared_layer=ell + a,
+        strip_width=None,
+        basis=f"longest bond {2 * a:.4g}: end layer 1.5 of it, shared layer the longest "
+        "contact + half of it, strips 3 shared layers wide",
+    )
+
+
+def _out_of_range(name: str, value: float, interval: str, reason: str) -> str:
+    """The one-line message of a parameter outside its range, named as keyword and option."""
+    reason = "not a number" if np.isnan(value) else reason
+    return (
+        f"{name} = {value:g} (--{name.replace('_', '-')}) must lie in {interval}; it is {reason}"
+    )
+
+
+def end_layer_of(cut: CutSystem, end_layer: float | None = None) -> float:
+    """The end-layer thickness b, checked: ``longest contact < b <= depth / 2``.
+
+    Parameters
+    ----------
+    cut : CutSystem
+    end_layer : float, optional
+        Default: :func:`layer_defaults`.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    StripError
+        If b is outside that range: thinner end layers would split a cut contact,
+        thicker ones would overlap.
+    """
+    b = layer_defaults(cut).end_layer if end_layer is None else float(end_layer)
+    ell, D = longest_contact(cut), cut.depth
+    if not ell < b <= 0.5 * D:
+        reason = (
+            f"not thicker than the longest contact ({ell:.3f})"
+            if not b > ell
+            else f"more than half the depth ({D:.3f}): the end layers would overlap"
+        )
+        raise StripError(_out_of_range("end_layer", b, f"({ell:.4g}, {0.5 * D:.4g}]", reason))
+    return b
+
+
 def slice_strips(
     cut: CutSystem,
     *,
     strip_width: float | None = None,
     shared_layer: float | None = None,
-    end_layer: float = END_LAYER,
+    end_layer: float | None = None,
 ) -> StripSlicing:
     """Slice the cut system into K equal overlapping strips.
 
@@ -167,50 +322,68 @@ def slice_strips(
     ----------
     cut : CutSystem
     strip_width : float, optional
-        Requested width (default ``3 * shared_layer``, about the fastest here;
-        it is adjusted so that K strips fit the depth exactly).
+        Requested width, in ``[shared_layer + end_layer, depth]``; it is adjusted
+        so that K strips fit the depth exactly, each step at least an end layer.
+        Default: :func:`layer_defaults` (three shared layers, or two rows of a
+        lattice when its shared layer is the default too).
     shared_layer : float, optional
-        Thickness t of the layers neighbouring strips share (default: the
-        longest contact plus 1).
-    end_layer : float
-        End-layer thickness b (default 3, as the direct transmission spectrum).
+        Thickness t of the layers neighbouring strips share, in
+        ``(longest contact, depth - end_layer]``. Default: :func:`layer_defaults`
+        (the longest contact plus a largest radius for a packing).
+    end_layer : float, optional
+        End-layer thickness b, in ``(longest contact, depth / 2]``. Default:
+        :func:`layer_defaults` (3 largest radii for a packing, as the direct
+        transmission spectrum; one row of a lattice).
 
     Raises
     ------
     StripError
-        If the shared layer is not thicker than the longest contact, the strip
-        is wider than the depth, or the end layers do not fit.
+        If a value lies outside its range (the message names it and the range).
     """
     D = cut.depth
-    b = float(end_layer)
     ell = longest_contact(cut)
-    t = ell + 1.0 if shared_layer is None else float(shared_layer)
-    if not t > ell:
-        raise StripError(
-            f"shared layer {t:g} is not thicker than the longest contact ({ell:.3f}): "
-            "contacts would fall between strips"
+    defaults = layer_defaults(cut)
+    b = end_layer_of(cut, end_layer)
+    t = defaults.shared_layer if shared_layer is None else float(shared_layer)
+    if not ell < t <= D - b:
+        reason = (
+            f"not thicker than the longest contact ({ell:.3f}): contacts would fall between strips"
+            if not t > ell
+            else f"thicker than the depth less an end layer ({D - b:.3f})"
         )
-    if not ell < b:
-        raise StripError(f"end layer {b:g} is thinner than the longest contact ({ell:.3f})")
-    w = 3.0 * t if strip_width is None else float(strip_width)
-    if w > D:
-        raise StripError(f"strip width {w:g} is larger than the depth {D:.3f}")
-    if w < t + b:
-        raise StripError(f"strip width {w:g} must exceed shared layer + end layer = {t + b:g}")
+        raise StripError(_out_of_range("shared_layer", t, f"({ell:.4g}, {D - b:.4g}]", reason))
+    if strip_width is not None:
+        w = float(strip_width)
+    elif shared_layer is None and defaults.strip_width is not None:
+        w = defaults.strip_width
+    else:
+        w = 3.0 * t
+    if not t + b <= w <= D:
+        reason = (
+            f"larger than the depth {D:.3f}"
+            if w > D
+            else f"narrower than shared layer + end layer ({t + b:.4g})"
+        )
+        raise StripError(_out_of_range("strip_width", w, f"[{t + b:.4g}, {D:.4g}]", reason))
     K = max(1, round((D - t) / (w - t)))
+    # the step must hold an end layer (roundoff of (D - t) / K when it is exactly b):
+    # rounding K up can break that where fewer strips would not
+    if (D - t) / K < b * (1 - 1e-12):
+        K = max(1, int((D - t) // b))
     step = (D - t) / K
-    if step < b * (1 - 1e-12):  # roundoff of (D - t) / K when the step is exactly b
-        raise StripError(f"strips of {step + t:.3f} leave no room for end layers of {b:g}")
     s = step * np.arange(K)
     e = s + step + t
     e[-1] = D
     layers = [(0.0, b)] + [(s[k], e[k - 1]) for k in range(1, K)] + [(D - b, D)]
+    given = {"end_layer": end_layer, "shared_layer": shared_layer, "strip_width": strip_width}
+    defaulted = [name for name, value in given.items() if value is None]
     return StripSlicing(
         strips=np.stack([s, e], axis=1),
         layers=np.array(layers),
         end_layer=b,
         shared_layer=float(t),
         strip_width=float(step + t),
+        defaults=f"{', '.join(defaulted)} from the {defaults.basis}" if defaulted else "",
     )
 
 
@@ -221,13 +394,6 @@ def _null(M: np.ndarray, tol: float = RANK_TOL) -> np.ndarray:
     # a tall M has its whole right basis in the thin SVD
     _, s, Vt = la.svd(M, full_matrices=M.shape[0] < M.shape[1])
     return Vt[int(np.count_nonzero(s > tol)) :].T
-
-
-def _orth(M: np.ndarray, tol: float = RANK_TOL) -> np.ndarray:
-    if M.shape[1] == 0:
-        return M
-    U, s, _ = la.svd(M, full_matrices=False)
-    return U[:, s > tol]
 
 
 class _Geometry:
@@ -393,6 +559,11 @@ class StripSpectrum:
         left one by the translation along x), descending; exact per strip, with
         no convergence of a product needed. Rows for strips whose layers are not
         translates (or whose transfer is not square) are NaN. Empty otherwise.
+    face_mean : float
+        Largest uniform component, on either end layer, of a unit free mode
+        (translations removed): at roundoff when every free mode has zero face
+        means (a lattice), O(1) when modes pair with the translations (a
+        packing); NaN for the layer quotient.
     """
 
     kappa: np.ndarray
@@ -413,6 +584,32 @@ class StripSpectrum:
     layer_dims: list = field(default_factory=list)
     local_kappa: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     periodic_kappa: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    face_mean: float = np.nan
+
+    @property
+    def floor_warning(self) -> str:
+        """Why the rates may be capped, and the fix; empty when they are not.
+
+        The translation quotient needs the mean of a mode on the face where it
+        is large to ``exp(-|kappa| d)`` absolute: for modes whose face means are
+        zero (:data:`ZERO_FACE_MEAN`) double-precision data round the rate by
+        up to ``eps exp(|kappa| d)`` in ``kappa d``, up to the floor ``kappa d =
+        ln(1/eps) = 36``. The layer quotient gives the same spectrum for such
+        modes without the floor.
+        """
+        if self.quotient == "layers" or not self.face_mean < ZERO_FACE_MEAN or not len(self.kappa):
+            return ""
+        kd = float(np.max(np.abs(self.kappa))) * self.distance
+        rounding = _EPS * np.exp(kd)
+        if not rounding > FLOOR_ROUNDING:
+            return ""
+        return (
+            f"the free modes have zero mean displacement on both faces (a lattice's) and "
+            f"the rates reach kappa d = {kd:.1f}, where the {self.quotient} quotient rounds "
+            f"kappa d by up to eps exp(kappa d) = {rounding:.1g} (its floor is kappa d = "
+            f"{np.log(1 / _EPS):.0f}); quotient='layers' (--quotient layers) gives the same "
+            "spectrum without the floor"
+        )
 
 
 def _admissible(geo, slicing, relations):
@@ -422,13 +619,13 @@ def _admissible(geo, slicing, relations):
     for k in range(K):
         A, B = relations[k]
         Q = left[k]
-        left.append(_orth(B @ _null(A - Q @ (Q.T @ A))))
+        left.append(orth(B @ _null(A - Q @ (Q.T @ A)), RANK_TOL))
     right = [None] * (K + 1)
     right[K] = geo.modes(geo.particles(*slicing.layers[K]))
     for k in range(K - 1, -1, -1):
         A, B = relations[k]
         Q = right[k + 1]
-        right[k] = _orth(A @ _null(B - Q @ (Q.T @ B)))
+        right[k] = orth(A @ _null(B - Q @ (Q.T @ B)), RANK_TOL)
     W = []
     for Ql, Qr in zip(left, right, strict=True):
         if Ql.shape[1] == 0 or Qr.shape[1] == 0:
@@ -472,7 +669,7 @@ def _pairs(A, B, W0, W1, V0=None, V1=None):
     N = _null(M)
     X, Y = V0.T @ (A @ N), V1.T @ (B @ N)
     # drop interior modes (zero on both layers) and orthonormalise the pairs
-    P = _orth(np.vstack([X, Y]))
+    P = orth(np.vstack([X, Y]), RANK_TOL)
     return P[: X.shape[0]], P[X.shape[0] :]
 
 
@@ -523,7 +720,7 @@ def strip_spectrum(
     *,
     strip_width: float | None = None,
     shared_layer: float | None = None,
-    end_layer: float = END_LAYER,
+    end_layer: float | None = None,
     quotient: str | tuple[str, ...] = "translations",
     extended_precision: bool | None = None,
     periodic_depth: bool = False,
@@ -590,10 +787,11 @@ def _strip_spectrum(
     layers = quotient == "layers"
     if not layers and "layers" in quotient:
         raise ValueError("quotient 'layers' needs a sweep of its own: ask for it alone")
-    require_rigid(cut)
+    # the arguments first: a bad value is refused before any factorization
     slicing = slice_strips(
         cut, strip_width=strip_width, shared_layer=shared_layer, end_layer=end_layer
     )
+    require_rigid(cut)
     geo = _Geometry(cut)
     K = slicing.n_strips
     cache = {} if periodic_depth else None
@@ -633,34 +831,10 @@ def _strip_spectrum(
         M = np.hstack([images[:, :n_born_cols], new_born, images[:, n_born_cols:]])
         # per column: -1 for born, else the index into the regular arrays
         ptr = [-1] * (n_born_cols + new_born.shape[1]) + list(range(len(Llog)))
-        # deflate columns whose image depends on the earlier ones (modes dying here)
-        while M.shape[1]:
-            Q, R = qr_positive(M)
-            norms = np.linalg.norm(M, axis=0)
-            # residual of each column against the earlier ones (zero beyond the
-            # row count: more columns than W_{k+1} has dimensions)
-            resid = np.zeros(M.shape[1])
-            resid[: min(M.shape)] = np.diag(R)[: min(M.shape)]
-            bad = np.flatnonzero(resid <= RANK_TOL * np.maximum(norms, 1e-300))
-            if len(bad) == 0:
-                break
-            j = int(bad[0])
-            if ptr[j] < 0:
-                n_interior += 1  # zero on L and now zero again: never reaches a face
-            else:
-                n_dying += 1
-                v = np.ones(j + 1)
-                if j:
-                    v[:j] = -la.solve_triangular(R[:j, :j], R[:j, j])
-                regs = [i for i in range(j + 1) if ptr[i] >= 0]
-                idx = [ptr[i] for i in regs]
-                # kept as its graded terms, not summed: the sum in double would
-                # lose every component below 1e-16 of the largest
-                dead.append((Lhat[:, idx].copy(), Llog[idx].copy(), v[regs].copy()))
-            M = np.delete(M, j, axis=1)
-            del ptr[j]
-        else:
-            Q, R = M, np.zeros((0, 0))
+        Q, R, interior, dying = _deflate(M, ptr, Lhat, Llog)
+        n_interior += interior
+        n_dying += len(dying)
+        dead += dying
         nb = sum(1 for q in ptr if q < 0)
         idx = ptr[nb:]
         Rrr = R[nb:, nb:]
@@ -682,118 +856,295 @@ def _strip_spectrum(
             f"the uncut network is floppy: {n_interior} zero modes live between two "
             "layers and touch neither face"
         )
-    sweep = dict(
+    problem = _EndProblem.from_sweep(
+        V[0],
+        V[-1],
         frame=frame,
         n_born_cols=n_born_cols,
         Lhat=Lhat,
         Llog=Llog,
         dead=dead,
-        growth=growth,
-        counts=(n_born, n_dying, n_interior),
-        extended_precision=extended_precision,
-        periodic=periodic,
+        translations=not layers,
+        distance=cut.depth - slicing.end_layer,
     )
     quotients = (quotient,) if isinstance(quotient, str) else tuple(quotient)
-    out = _end_problems(cut, slicing, V, quotients=quotients, **sweep)
+    results, n_sliding = _solve(problem, quotients, extended_precision)
+    out = _spectra(
+        problem,
+        results,
+        slicing=slicing,
+        growth=growth,
+        counts=(n_born, n_dying, n_interior),
+        n_sliding=n_sliding,
+        layer_dims=[v.shape[1] for v in V],
+        periodic=periodic,
+    )
     return out[quotient] if isinstance(quotient, str) else out
 
 
-def _end_problems(
-    cut,
-    slicing,
-    W,
-    *,
-    frame,
-    n_born_cols,
-    Lhat,
-    Llog,
-    dead,
-    growth,
-    counts,
-    quotients,
-    extended_precision,
-    periodic,
-):
-    """Generalized singular values of the end relation, translations of the whole removed
-    (and, for the ``"finite"`` quotient, the modes that vanish on a face), for each
-    quotient; the extended-precision ones share one orthonormal basis of the relation."""
-    WL, WR = W[0], W[-1]
-    n_reg = Lhat.shape[1]
-    born = frame[:, :n_born_cols]
-    reg = frame[:, n_born_cols:]
-    n_dead, n_bc = len(dead), born.shape[1]
-    # columns: regular j is (Lhat_j exp(Llog_j), reg_j), then dead (L-value, 0),
-    # then born (0, born_j); each with the log scale of its L and R parts
-    dead_sums = [_graded_sum(*terms) for terms in dead]
-    logL = np.concatenate([Llog, [lg for _, lg in dead_sums], np.full(n_bc, -np.inf)])
-    logR = np.concatenate([np.zeros(n_reg), np.full(n_dead, -np.inf), np.zeros(n_bc)])
-    top = np.maximum(logL, logR)
-    # the scales of every column with an L part: regular and dying modes alike
-    # (a mode that dies far from L can carry a much larger L-value than any
-    # regular one)
-    finite_logs = logL[np.isfinite(logL)]
-    spread = float(np.max(np.abs(finite_logs))) if len(finite_logs) else 0.0
-    use_mp = spread > np.log(1e8) if extended_precision is None else extended_precision
-    # the uniform pair in W coordinates (the translations are global zero modes,
-    # so their layer values lie in W_0 and W_K)
-    nl = WL.shape[0]  # rows of the end layers (two per particle)
-    U = uniform_pair_basis(nl, WR.shape[0])
-    UW = np.vstack([WL.T @ U[:nl], WR.T @ U[nl:]])
-    # quotient "layers": the coordinates are already modulo each layer's
-    # uniform motions, the relation holds no translation to remove
-    n_trans = 0 if quotients == ("layers",) else 2
-    if not n_trans:
-        UW = UW[:, :0]
-    n_total = len(top)
-    d = cut.depth - slicing.end_layer
-    rl = WL.shape[1]
-    results = {}
+def _deflate(M: np.ndarray, ptr: list[int], Lhat: np.ndarray, Llog: np.ndarray):
+    """Deflate the frame's images, columns ``M``, of the columns whose image depends on
+    the earlier ones: the modes that die in this strip.
+
+    Parameters
+    ----------
+    M : ndarray, shape (r, c)
+        Images, born columns first.
+    ptr : list of int
+        Per column, -1 for a born one, else its index into ``Lhat`` and ``Llog``;
+        the deflated columns are deleted from it in place.
+    Lhat, Llog : ndarray, shapes (r_0, n), (n,)
+        The regular columns' graded L-values.
+
+    Returns
+    -------
+    Q, R : ndarray
+        QR of the columns that remain (positive diagonal).
+    n_interior : int
+        Born columns deflated: zero on L and zero again, they never reach a face.
+    dying : list of (ndarray, ndarray, ndarray)
+        The dying modes' L-values as graded terms (unit columns, log scales,
+        coefficients): summed in double they would lose every component below
+        1e-16 of the largest.
+    """
+    n_interior, dying = 0, []
+    while M.shape[1]:
+        Q, R = qr_positive(M)
+        norms = np.linalg.norm(M, axis=0)
+        # residual of each column against the earlier ones (zero beyond the
+        # row count: more columns than W_{k+1} has dimensions)
+        resid = np.zeros(M.shape[1])
+        resid[: min(M.shape)] = np.diag(R)[: min(M.shape)]
+        bad = np.flatnonzero(resid <= RANK_TOL * np.maximum(norms, 1e-300))
+        if len(bad) == 0:
+            return Q, R, n_interior, dying
+        j = int(bad[0])
+        if ptr[j] < 0:
+            n_interior += 1
+        else:
+            v = np.ones(j + 1)
+            if j:
+                v[:j] = -la.solve_triangular(R[:j, :j], R[:j, j])
+            regs = [i for i in range(j + 1) if ptr[i] >= 0]
+            idx = [ptr[i] for i in regs]
+            dying.append((Lhat[:, idx].copy(), Llog[idx].copy(), v[regs].copy()))
+        M = np.delete(M, j, axis=1)
+        del ptr[j]
+    return M, np.zeros((0, 0)), n_interior, dying
+
+
+def _solve(problem: _EndProblem, quotients: tuple[str, ...], extended_precision: bool | None):
+    """Rates, finite pairs and digits per quotient, and the slidings: in double when the
+    scales allow it and double resolves the relation, else in extended precision."""
+    use_mp = problem.in_extended if extended_precision is None else extended_precision
     if not use_mp:
-        cols_L = np.hstack([Lhat, np.array([h for h, _ in dead_sums]).reshape(-1, rl).T])
-        cols_L = np.hstack([cols_L, np.zeros((rl, n_bc))])
-        cols_R = np.hstack([reg, np.zeros((WR.shape[1], n_dead)), born])
-        Y0 = np.vstack([cols_L * np.exp(logL - top), cols_R * np.exp(logR - top)])
-        n_sliding = _sliding(cols_L[:, n_reg : n_reg + n_dead], UW[:rl]) if n_trans else 0
-        for q in quotients:
-            Y, removed, resolved = Y0, UW, True
-            if q == "finite":
-                # unit columns with one part zero, and the translations: a basis of
-                # 2 + n_dead + n_born - n_sliding directions, which double must resolve
-                Uv, sv, _ = la.svd(np.hstack([UW, Y0[:, n_reg:]]), full_matrices=False)
-                k = 2 + n_dead + n_bc - n_sliding
-                resolved = sv[k - 1] > 1e3 * _EPS * sv[0]
-                removed, Y = Uv[:, :k], Y0[:, :n_reg]
-            n_out = n_total - removed.shape[1]
-            Y = Y - removed @ (removed.T @ Y)
-            Qy, sv, _ = la.svd(Y, full_matrices=False)
-            # if double precision cannot resolve every dimension of the relation
-            # (singular values at roundoff of the largest), its basis would take
-            # noise directions: solve it in extended precision instead
-            resolved &= n_out == 0 or sv[n_out - 1] > 1e3 * _EPS * n_total * sv[0]
-            if not (resolved or extended_precision is False):
-                use_mp = True
-                break
-            Qy = Qy[:, :n_out]
-            kappa = cs_rates(Qy[:rl], Qy[rl:], d)
-            # pairs with c or s at roundoff of the end problem
-            finite = ~(np.abs(kappa) < np.log(1e14) / d)
-            results[q] = (kappa, finite, 16)
-    if use_mp:
-        mp_results, n_sliding = _end_mp(
-            Lhat, Llog, reg, dead, born, UW, top, spread, d, quotients=quotients
+        results, n_sliding = _end_double(problem, quotients, force=extended_precision is False)
+        if results is not None:
+            return results, n_sliding
+    return _end_mp(problem, quotients=quotients)
+
+
+@dataclass(frozen=True)
+class _EndProblem:
+    """The end relation ``{(u_L, u_R)}`` as graded columns, in W_0 and W_K coordinates.
+
+    Columns, in order: regular j is ``(Lhat_j exp(Llog_j), reg_j)``; dying k is
+    its graded L-value with R part 0; born j is ``(0, born_j)``. Each column has
+    the log scale of its L part (``logL``) and of its R part (``logR``).
+
+    Attributes
+    ----------
+    Lhat : ndarray, shape (r_L, n_reg)
+        Unit L-values of the regular columns.
+    Llog : ndarray, shape (n_reg,)
+        Their log norms.
+    reg : ndarray, shape (r_R, n_reg)
+        R-values of the regular columns (orthonormal frame).
+    dead : list of (ndarray (r_L, m), ndarray (m,), ndarray (m,))
+        Each dying column's L-value as its graded terms: unit vectors, their log
+        scales and coefficients (summed in double they would lose every
+        component below 1e-16 of the largest).
+    born : ndarray, shape (r_R, n_bc)
+        R-values of the born columns (orthonormal frame).
+    UW : ndarray, shape (r_L + r_R, n_trans)
+        The uniform pair (both layers moving by one step) in W coordinates: the
+        translations the quotient removes (none for the layer quotient).
+    UL, UR : ndarray, shapes (r_L, 2), (r_R, 2)
+        Each end layer's own uniform motions, unit, in W coordinates.
+    distance : float
+        d, between the end layers' centres.
+    dead_sums : list of (ndarray (r_L,), float)
+        The dying L-values summed in double: unit vector and log norm.
+    logL, logR : ndarray, shape (n_total,)
+    """
+
+    Lhat: np.ndarray
+    Llog: np.ndarray
+    reg: np.ndarray
+    dead: list
+    born: np.ndarray
+    UW: np.ndarray
+    UL: np.ndarray
+    UR: np.ndarray
+    distance: float
+    dead_sums: list
+    logL: np.ndarray
+    logR: np.ndarray
+
+    @classmethod
+    def from_sweep(
+        cls, WL, WR, *, frame, n_born_cols, Lhat, Llog, dead, translations, distance
+    ) -> _EndProblem:
+        n_reg, n_dead, n_bc = Lhat.shape[1], len(dead), n_born_cols
+        dead_sums = [_graded_sum(*terms) for terms in dead]
+        # the translations are global zero modes, so their layer values lie in W_0 and W_K
+        nl = WL.shape[0]  # rows of the end layers (two per particle)
+        U = uniform_pair_basis(nl, WR.shape[0])
+        UW = np.vstack([WL.T @ U[:nl], WR.T @ U[nl:]])
+        return cls(
+            Lhat=Lhat,
+            Llog=Llog,
+            reg=frame[:, n_born_cols:],
+            dead=dead,
+            born=frame[:, :n_born_cols],
+            # the layer quotient's coordinates are already modulo each layer's
+            # uniform motions: its relation holds no translation to remove
+            UW=UW if translations else UW[:, :0],
+            UL=WL.T @ uniform_pair_basis(WL.shape[0], 0),
+            UR=WR.T @ uniform_pair_basis(WR.shape[0], 0),
+            distance=float(distance),
+            dead_sums=dead_sums,
+            logL=np.concatenate([Llog, [lg for _, lg in dead_sums], np.full(n_bc, -np.inf)]),
+            logR=np.concatenate([np.zeros(n_reg), np.full(n_dead, -np.inf), np.zeros(n_bc)]),
         )
-        results = mp_results
+
+    @property
+    def n_reg(self) -> int:
+        return self.Lhat.shape[1]
+
+    @property
+    def n_dead(self) -> int:
+        return len(self.dead)
+
+    @property
+    def n_bc(self) -> int:
+        return self.born.shape[1]
+
+    @property
+    def n_total(self) -> int:
+        return len(self.logL)
+
+    @property
+    def n_trans(self) -> int:
+        return self.UW.shape[1]
+
+    @property
+    def r_L(self) -> int:
+        return self.Lhat.shape[0]
+
+    @property
+    def top(self) -> np.ndarray:
+        """Log scale of each column's larger part, shape (n_total,)."""
+        return np.maximum(self.logL, self.logR)
+
+    @property
+    def spread(self) -> float:
+        """Largest log scale of an L part, regular and dying columns alike (a mode that
+        dies far from L can carry a much larger L-value than any regular one)."""
+        finite_logs = self.logL[np.isfinite(self.logL)]
+        return float(np.max(np.abs(finite_logs))) if len(finite_logs) else 0.0
+
+    @property
+    def in_extended(self) -> bool:
+        """Whether the scales span more than double can hold beside each other."""
+        return self.spread > np.log(_EXTENDED_RANGE)
+
+    @property
+    def digits(self) -> int:
+        """Decimal digits of the extended-precision end problem: those the scales span
+        and a margin."""
+        return int(self.spread / np.log(10.0) + _EXTRA_DIGITS)
+
+    def double_columns(self) -> tuple[np.ndarray, np.ndarray]:
+        """Unit L and R parts of every column in double, shapes (r_L, n_total), (r_R, n_total)."""
+        rl, n_dead, n_bc = self.r_L, self.n_dead, self.n_bc
+        cols_L = np.hstack([self.Lhat, np.array([h for h, _ in self.dead_sums]).reshape(-1, rl).T])
+        cols_L = np.hstack([cols_L, np.zeros((rl, n_bc))])
+        cols_R = np.hstack([self.reg, np.zeros((self.reg.shape[0], n_dead)), self.born])
+        return cols_L, cols_R
+
+    def face_mean(self) -> float:
+        """Largest uniform component, on either end layer, of a unit free mode (the end
+        relation with the translations removed, in double; NaN with none to remove).
+
+        At roundoff when every free mode has zero mean displacement on both faces (a
+        lattice's: its q != 0 modes), O(1) when modes pair with the translations (a
+        packing's). Each column, scaled to its larger part, is exact to roundoff, so
+        the directions double resolves are those that count.
+        """
+        if not self.n_trans:
+            return np.nan
+        Y0 = self.double_relation()
+        UW, rl = self.UW, self.r_L
+        Q, _, _ = la.svd(Y0 - UW @ (UW.T @ Y0), full_matrices=False)
+        Q = Q[:, : self.n_total - self.n_trans]
+        if Q.shape[1] == 0:
+            return 0.0
+        means = np.vstack([self.UL.T @ Q[:rl], self.UR.T @ Q[rl:]])
+        return float(la.norm(means, 2))
+
+    def double_relation(self) -> np.ndarray:
+        """The columns in double, each scaled to its larger part, shape (r_L + r_R, n_total)."""
+        cols_L, cols_R = self.double_columns()
+        top = self.top
+        return np.vstack([cols_L * np.exp(self.logL - top), cols_R * np.exp(self.logR - top)])
+
+
+def _end_double(problem: _EndProblem, quotients, *, force: bool):
+    """The end problems in double: for each quotient the decay rates, which pairs are
+    finite and the digits; and the rigid slidings. None for the results when double
+    cannot resolve a relation (and ``force`` does not ask for its answer anyway)."""
+    p = problem
+    cols_L, _ = p.double_columns()
+    Y0 = p.double_relation()
+    n_reg, n_dead, rl, d = p.n_reg, p.n_dead, p.r_L, p.distance
+    n_sliding = _sliding(cols_L[:, n_reg : n_reg + n_dead], p.UW[:rl]) if p.n_trans else 0
+    results = {}
+    for q in quotients:
+        Y, removed, resolved = Y0, p.UW, True
+        if q == "finite":
+            # unit columns with one part zero, and the translations: a basis of
+            # 2 + n_dead + n_born - n_sliding directions, which double must resolve
+            Uv, sv, _ = la.svd(np.hstack([p.UW, Y0[:, n_reg:]]), full_matrices=False)
+            k = 2 + n_dead + p.n_bc - n_sliding
+            resolved = sv[k - 1] > _RESOLVED * sv[0]
+            removed, Y = Uv[:, :k], Y0[:, :n_reg]
+        n_out = p.n_total - removed.shape[1]
+        Y = Y - removed @ (removed.T @ Y)
+        Qy, sv, _ = la.svd(Y, full_matrices=False)
+        # if double precision cannot resolve every dimension of the relation
+        # (singular values at roundoff of the largest), its basis would take
+        # noise directions: solve it in extended precision instead
+        resolved &= n_out == 0 or sv[n_out - 1] > _RESOLVED * p.n_total * sv[0]
+        if not (resolved or force):
+            return None, n_sliding
+        Qy = Qy[:, :n_out]
+        kappa = cs_rates(Qy[:rl], Qy[rl:], d)
+        # pairs with c or s at roundoff of the end problem
+        finite = ~(np.abs(kappa) < np.log(_FINITE_RATIO) / d)
+        results[q] = (kappa, finite, DOUBLE_DIGITS)
+    return results, n_sliding
+
+
+def _spectra(
+    problem: _EndProblem, results, *, slicing, growth, counts, n_sliding, layer_dims, periodic
+) -> dict[str, StripSpectrum]:
+    """A StripSpectrum per quotient from its end problem's rates, with the sweep's
+    bookkeeping and the error bars of the regular columns."""
     n_born, n_dying, n_interior = counts
-    # error bars of the regular columns, matched by rank: the fastest-growing
-    # column (largest mean log R_jj) is the most negative decay rate
-    g = np.array([np.mean(x) if len(x) else np.nan for x in growth])
-    step = slicing.strip_width - slicing.shared_layer
-    errs = np.array([_block_error(growth[i]) / step for i in np.argsort(g)])
-    local = (
-        -np.array([growth[i] for i in np.argsort(g)]).T / step
-        if len(growth) and all(len(x) == len(growth[0]) for x in growth)
-        else np.zeros((0, len(growth)))
-    )
+    d, n_free = problem.distance, problem.n_total - problem.n_trans
+    errs, local = _column_errors(growth, step=slicing.strip_width - slicing.shared_layer)
+    face_mean = problem.face_mean()
     out = {}
     for q, (kappa, finite, digits) in results.items():
         kappa_t = np.sort(kappa[~finite])[::-1]
@@ -802,24 +1153,46 @@ def _end_problems(
         out[q] = StripSpectrum(
             kappa=kappa_t,
             kappa_stderr=err,
-            n_free_modes=int(n_total - n_trans),
-            n_finite=int(n_total - n_trans - n),
+            n_free_modes=int(n_free),
+            n_finite=int(n_free - n),
             n_vanishing_left=int(n_born - n_interior),
             n_vanishing_right=int(n_dying),
             n_sliding=int(n_sliding),
             n_born=int(n_born),
             n_dying=int(n_dying),
             n_interior=int(n_interior),
-            precision_floor=float(np.log(10.0 ** (digits - 2)) / d) if digits == 16 else np.inf,
+            precision_floor=(
+                float(np.log(_FINITE_RATIO) / d) if digits == DOUBLE_DIGITS else np.inf
+            ),
             slicing=slicing,
             distance=float(d),
             digits=int(digits),
             quotient=q,
-            layer_dims=[w.shape[1] for w in W],
+            layer_dims=list(layer_dims),
             local_kappa=local,
             periodic_kappa=_stack_rows(periodic),
+            face_mean=float(face_mean),
         )
     return out
+
+
+def _column_errors(growth: list[list[float]], *, step: float):
+    """Error bars and local rates of the regular columns, matched to the rates by rank:
+    the fastest-growing column (largest mean log R_jj) is the most negative rate.
+
+    Returns
+    -------
+    errs : ndarray, shape (n_regular,)
+    local : ndarray, shape (K, n_regular)
+    """
+    g = np.array([np.mean(x) if len(x) else np.nan for x in growth])
+    errs = np.array([_block_error(growth[i]) / step for i in np.argsort(g)])
+    local = (
+        -np.array([growth[i] for i in np.argsort(g)]).T / step
+        if len(growth) and all(len(x) == len(growth[0]) for x in growth)
+        else np.zeros((0, len(growth)))
+    )
+    return errs, local
 
 
 def _particle_dofs(p: np.ndarray) -> np.ndarray:
@@ -874,7 +1247,7 @@ def _block_error(logs: list[float], block: int = BLOCK) -> float:
     return float(np.std(means, ddof=1) / np.sqrt(n_blocks))
 
 
-def _end_mp(Lhat, Llog, reg, dead, born, UW, top, spread, d, *, quotients):
+def _end_mp(problem: _EndProblem, *, quotients):
     """The end problems in extended precision (:mod:`transfer._extended`): for each
     quotient the decay rates, which pairs are finite (c or s below the working
     precision) and the digits; and the rigid slidings.
@@ -887,7 +1260,15 @@ def _end_mp(Lhat, Llog, reg, dead, born, UW, top, spread, d, *, quotients):
     """
     from . import _extended as X
 
-    digits = int(spread / np.log(10.0) + 30)
+    Lhat, Llog, reg, dead, born, UW = (
+        problem.Lhat,
+        problem.Llog,
+        problem.reg,
+        problem.dead,
+        problem.born,
+        problem.UW,
+    )
+    top, d, digits = problem.top, problem.distance, problem.digits
     rl, rr = Lhat.shape[0], reg.shape[0]
     n_reg, n_dead, n_bc = Lhat.shape[1], len(dead), born.shape[1]
     ncol = n_reg + n_dead + n_bc
@@ -923,7 +1304,7 @@ def _end_mp(Lhat, Llog, reg, dead, born, UW, top, spread, d, *, quotients):
             n_sliding = int(np.count_nonzero(cosines > 1.0 - _SLIDING_TOL))
         # an orthonormal basis of the relation (its columns are a basis: full rank)
         Qy, _, _ = X.householder_qr(Y)
-        log_tiny = -(digits - 2) * np.log(10.0)
+        log_tiny = -(digits - _GUARD_DIGITS) * np.log(10.0)
         results = {}
         for q in quotients:
             removed, k = UWx, UWx.shape[1]
@@ -965,7 +1346,7 @@ def _sliding(dead_L: np.ndarray, uniform_L: np.ndarray) -> int:
     slidings of the faces."""
     if dead_L.shape[1] == 0:
         return 0
-    Qd = _orth(dead_L)
+    Qd = orth(dead_L, RANK_TOL)
     uL = uniform_L / np.linalg.norm(uniform_L, axis=0)
     cosines = la.svdvals(Qd.T @ uL)
     return int(np.count_nonzero(cosines > 1.0 - _SLIDING_TOL))

@@ -10,7 +10,10 @@ import argparse
 import json
 import os
 import shlex
+import signal
 import sys
+import threading
+from contextlib import contextmanager
 from pathlib import Path
 
 
@@ -48,26 +51,27 @@ def _cmd_generate(args) -> int:
 def _cmd_inspect(args) -> int:
     from packings import inspect_packing, read_packing
 
-    info = inspect_packing(read_packing(args.file))
+    info = inspect_packing(read_packing(args.file), conditioning=args.conditioning)
     if args.json:
         print(json.dumps(info, indent=2, default=str))
         return 0
-    prov = info.pop("provenance")
-    for key, value in info.items():
-        print(f"{key:>20}: {value}")
-    for key, value in prov.items():
-        print(f"{key:>20}: {value}")
+    provenance = info.pop("provenance")
+    rows = {**info, **provenance}
+    width = max(map(len, rows))
+    for key, value in rows.items():
+        print(f"{key:>{width}}: {value}")
     return 0
 
 
 def _modes_summary(ds) -> str:
-    a = ds.attrs
-    W = a["width"]
+    """One line of a ``modes.nc`` dataset: counts and its stored chi W, kappa_0 W, f(0) W."""
+    names = ("chi_W", "chi_W_stderr", "kappa_0_W", "kappa_0_W_stderr", "f_mid_W")
+    v = {name: float(ds[name]) for name in names}
     return (
-        f"m={a['n_cut']} free modes={a['n_free_modes']} "
-        f"chi W={a['chi'] * W:.3f}+-{a['chi_stderr'] * W:.3f} "
-        f"kappa_0 W={a['kappa0'] * W:.3f}+-{a['kappa0_stderr'] * W:.3f} "
-        f"f(0) W={a['f_mid'] * W:.3f}"
+        f"m={ds.attrs['n_cut']} free modes={ds.attrs['n_free_modes']} "
+        f"chi W={v['chi_W']:.3f}+-{v['chi_W_stderr']:.3f} "
+        f"kappa_0 W={v['kappa_0_W']:.3f}+-{v['kappa_0_W_stderr']:.3f} "
+        f"f(0) W={v['f_mid_W']:.3f}"
     )
 
 
@@ -78,10 +82,10 @@ def save_mode_figures(res, out_dir) -> list[Path]:
     from .figures import save_figure
 
     out = Path(out_dir)
-    paths = [save_figure(plot_cut_mode(res), out / "fig4_cut_mode.png", dpi=130)]
+    paths = [save_figure(plot_cut_mode(res), out / "fig4_cut_mode.png")]
     if res.basis is not None:
-        paths.append(save_figure(plot_basis_modes(res), out / "fig5_basis_modes.png", dpi=130))
-        paths.append(save_figure(plot_decay_rates(res), out / "fig6_decay_rates.png", dpi=130))
+        paths.append(save_figure(plot_basis_modes(res), out / "fig5_basis_modes.png"))
+        paths.append(save_figure(plot_decay_rates(res), out / "fig6_decay_rates.png"))
     return paths
 
 
@@ -98,25 +102,33 @@ def run_modes(packing, *, out: Path, cut_x, method: str, plot_dir, call: str):
     return _modes_summary(ds), res
 
 
+def _created(dirs: list[Path]) -> str:
+    """The note a command's line ends with when it created a directory output."""
+    return f"; created directory {dirs[-1]}" if dirs else ""
+
+
 def _cmd_modes(args) -> int:
     from packings import read_packing_or_network
+    from packings.files import make_output_directory, require_output_directory
 
+    out = require_output_directory(args.out)
     packing = read_packing_or_network(args.file)
-    summary, _ = run_modes(
-        packing,
-        out=Path(args.out),
-        cut_x=args.cut_x,
-        method=args.method,
-        plot_dir=args.figures,
-        call=_call(),
+    summary, res = run_modes(
+        packing, out=out, cut_x=args.cut_x, method=args.method, plot_dir=None, call=_call()
     )
-    print(f"wrote {args.out}: {summary}")
+    created = []
+    if args.figures is not None:
+        created = make_output_directory(args.figures)
+        save_mode_figures(res, args.figures)
+    print(f"wrote {args.out}: {summary}{_created(created)}")
     return 0
 
 
 def _cmd_import(args) -> int:
     from packings import import_packing, write_packing
+    from packings.files import require_output_directory
 
+    require_output_directory(args.out)
     box = None if args.box is None else (args.box if len(args.box) == 2 else args.box[0])
     res = import_packing(
         args.file,
@@ -126,6 +138,7 @@ def _cmd_import(args) -> int:
         overlap_tol=args.overlap_tol,
         frame=args.frame,
         convention=args.convention,
+        jam=args.jam,
         call=_call(),
     )
     write_packing(res.packing, args.out)
@@ -152,37 +165,23 @@ def _cmd_lattice(args) -> int:
 
 
 def _cmd_diagnose(args) -> int:
-    import numpy as np
-
     from packings import (
-        compression_scaling,
-        mode_frequencies,
+        diagnose_packing,
         plot_compression_scaling,
         plot_frequency_density,
         plot_single_bond_ipr,
         read_packing,
-        single_bond_ipr,
     )
 
     from .figures import save_figure
 
-    packing = read_packing(args.file)
-    omega = mode_frequencies(packing)
-    ipr = single_bond_ipr(packing)
-    comp = compression_scaling(packing)
-    low = float(np.mean(omega < 0.1 * omega.max()))
+    d = diagnose_packing(read_packing(args.file))
     if args.figures is not None:
-        out = Path(args.figures)
-        save_figure(plot_frequency_density(omega), out / "frequency_density.png")
-        save_figure(plot_single_bond_ipr(ipr), out / "single_bond_ipr.png")
-        save_figure(plot_compression_scaling(comp), out / "compression_scaling.png")
-    print(
-        f"{args.file}: {len(omega)} frequencies ({100 * low:.1f}% below max/10), "
-        f"median IPR*M = {np.median(ipr.scaled):.2f} "
-        f"(overlap with the softest mode {ipr.soft_mode_overlap:.2f}), "
-        f"z - z_c ~ (phi - phi_c)^{comp.exponent:.3f}+-{comp.exponent_stderr:.3f} "
-        "(O'Hern et al.: 0.5)"
-    )
+        out = Path(args.figures)  # the names the --figures help gives
+        save_figure(plot_frequency_density(d.frequencies), out / "frequency_density.png")
+        save_figure(plot_single_bond_ipr(d.ipr), out / "single_bond_ipr.png")
+        save_figure(plot_compression_scaling(d.compression), out / "compression_scaling.png")
+    print(f"{args.file}: {d.summary()}")
     return 0
 
 
@@ -197,15 +196,31 @@ def save_spectrum_figures(cut, results: dict, out_dir, *, modes=None) -> list[Pa
     out = Path(out_dir)
     if modes is None:
         modes = analyze_modes(cut.source, cut_x=cut.cut_x, spectrum=False)
-    fig = save_figure(plot_spectrum(cut, results, modes=modes), out / "fig_spectrum.png", dpi=130)
+    fig = save_figure(plot_spectrum(cut, results, modes=modes), out / "fig_spectrum.png")
     table = write_text(out / "spectrum_table.csv", spectrum_table(cut, results, modes=modes))
     return [fig, table]
 
 
+def _layers_line(spec) -> str:
+    """The layers a spectrum used, and which were defaults and from what."""
+    a = spec.attrs
+    used = f"end layer {a['end_layer']:.4g}"
+    if "strip_width" in a:
+        used += (
+            f", shared layer {a['shared_layer']:.4g}, strip width {a['strip_width']:.4g} "
+            f"({a['n_strips']} strips)"
+        )
+    return f"{spec.method} layers: {used}" + (
+        f" ({a['layer_defaults']})" if a["layer_defaults"] else ""
+    )
+
+
 def _cmd_spectrum(args) -> int:
     from packings import read_packing_or_network, write_dataset
+    from packings.files import make_output_directory, require_output_directory
     from transfer import cut_packing, direct_decay_rates, spectrum_dataset, strip_decay_rates
 
+    require_output_directory(args.out)
     packing = read_packing_or_network(args.file)
     cut = cut_packing(packing, cut_x=args.cut_x)
     W = cut.width
@@ -231,11 +246,16 @@ def _cmd_spectrum(args) -> int:
             f"{name}: {spec.n_transmitting} transmitting + {spec.n_finite} finite of "
             f"{spec.n_free_modes} free modes; kappa W = {vals}"
         )
+        print(_layers_line(spec))
+        if spec.warning:
+            print(f"warning: {spec.warning}", file=sys.stderr)
     if "pairing" in ds.attrs and ds.attrs["pairing"].startswith("failed"):
         print(f"warning: strips and direct not paired: {ds.attrs['pairing']}", file=sys.stderr)
+    created = []
     if args.figures is not None:
+        created = make_output_directory(args.figures)
         save_spectrum_figures(cut, results, args.figures)
-    print(f"wrote {args.out}")
+    print(f"wrote {args.out}{_created(created)}")
     return 0
 
 
@@ -298,12 +318,16 @@ def _cmd_study(args) -> int:
             cache=args.cache,
             scheduler=args.scheduler,
             workers=args.workers,
+            retry_failed=args.retry_failed,
             call=_call(),
         )
         print(summary.line())
     elif args.study_command == "status":
         print(study.study_status(args.store))
     else:
+        partial = study.partial_note(study.open_study(args.store, load=False)["status"].values)
+        if partial:
+            print(f"{args.store}: {partial}; the figures show the realisations done")
         for path in study.save_study_figures(args.store, args.out_dir):
             print(f"wrote {path}")
     return 0
@@ -360,13 +384,24 @@ def build_parser() -> argparse.ArgumentParser:
     i = sub.add_parser("inspect", help="summarise a packing file")
     i.add_argument("file", help="a packing file")
     i.add_argument("--json", action="store_true", help="print JSON instead of aligned text")
+    i.add_argument(
+        "--conditioning",
+        action="store_true",
+        help="also the rank of C, its states of self-stress and zero modes, and the condition "
+        "number (dense SVDs: seconds at N = 1024)",
+    )
     i.set_defaults(func=_cmd_inspect)
 
     md = sub.add_parser("modes", help="free modes of the cut packing (direct method)")
     md.add_argument("file", help="a packing file or a network file")
-    md.add_argument("--out", required=True, help="the modes file to write (netCDF-4)")
     md.add_argument(
-        "--cut-x", type=float, default=None, help="the cut line x (largest radii; default 0)"
+        "--out", required=True, help="the modes file to write (netCDF-4; its directory must exist)"
+    )
+    md.add_argument(
+        "--cut-x",
+        type=float,
+        default=None,
+        help="the cut line x, in [0, Lx) (the file's length unit; default 0)",
     )
     md.add_argument(
         "--method",
@@ -375,7 +410,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="free modes by one sparse LU (default) or a dense SVD",
     )
     md.add_argument(
-        "--figures", metavar="DIR", default=None, help="directory for the paper's figures 4 to 6"
+        "--figures",
+        metavar="DIR",
+        default=None,
+        help="directory for the paper's figures 4 to 6 (created if missing)",
     )
     md.set_defaults(func=_cmd_modes)
 
@@ -387,29 +425,39 @@ def build_parser() -> argparse.ArgumentParser:
         default="strips",
         help="the strip product (default), the whole-system modes, or both side by side",
     )
-    sp.add_argument("--out", required=True, help="the spectrum file to write (netCDF-4)")
     sp.add_argument(
-        "--cut-x", type=float, default=None, help="the cut line x (largest radii; default 0)"
+        "--out",
+        required=True,
+        help="the spectrum file to write (netCDF-4; its directory must exist)",
+    )
+    sp.add_argument(
+        "--cut-x",
+        type=float,
+        default=None,
+        help="the cut line x, in [0, Lx) (the file's length unit; default 0)",
     )
     sp.add_argument(
         "--end-layer",
         type=float,
-        default=3.0,
-        help="thickness b of the end layers where displacements are imposed and measured "
-        "(largest radii; default 3)",
+        default=None,
+        help="thickness b of the end layers where displacements are imposed and measured, "
+        "in (longest contact, depth/2] (default: 3 for a packing, one row of a lattice, "
+        "1.5 longest bonds for another network)",
     )
     sp.add_argument(
         "--shared-layer",
         type=float,
         default=None,
-        help="thickness t of the layers neighbouring strips share (largest radii; "
-        "default: the longest contact + 1)",
+        help="thickness t of the layers neighbouring strips share, thicker than the "
+        "longest contact (default: the longest contact + 1 for a packing, one row of a "
+        "lattice, the longest contact + half the longest bond for another network)",
     )
     sp.add_argument(
         "--strip-width",
         type=float,
         default=None,
-        help="strip width (largest radii; default 3 x the shared layer)",
+        help="strip width, at least shared + end layer (default: 3 shared layers; two rows "
+        "of a lattice)",
     )
     sp.add_argument(
         "--quotient",
@@ -423,7 +471,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--figures",
         metavar="DIR",
         default=None,
-        help="directory for the spectrum figure and table",
+        help="directory for the spectrum figure and table (created if missing)",
     )
     sp.set_defaults(func=_cmd_spectrum)
 
@@ -455,7 +503,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     im = sub.add_parser("import", help="a packing made by another code, as a packing file")
     im.add_argument("file", help="CSV/text, .npy/.npz, extended XYZ, GSD or LAMMPS data/dump file")
-    im.add_argument("--out", required=True, help="the packing file to write (netCDF-4)")
+    im.add_argument(
+        "--out",
+        required=True,
+        help="the packing file to write (netCDF-4; its directory must exist)",
+    )
     im.add_argument(
         "--format",
         choices=("csv", "npy", "npz", "xyz", "gsd", "lammps-data", "lammps-dump"),
@@ -490,6 +542,13 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="the contact count wanted (default: whatever the file's count is)",
     )
+    im.add_argument(
+        "--jam",
+        action="store_true",
+        help="take a soft-disk packing at a small positive pressure (overlapping, as "
+        "LAMMPS, HOOMD-blue or jax-md leave it) to a nearby exact jamming point; "
+        "keeps the order, box and radius ratios, and reports the displacements",
+    )
     im.set_defaults(func=_cmd_import)
 
     la = sub.add_parser("lattice", help="a deformed kagome lattice, as a network file")
@@ -516,7 +575,11 @@ def build_parser() -> argparse.ArgumentParser:
     dg = sub.add_parser("diagnose", help="the uncut packing's checks against the literature")
     dg.add_argument("file", help="a packing file")
     dg.add_argument(
-        "--figures", metavar="DIR", default=None, help="directory for the paper's figures 2 and 3"
+        "--figures",
+        metavar="DIR",
+        default=None,
+        help="write frequency_density.png, single_bond_ipr.png and compression_scaling.png "
+        "into DIR (the paper's figures 2 and 3)",
     )
     dg.set_defaults(func=_cmd_diagnose)
 
@@ -541,13 +604,27 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument(
         "--cache",
         default=None,
-        help="directory of cached packing files (default: 'packings' beside the store)",
+        help="directory of cached packing files (default: the store's path + '.cache', "
+        "e.g. paper.zarr.cache beside paper.zarr; share one between studies to generate "
+        "no packing twice)",
     )
     r.add_argument(
-        "--scheduler", default=None, help="address of a running dask scheduler (tcp://HOST:PORT)"
+        "--scheduler",
+        default=None,
+        help="address of a running dask scheduler (tcp:// or tls://HOST:PORT; TLS "
+        "credentials from dask's configuration, distributed.comm.tls.*: see "
+        "docs/studies.md); whoever runs that scheduler can run code in this process",
     )
     r.add_argument(
-        "--workers", type=int, default=None, help="local worker processes (default: the cores)"
+        "--workers",
+        type=int,
+        default=None,
+        help="local worker processes, listening on 127.0.0.1 only (default: the cores)",
+    )
+    r.add_argument(
+        "--retry-failed",
+        action="store_true",
+        help="compute the failed realisations again (by default they keep their error)",
     )
     r.set_defaults(func=_cmd_study)
     s2 = ss.add_parser("status", help="what a study store holds: done, failed, missing")
@@ -591,35 +668,86 @@ _DASK = ("demo", "study")
 DEBUG_ENV = "TRANSMISSIBILITY_DEBUG"
 
 
+# the exit status of a command stopped by Ctrl-C (128 + SIGINT, as shells report it)
+INTERRUPTED = 130
+
+
+@contextmanager
+def _noting_interrupts():
+    """Note every SIGINT while a command runs (and raise KeyboardInterrupt, as Python
+    does): numba and C extensions can turn the KeyboardInterrupt into another
+    error, which must still read as the interrupt. Off the main thread, or with
+    SIGINT ignored, nothing changes."""
+    noted = []
+    previous = signal.getsignal(signal.SIGINT)
+    if threading.current_thread() is not threading.main_thread() or not callable(previous):
+        yield noted
+        return
+
+    def note(signum, frame):
+        noted.append(signum)
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, note)
+    try:
+        yield noted
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _interrupted(name: str, exc: BaseException) -> int:
+    """One line for a command stopped by Ctrl-C (a study says how far it got)."""
+    text = str(exc) if isinstance(exc, KeyboardInterrupt) else ""
+    print(f"{name}: interrupted{': ' + text if text else ''}", file=sys.stderr)
+    return INTERRUPTED
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run one command; expected errors print one line on stderr and return 2
-    (with ``--debug`` or ``TRANSMISSIBILITY_DEBUG=1`` they raise, traceback and all)."""
-    args = build_parser().parse_args(argv)
-    debug = args.debug or os.environ.get(DEBUG_ENV, "") not in ("", "0")
-    if args.command in _DRAWING or getattr(args, "figures", None) is not None:
-        # figures are files here, never windows: the CLI alone chooses the backend
-        import matplotlib
+    (with ``--debug`` or ``TRANSMISSIBILITY_DEBUG=1`` they raise, traceback and all);
+    Ctrl-C prints one line and returns 130."""
+    with _noting_interrupts() as interrupts:
+        try:
+            args = build_parser().parse_args(argv)
+        except KeyboardInterrupt as exc:
+            return _interrupted("transmissibility", exc)
+        name = " ".join(["transmissibility", args.command, getattr(args, "study_command", "")])
+        debug = args.debug or os.environ.get(DEBUG_ENV, "") not in ("", "0")
+        try:
+            if args.command in _DRAWING or getattr(args, "figures", None) is not None:
+                # figures are files here, never windows: the CLI alone chooses the backend
+                import matplotlib
 
-        matplotlib.use("Agg")
-    try:
-        return args.func(args)
-    except _expected_errors() as exc:
-        if debug:
+                matplotlib.use("Agg")
+            return args.func(args)
+        except BaseException as exc:
+            if debug:
+                raise
+            if interrupts or isinstance(exc, KeyboardInterrupt):
+                return _interrupted(name.rstrip(), exc)
+            if isinstance(exc, _expected_errors()):
+                print(f"{name.rstrip()}: error: {exc}", file=sys.stderr)
+                return 2
             raise
-        print(f"transmissibility {args.command}: error: {exc}", file=sys.stderr)
-        return 2
 
 
 def console() -> None:
     """The ``transmissibility`` executable.
 
-    xarray imports dask (and dask.array) whenever it builds a Variable if dask
-    is installed, a third of the time of a command like ``modes``. The commands that
-    never run on dask block its import in their own process, so xarray treats
-    it as absent; :func:`main` called from Python changes nothing.
+    xarray (2026.9) imports dask.array the first time it builds a Variable, whenever
+    dask is installed: ``as_compatible_data`` tests ``isinstance(data,
+    array_type("dask"))`` for any data that is not a numpy masked array, and no
+    xarray option turns that off. It is a quarter of the start-up of a command that
+    reads a file (``inspect``: 2.9 s of CPU with it, 2.2 s without, at N = 64); a
+    command that never builds a Variable (``modes --help``) is not affected. So the
+    commands that never run on dask mark it absent in their own process, before
+    anything imports it, the way the import system documents (a ``None`` in
+    ``sys.modules`` makes ``import dask`` fail), and xarray takes dask for not
+    installed. :func:`main` called from Python leaves the interpreter's modules
+    alone. The command is the first word that is not an option: the only options
+    before it (``--debug``, ``--version``) take no value.
     """
-    words = sys.argv[1:]
-    command = next((w for w in words if not w.startswith("-")), None)
+    command = next((w for w in sys.argv[1:] if not w.startswith("-")), None)
     if command is not None and command not in _DASK:
         sys.modules.setdefault("dask", None)
     sys.exit(main())

@@ -5,12 +5,13 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from packings._style import DPI
 from packings.files import atomic_path
 
 __all__ = ["save_figure"]
 
 
-def save_figure(fig, path: str | os.PathLike, *, dpi: int = 150) -> Path:
+def save_figure(fig, path: str | os.PathLike, *, dpi: int = DPI) -> Path:
     """Save a matplotlib figure (or the figure of an Axes, or of an array of Axes)
     atomically and close it.
 
@@ -20,6 +21,8 @@ def save_figure(fig, path: str | os.PathLike, *, dpi: int = 150) -> Path:
     path : path-like
         The format follows the suffix (``.png``, ``.pdf``, ``.svg``).
     dpi : int
+        Resolution of a raster format; default the house style's
+        (:data:`packings._style.DPI`).
 
     Returns
     -------

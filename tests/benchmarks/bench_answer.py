@@ -27,7 +27,6 @@ import numpy as np
 
 from transmissibility.study import (
     chi_W,
-    depth_averaged,
     depth_dependence,
     ensemble,
     estimator_table,
@@ -53,7 +52,7 @@ STUDIES = {
 
 def _run(name: str, out: Path):
     store = out / f"{name}.zarr"
-    s = run_study(load_spec(STUDIES[name]), store, cache=out / "packings", workers=2)
+    s = run_study(load_spec(STUDIES[name]), store, cache=out / "packings.cache", workers=2)
     print(f"<!-- {s.line()} -->")
     return open_study(store)
 
@@ -66,7 +65,7 @@ def _fmt(mean, err, n=None) -> str:
 
 
 def _estimators(ds) -> list[str]:
-    return [e for e in ds["estimator"].values if np.isfinite(chi_W(ds, e).values).any()]
+    return [e for e in ds["estimator"].values if int(chi_W(ds, e)["count"].sum()) > 0]
 
 
 def depth_and_width(ds) -> None:
@@ -77,14 +76,14 @@ def depth_and_width(ds) -> None:
     for w in ds["width"].values:
         cells = []
         for e in names:
-            dep = depth_dependence(chi_W(ds, e)).sel(width=w)
+            dep = depth_dependence(chi_W(ds, e)["chi_W"]).sel(width=w)
             cells.append(f"{float(dep['difference']):+.3f} (z {float(dep['z']):+.1f})")
         print(f"| {w:g} | " + " | ".join(cells) + " |")
     print("\nWidth dependence (averaged over depths: widest minus narrowest, chi W):\n")
     print("| estimator | narrowest | widest | difference (z) |")
     print("|---|---|---|---|")
     for e in names:
-        st = depth_averaged(chi_W(ds, e))
+        st = chi_W(ds, e, pooled=True)
         a, b = st.isel(width=0), st.isel(width=-1)
         diff = float(b["mean"] - a["mean"])
         err = float(np.sqrt(a["stderr"] ** 2 + b["stderr"] ** 2))
@@ -105,7 +104,9 @@ def paired(ds_a, ds_b, label: str) -> None:
         for d in ds_a[depth].values:
             cells = []
             for e in names:
-                diff = (chi_W(ds_b, e) - chi_W(ds_a, e)).sel(width=w, **{depth: d})
+                diff = (chi_W(ds_b, e)["chi_W"] - chi_W(ds_a, e)["chi_W"]).sel(
+                    width=w, **{depth: d}
+                )
                 st = ensemble(diff.expand_dims(width=[w], **{depth: [d]}))
                 cells.append(
                     _fmt(float(st["mean"].item()), float(st["stderr"].item()), st["count"].item())

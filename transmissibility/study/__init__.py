@@ -6,7 +6,8 @@ analyses, TOML), run on dask.distributed into one zarr store
 cached as packing files. The public surface::
 
     load_spec, parse_spec, StudySpec, SpecError -- specs (shipped ones by name)
-    run_study, StudySummary, study_status       -- run or resume; what a store holds
+    run_study, StudySummary, StudyInterrupted   -- run or resume; a run stopped by Ctrl-C
+    study_status, partial_note, default_cache   -- what a store holds; its packing cache
     open_study, export_study                    -- the store as an xarray Dataset; one file
     ensemble, depth_averaged, depth_dependence, chi_W, estimator_table
                                                 -- ensemble statistics
@@ -17,7 +18,15 @@ cached as packing files. The public surface::
 """
 
 from .aggregate import chi_W, depth_averaged, depth_dependence, ensemble, estimator_table
-from .engine import StudySummary, run_study, study_status, study_tasks
+from .engine import (
+    StudyInterrupted,
+    StudySummary,
+    default_cache,
+    partial_note,
+    run_study,
+    study_status,
+    study_tasks,
+)
 from .plot import (
     fit_midline_a,
     plot_chi_against_inverse_width,
@@ -35,10 +44,12 @@ __all__ = [
     "ESTIMATORS",
     "SHIPPED_SPECS",
     "SpecError",
+    "StudyInterrupted",
     "StudySpec",
     "StudySummary",
     "Task",
     "chi_W",
+    "default_cache",
     "depth_averaged",
     "depth_dependence",
     "ensemble",
@@ -50,6 +61,7 @@ __all__ = [
     "open_study",
     "packing_seed",
     "parse_spec",
+    "partial_note",
     "plot_chi_against_inverse_width",
     "plot_chi_estimators",
     "plot_decay_rates_by_shape",

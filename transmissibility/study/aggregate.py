@@ -5,11 +5,19 @@ Every statistic is over the realisations that finished and have the value
 count n. "Averaged over depths" pools the realisations of every depth at a
 width, each with weight one, as the paper averages "over different system
 depths and different realisations".
+
+chi W is each realisation's chi times its packing's own periodic width
+(``box_width``, stored as ``chi_W``), never the grid's nominal width: the
+jammed box only approximates the width the spec asks for.
 """
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
+
+from .tasks import WIDTH_SCALED
 
 __all__ = [
     "chi_W",
@@ -19,6 +27,7 @@ __all__ = [
     "done",
     "ensemble",
     "estimator_table",
+    "width_scaled",
 ]
 
 
@@ -33,24 +42,72 @@ def done(ds, da):
     return da.where(ds["status"] == 1)
 
 
-def chi_W(ds, estimator: str = "fit"):
-    """chi times the realisation's own width, dims (width, depth, seed); NaN where absent.
+def width_scaled(ds, name: str):
+    """A stored rate times the packing's own width, by its name in the store.
+
+    The names are those of :data:`~transmissibility.study.tasks.WIDTH_SCALED`.
+    Stores written before these were stored get the same product, the rate times
+    ``box_width``, computed here.
 
     Parameters
     ----------
     ds : xarray.Dataset
         A study, as :func:`~transmissibility.study.open_study` returns it.
-    estimator : str
-        One of the store's ``estimator`` coordinate
-        (:data:`~transmissibility.study.ESTIMATORS`); default the paper's basis fit.
+    name : str
+        ``chi_W``, ``kappa_0_W``, ``kappa_W``, ... (a key of ``WIDTH_SCALED``).
 
     Returns
     -------
     xarray.DataArray
-        chi W, dims (width, depth, seed) (or (width, aspect, seed)); NaN where the
-        realisation did not finish or the estimator has no value.
+        The grid dims and those of its rate; every realisation, finished or not.
     """
-    return done(ds, ds["chi"].sel(estimator=estimator) * ds["box_width"])
+    if name in ds:
+        return ds[name]
+    rate, _ = WIDTH_SCALED[name]
+    return ds[rate] * ds["box_width"]
+
+
+def chi_W(study, estimator: str = "fit", *, pooled: bool = False):
+    """chi W by one estimator: mean, standard error and count per shape (or per width).
+
+    Parameters
+    ----------
+    study : xarray.Dataset or str or path-like
+        A study, as :func:`~transmissibility.study.open_study` returns it, or its
+        store or exported file.
+    estimator : str
+        One of the store's ``estimator`` coordinate
+        (:data:`~transmissibility.study.ESTIMATORS`); default the paper's basis fit.
+    pooled : bool
+        Pool the depths at each width, every realisation weight one (the paper's
+        "averaged over different system depths and different realisations").
+
+    Returns
+    -------
+    xarray.Dataset
+        ``mean``, ``stderr`` (NaN with fewer than two values) and ``count``, dims
+        (width, depth) (or (width, aspect)), or (width,) when pooled; and
+        ``chi_W``, dims (width, depth, seed): the realisations' values, NaN where
+        a realisation did not finish or the estimator has no value.
+
+    Raises
+    ------
+    ValueError
+        If the study holds no estimator of that name.
+    """
+    if isinstance(study, str | os.PathLike):
+        from .store import open_study
+
+        study = open_study(study)
+    names = [str(e) for e in study["estimator"].values]
+    if estimator not in names:
+        raise ValueError(f"unknown estimator {estimator!r}; the study holds {', '.join(names)}")
+    values = done(study, width_scaled(study, "chi_W").sel(estimator=estimator, drop=True))
+    stats = depth_averaged(values) if pooled else ensemble(values)
+    out = stats.assign(chi_W=values)
+    out["chi_W"].attrs = {"long_name": "chi W of each realisation", "units": "1"}
+    out.attrs = {"estimator": estimator, "pooled_over_depths": int(pooled)}
+    return out
 
 
 def ensemble(da, *, over=("seed",)):
@@ -145,11 +202,11 @@ def estimator_table(ds, estimators=None) -> str:
         A Markdown table: a row per (width, depth) with the median N, and a row
         per width pooled over depths; cells are mean ± standard error (count).
     """
-    names = list(ds["estimator"].values) if estimators is None else list(estimators)
-    names = [e for e in names if np.isfinite(chi_W(ds, e).values).any()]
+    names = [str(e) for e in (ds["estimator"].values if estimators is None else estimators)]
+    per = {e: chi_W(ds, e) for e in names}
+    names = [e for e in names if int(per[e]["count"].sum()) > 0]
     depth = depth_dim(ds)
-    per = {e: ensemble(chi_W(ds, e)) for e in names}
-    pooled = {e: depth_averaged(chi_W(ds, e)) for e in names}
+    pooled = {e: chi_W(ds, e, pooled=True) for e in names}
     head = f"| W | {depth} | N | " + " | ".join(names) + " |"
     lines = [head, "|" + "---|" * (3 + len(names))]
     for w in ds["width"].values:

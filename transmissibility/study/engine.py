@@ -2,16 +2,20 @@
 
 By default a ``LocalCluster`` of process workers with one thread each (dask sets
 OMP/MKL/OPENBLAS_NUM_THREADS = 1 in process workers, and every task also pins
-BLAS to one thread with threadpoolctl); ``scheduler="tcp://HOST:PORT"`` runs the
-same study on an existing cluster, whose workers need the toolkit installed and
-the store and the packing cache on a file system (or object store) they share
-with the client. ``workers=0`` runs the tasks one after another in this process,
-without dask; the results are bit-identical.
+BLAS to one thread with threadpoolctl), listening on the loopback interface only,
+on ports the system chooses; ``scheduler="tcp://HOST:PORT"`` (or ``tls://``) runs
+the same study on an existing cluster, whose workers need the toolkit installed
+and the store and the packing cache on a file system they share with the
+client. ``workers=0`` runs the tasks one after another in this
+process, without dask; the results are bit-identical.
 
 Each task writes its own region of the store as it finishes (on the worker that
-ran it: the client only counts), so a run that is interrupted (Ctrl-C,
-``kill -9``, a lost worker) loses no finished task, and running the same spec
-into the same store again computes only what is missing.
+ran it, through the run's :class:`~transmissibility.study.store.StoreWriter`: the
+client only counts), so a run that is interrupted (Ctrl-C, ``kill -9``, a lost
+worker) loses no finished task, and running the same spec into the same store
+again computes only what is missing. Ctrl-C reaches the client alone (the worker
+processes never see it), which shuts the cluster down and raises
+:class:`StudyInterrupted`.
 """
 
 from __future__ import annotations
@@ -19,18 +23,69 @@ from __future__ import annotations
 import json
 import logging
 import os
-import sys
+import signal
+import threading
 import time
+import traceback
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from .spec import StudySpec
-from .store import STATUS, StoreWriter, create_store, empty_record, open_study, read_status
+from .store import (
+    STATUS,
+    StoreWriter,
+    consolidate_store,
+    create_store,
+    empty_record,
+    open_study,
+    read_status,
+)
 from .tasks import Task, run_task
 
-__all__ = ["StudySummary", "run_study", "study_status", "study_tasks"]
+__all__ = [
+    "CACHE_SUFFIX",
+    "LOOPBACK",
+    "StudyInterrupted",
+    "StudySummary",
+    "default_cache",
+    "partial_note",
+    "run_study",
+    "study_status",
+    "study_tasks",
+]
+
+# The default packing cache is the store's path with this suffix: beside the store and
+# named after it, never a name Python can import (a `packings/` in the working
+# directory would shadow the installed package of that name).
+CACHE_SUFFIX = ".cache"
+# The interface the toolkit's own LocalCluster listens on: only this machine's users
+# can reach it (anyone who can connect to a dask scheduler can run code on its workers).
+LOOPBACK = "127.0.0.1"
+# why a task is not finished when the scheduler gave up on it (KilledWorker)
+LOST_WORKER = "its worker was lost (KilledWorker)"
+
+
+def default_cache(store: str | Path) -> Path:
+    """The packing cache a run uses unless told otherwise: ``<store>.cache`` beside it.
+
+    zarr v3 warns about any directory inside a store that is not its own, so the
+    cache stays outside.
+
+    Parameters
+    ----------
+    store : str or path-like
+        The study's store.
+
+    Returns
+    -------
+    Path
+        ``paper.zarr.cache`` for ``paper.zarr``.
+    """
+    store = Path(store)
+    return store.with_name(store.name + CACHE_SUFFIX)
 
 
 @dataclass(frozen=True)
@@ -48,14 +103,17 @@ class StudySummary:
     n_done, n_failed : int
         Finished by this run.
     n_lost : int
-        Not finished: the worker was lost or the run interrupted (computed on the
-        next run).
+        Not finished: the worker was lost, the run interrupted, or an error outside
+        the physics stopped the task (computed on the next run).
     seconds : float
         Wall time of the run.
     compute_seconds : float
         From the first task started to the last landed (without starting the cluster).
     workers : int
         Worker processes (0: in this process).
+    errors : tuple of str
+        The distinct errors outside the physics that left tasks unfinished (a store
+        the workers cannot reach, a full disk), one line each.
     """
 
     store: Path
@@ -67,6 +125,7 @@ class StudySummary:
     seconds: float
     compute_seconds: float
     workers: int
+    errors: tuple[str, ...] = ()
 
     def line(self) -> str:
         """The summary as one line of text.
@@ -82,7 +141,11 @@ class StudySummary:
             f"already there, of {self.n_tasks} ({where}, {self.seconds:.1f} s)"
         )
         if self.n_lost:
-            text += f"; {self.n_lost} not finished: run again to complete"
+            text += f"; {self.n_lost} not finished"
+            if self.errors:
+                others = len(self.errors) - 1
+                text += f" ({self.errors[0]}{f'; and {others} other errors' if others else ''})"
+            text += ": run again to complete"
         return text
 
 
@@ -170,25 +233,57 @@ def study_tasks(spec: StudySpec, *, cache: str | Path, call: str = "") -> list[T
     return tasks
 
 
+class StudyInterrupted(KeyboardInterrupt):
+    """A run stopped by Ctrl-C, after its cluster was shut down.
+
+    A :class:`KeyboardInterrupt`, so that code that stops on Ctrl-C still stops; its
+    text says how far the store got and that a rerun resumes.
+
+    Parameters
+    ----------
+    summary : StudySummary
+        What the run did before it stopped.
+    n_done_total, n_done_before : int
+        Realisations done in the store, and those of them done before this run (the
+        store counts what the workers wrote after the client stopped listening).
+
+    Attributes
+    ----------
+    summary, n_done_total, n_done_before
+        The parameters.
+    """
+
+    def __init__(self, summary: StudySummary, n_done_total: int, n_done_before: int):
+        self.summary = summary
+        self.n_done_total = n_done_total
+        self.n_done_before = n_done_before
+        super().__init__(
+            f"{n_done_total} of {summary.n_tasks} realisations done "
+            f"({n_done_total - n_done_before} by this run); run the same command again "
+            "to resume"
+        )
+
+
 def _prepare(spec: StudySpec, out: Path, call: str | None) -> None:
     if out.exists():
         ds = open_study(out, load=False)
         if ds.attrs.get("spec_key") != _spec_key(spec):
             raise ValueError(
                 f"{out} holds another study (its grid or analyses differ from "
-                f"{spec.name!r}); write to a new --out: the packing cache is shared, "
-                "so no packing is generated twice"
+                f"{spec.name!r}); write to a new --out (with one --cache for both, no "
+                "packing is generated twice)"
             )
+        consolidate_store(out)  # stores written by earlier versions
         return
     create_store(out, spec, _attrs(spec, call))
 
 
 def _progress(total: int, initial: int, progress: bool | None):
-    from tqdm.auto import tqdm
+    from packings import progress_bar
 
-    if progress is None:
-        progress = sys.stderr.isatty()
-    return tqdm(total=total, initial=initial, unit="task", desc="study", disable=not progress)
+    return progress_bar(
+        progress=progress, total=total, initial=initial, unit="task", desc="study", leave=True
+    )
 
 
 def run_study(
@@ -197,6 +292,7 @@ def run_study(
     *,
     cache: str | Path | None = None,
     scheduler: str | None = None,
+    security=None,
     workers: int | None = None,
     retry_failed: bool = False,
     call: str | None = None,
@@ -212,9 +308,14 @@ def run_study(
     out : path-like
         The store (a directory); created, or resumed if it holds this spec.
     cache : path-like, optional
-        Directory of cached packing files (default: ``packings`` beside the store).
+        Directory of cached packing files (default: :func:`default_cache`,
+        ``<out>.cache`` beside the store).
     scheduler : str, optional
-        Address of a running dask scheduler; default: a LocalCluster.
+        Address of a running dask scheduler (``tcp://`` or ``tls://HOST:PORT``);
+        default: a LocalCluster on the loopback interface.
+    security : distributed.Security, optional
+        TLS credentials for the connection to ``scheduler`` (default: dask's
+        configuration, ``distributed.comm.tls.*``); see docs/studies.md.
     workers : int, optional
         Local worker processes (default: the machine's cores); 0 runs in this
         process without dask. Ignored with ``scheduler``.
@@ -229,12 +330,19 @@ def run_study(
     -------
     StudySummary
         Tasks done, failed, already there and not finished; the timings.
+
+    Raises
+    ------
+    StudyInterrupted
+        On Ctrl-C (SIGINT), once the cluster is shut down: every finished task is
+        in the store, and running the same spec into it again resumes.
     """
     t0 = time.perf_counter()
     out = Path(out)
-    cache = Path(cache) if cache is not None else out.parent / "packings"
-    cache.mkdir(parents=True, exist_ok=True)
+    # absolute: the workers of another cluster do not share this process's directory
+    cache = (Path(cache) if cache is not None else default_cache(out)).absolute()
     _prepare(spec, out, call)
+    cache.mkdir(parents=True, exist_ok=True)
     status = read_status(out)
     todo = status == STATUS["pending"]
     if retry_failed:
@@ -242,8 +350,10 @@ def run_study(
     tasks = [t for t in study_tasks(spec, cache=cache, call=call or "") if todo[t.index]]
     n_already = int(status.size - len(tasks))
     template = empty_record(spec)
+    writer = StoreWriter(out.absolute())
     n_workers = 0 if workers == 0 and scheduler is None else (workers or os.cpu_count() or 1)
     counts = {"done": 0, "failed": 0}
+    errors: dict[str, None] = {}  # distinct, in order
     bar = _progress(int(status.size), n_already, progress)
     clock = {"first": None, "last": None}
 
@@ -255,82 +365,226 @@ def run_study(
         counts["done" if landed["status"] == STATUS["done"] else "failed"] += 1
         bar.update(1)
 
+    interrupted = False
     try:
         if not tasks:
             pass
         elif n_workers == 0:
-            writer = StoreWriter(out)
-            start()
-            for task in tasks:
-                record = run_task(task, template)
-                writer.write(record)
-                land(record)
+            _run_here(tasks, template, writer, start, land)
         else:
             n_workers = _run_distributed(
-                tasks, template, str(out), start, land, scheduler, n_workers
+                tasks, template, writer, start, land, errors, scheduler, security, n_workers
             )
+    except KeyboardInterrupt:
+        interrupted = True
     finally:
         bar.close()
-    n_lost = len(tasks) - counts["done"] - counts["failed"]
-    return StudySummary(
+    summary = StudySummary(
         store=out,
         n_tasks=int(status.size),
         n_already=n_already,
         n_done=counts["done"],
         n_failed=counts["failed"],
-        n_lost=n_lost,
+        n_lost=len(tasks) - counts["done"] - counts["failed"],
         seconds=time.perf_counter() - t0,
         compute_seconds=(clock["last"] - clock["first"]) if clock["last"] else 0.0,
         workers=n_workers,
+        errors=tuple(errors),
+    )
+    if interrupted:
+        n_done_total = int(np.sum(read_status(out) == STATUS["done"]))
+        n_done_before = int(np.sum(status == STATUS["done"]))
+        raise StudyInterrupted(summary, n_done_total, n_done_before) from None
+    return summary
+
+
+@contextmanager
+def _sigint_noted():
+    """Note a SIGINT (and raise KeyboardInterrupt, as Python's own handler does).
+
+    numba and C extensions can turn the KeyboardInterrupt into another error, which
+    a task records as a failure of the physics; the note tells the run that the
+    record is the interrupt's and not to be written. The previous handler runs too.
+    """
+    noted = []
+    previous = signal.getsignal(signal.SIGINT)
+    if threading.current_thread() is not threading.main_thread() or not callable(previous):
+        yield noted  # off the main thread, or SIGINT ignored or left to the system
+        return
+
+    def note(signum, frame):
+        noted.append(signum)
+        previous(signum, frame)
+        raise KeyboardInterrupt  # if the previous handler did not
+
+    signal.signal(signal.SIGINT, note)
+    try:
+        yield noted
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _run_here(tasks, template, writer, start, land) -> None:
+    """Every task in this process, one after another, each written as it finishes."""
+    with _sigint_noted() as interrupted:
+        start()
+        for task in tasks:
+            record = run_task(task, template)
+            if interrupted:
+                raise KeyboardInterrupt
+            writer.write(record)
+            land(record)
+
+
+@contextmanager
+def _sigint_blocked():
+    """Hold SIGINT back while a cluster and its client start.
+
+    SIGINT is blocked in this thread: the threads started meanwhile (the client's
+    event loop, and the ones that start worker processes, now or when a nanny
+    restarts one) inherit the mask, and so do the processes they start. A Ctrl-C
+    at the terminal, which reaches every process of the foreground group, then
+    interrupts this process only, which shuts the cluster down (no worker dies
+    mid-task printing a traceback). A SIGINT that arrives meanwhile (through a
+    thread started before) is deferred: KeyboardInterrupt is raised on leaving,
+    once the cluster and the client exist and can be closed.
+    """
+    if not hasattr(signal, "pthread_sigmask"):  # Windows: no signal masks
+        yield
+        return
+    from multiprocessing import resource_tracker
+
+    # started now, not meanwhile: starting it unblocks SIGINT in the thread that does
+    resource_tracker.ensure_running()
+    main = threading.current_thread() is threading.main_thread()
+    deferred = []
+    handler = signal.signal(signal.SIGINT, lambda *_: deferred.append(1)) if main else None
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+        if main:
+            signal.signal(signal.SIGINT, handler)
+        if deferred:
+            raise KeyboardInterrupt
+
+
+def _local_cluster(n_workers: int, *, security=None):
+    """The toolkit's own cluster: process workers of one thread, on the loopback
+    interface only, every port (the scheduler's, its HTTP server's, the workers')
+    chosen by the system, so that two studies on one machine never collide."""
+    from distributed import LocalCluster
+
+    return LocalCluster(
+        n_workers=n_workers,
+        threads_per_worker=1,
+        processes=True,
+        host=LOOPBACK,
+        scheduler_port=0,
+        # no dashboard; the scheduler's HTTP server (health, metrics) still listens,
+        # here on a free port of the loopback interface instead of 8787
+        dashboard_address=None,
+        scheduler_kwargs={"dashboard_address": f"{LOOPBACK}:0"},
+        security=security,
+        # what the workers log, errors included, the run reports in its own terms (a
+        # task's error is recorded for it, a lost worker's task stays pending); and
+        # closing a cluster can race a worker's heartbeat, which logs a traceback
+        silence_logs=logging.CRITICAL,
     )
 
 
-# one writer per store in each worker process (a cluster lives for one run)
-_WRITERS: dict[str, StoreWriter] = {}
-
-
-def _run_and_write(task: Task, template: dict, store: str) -> dict:
-    """Run one task and write its record into the store, on the worker that runs it;
-    return the index and status (all the client needs)."""
+def _run_and_write(task: Task, template: dict, writer: StoreWriter) -> dict:
+    """Run one task and write its record through the run's writer, on the worker that
+    runs it; return the index and status (all the client needs)."""
     record = run_task(task, template)
-    if store not in _WRITERS:
-        _WRITERS[store] = StoreWriter(store)
-    _WRITERS[store].write(record)
+    writer.write(record)
     return {"index": record["index"], "status": record["status"]}
 
 
-def _run_distributed(tasks, template, store, start, land, scheduler, n_workers) -> int:
-    """Submit every task, land each result as it completes; the worker count used."""
-    from distributed import Client, LocalCluster, as_completed
+def _error_line(exc: BaseException) -> str:
+    """An error as one line: its type, its text and where it was raised."""
+    frames = traceback.extract_tb(exc.__traceback__)
+    where = f" ({Path(frames[-1].filename).name}:{frames[-1].lineno})" if frames else ""
+    return f"{type(exc).__name__}: {exc}{where}".replace("\n", " ")
 
-    cluster = None
-    if scheduler is None:
-        cluster = LocalCluster(
-            n_workers=n_workers,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-            silence_logs=logging.ERROR,
-        )
-    client = Client(cluster if cluster is not None else scheduler)
+
+def _outcome(fut) -> tuple[dict | None, str]:
+    """What a finished future means for its task: its record, or None and why not.
+
+    A lost worker (KilledWorker: the scheduler gave up on the task after its
+    workers died running it) leaves the task pending, as does any other error:
+    :func:`run_task` records the failures of the physics itself, so what reaches
+    here is outside it (a store the worker cannot reach, a full disk, a broken
+    environment) and may not recur. Either way the reason, one line, is returned for
+    the run's report.
+    """
+    from distributed import KilledWorker
+
     try:
+        return fut.result(), ""
+    except KilledWorker:
+        return None, LOST_WORKER
+    except Exception as exc:
+        return None, _error_line(exc)
+
+
+def _client_tls(security):
+    """The client's credentials for a ``tls://`` scheduler: those given, or dask's
+    configuration (``distributed.comm.tls.ca-file``, ``.client.cert``, ``.client.key``).
+
+    Raises
+    ------
+    ValueError
+        If neither holds a CA and a client certificate (dask would fail later, with
+        a TypeError about an SSL context).
+    """
+    from distributed import Security
+
+    security = security if security is not None else Security()
+    tls = security.get_tls_config_for_role("client")
+    if not (tls["ca_file"] and tls["cert"]):
+        raise ValueError(
+            "a tls:// scheduler needs a CA and a client certificate: set "
+            "distributed.comm.tls.ca-file, .client.cert and .client.key in dask's "
+            "configuration (see docs/studies.md)"
+        )
+    return security
+
+
+def _run_distributed(tasks, template, writer, start, land, errors, scheduler, security, n_workers):
+    """Submit every task, land each result as it completes (the errors that leave a task
+    unfinished into ``errors``); the worker count used."""
+    from distributed import Client, as_completed
+
+    if scheduler is not None and scheduler.startswith("tls://"):
+        security = _client_tls(security)
+    cluster = client = None
+    try:
+        with _sigint_blocked():
+            if scheduler is None:
+                cluster = _local_cluster(n_workers, security=security)
+            client = Client(cluster if cluster is not None else scheduler, security=security)
         if cluster is None:
             n_workers = len(client.scheduler_info()["workers"])
-        shared = client.scatter(template, broadcast=True)
         start()
-        # the tasks are pure functions of their Task, each distinct: dask may key them
+        # Each task carries the template (tens of kB) and the writer (its path): data
+        # scattered to the workers would die with a lost worker, and every task that
+        # needs it after (the scheduler cannot recompute it). The tasks are pure
+        # functions of their Task, each distinct: dask may key them.
         futures = [
-            client.submit(_run_and_write, task, shared, store, pure=False) for task in tasks
+            client.submit(_run_and_write, task, template, writer, pure=False) for task in tasks
         ]
         for fut in as_completed(futures):
-            try:
-                record = fut.result()
-            except Exception:  # a lost worker: the task stays pending for the next run
-                continue
-            land(record)
+            record, error = _outcome(fut)
+            if record is not None:
+                land(record)
+            elif error:
+                errors[error] = None
             fut.release()
     finally:
-        client.close()
+        if client is not None:
+            client.close()
         if cluster is not None:
             cluster.close()
     return n_workers
@@ -347,7 +601,8 @@ def study_status(out: str | Path) -> str:
     Returns
     -------
     str
-        A report of several lines: one per grid point, the first ten failures, the totals.
+        A report of several lines: one per grid point, the first ten failures, the
+        totals (and, while tasks are pending, that the study is partial).
     """
     ds = open_study(out)
     grid = [d for d in ds["status"].dims if d != "seed"]
@@ -369,4 +624,30 @@ def study_status(out: str | Path) -> str:
         f"total: {np.sum(status == 1)} done, {np.sum(status == 2)} failed, "
         f"{np.sum(status == 0)} pending of {status.size}"
     )
+    partial = partial_note(status)
+    if partial:
+        lines.append(partial)
     return "\n".join(lines)
+
+
+def partial_note(status: np.ndarray) -> str:
+    """One line saying that a study is partial, or "" if no task is pending.
+
+    Parameters
+    ----------
+    status : ndarray of int8, shape (width, depth, seed)
+        The store's ``status``.
+
+    Returns
+    -------
+    str
+        ``partial: 2 of 6 realisations done, 4 pending (run the study again to
+        complete it)``, or "".
+    """
+    pending = int(np.sum(status == STATUS["pending"]))
+    if not pending:
+        return ""
+    return (
+        f"partial: {int(np.sum(status == STATUS['done']))} of {status.size} realisations "
+        f"done, {pending} pending (run the study again to complete it)"
+    )

@@ -1,17 +1,40 @@
 """Figures of a study: the paper's figures 6 and 7, figure 8's inset measured, the mode counts.
 
 Each function takes the study Dataset (:func:`open_study`) and ``ax=None``, and
-returns the Axes it drew on; :func:`save_study_figures` writes them all.
+returns the Axes it drew on; :func:`save_study_figures` writes them all, with
+``chi_table.md``. Every figure is in the house style (:mod:`packings._style`).
 """
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
 import numpy as np
 
-from .aggregate import chi_W, depth_averaged, depth_dim, done, ensemble, estimator_table
+from packings._style import (
+    COLORS,
+    INVERSE_LENGTH_UNIT,
+    MARKERS,
+    length_label,
+    place_legend,
+    readable_log_ticks,
+    styled,
+    subplots,
+)
+from transfer.estimators import ANALYSES, spectrum_analysis
+
+from .aggregate import (
+    chi_W,
+    depth_averaged,
+    depth_dim,
+    done,
+    ensemble,
+    estimator_table,
+    width_scaled,
+)
+from .tasks import ESTIMATORS
 
 __all__ = [
     "fit_midline_a",
@@ -23,19 +46,41 @@ __all__ = [
     "save_study_figures",
 ]
 
+# the paper's chi W, and the elastic medium's
+_CHI_W_PAPER = 0.6
+_CHI_W_ELASTIC = np.pi / 2
+# mode-count series at one depth are spread by this fraction of the x range, so that
+# their error bars do not overlap
+_DODGE = 0.03
 
-def _axes(ax, figsize=(6.0, 4.5)):
-    if ax is None:
-        import matplotlib.pyplot as plt
 
-        _, ax = plt.subplots(figsize=figsize)
-    return ax
+def _estimator_label(name: str) -> str:
+    """The registry's display name of an estimator; its name if a store holds one the
+    registry no longer knows."""
+    return ESTIMATORS[name].label if name in ESTIMATORS else name
 
 
+def _estimator_description(ds, name: str) -> str:
+    """The registry's description of an estimator, else the store's own record of it."""
+    if name in ESTIMATORS:
+        return ESTIMATORS[name].description
+    return json.loads(ds["estimator"].attrs.get("description", "{}")).get(name, "")
+
+
+def _depth_label(depth: str, value: float) -> str:
+    """``$D = 29.5$`` for a depth grid, ``$D/W = 2$`` for an aspect grid."""
+    return rf"$D = {value:g}$" if depth == "depth" else rf"$D/W = {value:g}$"
+
+
+def _shape_label(depth: str, w: float, d: float) -> str:
+    return rf"$W = {w:g}$, " + _depth_label(depth, d)
+
+
+@styled
 def plot_decay_rates_by_shape(ds, *, ax=None, min_count: int = 3):
     """Figure 6: kappa_p W against p for every shape, ensemble mean and standard error.
 
-    Colour marks the width and the marker fill the depth (open: the smallest),
+    Colour and marker mark the width, the fill the depth (open: the smallest),
     as in the paper; the line is the elastic medium's pi p / 2. Labels p are
     shown where at least ``min_count`` realisations have an exponential mode.
 
@@ -53,42 +98,45 @@ def plot_decay_rates_by_shape(ds, *, ax=None, min_count: int = 3):
     matplotlib.axes.Axes
         The Axes drawn on.
     """
-    ax = _axes(ax)
+    (ax,) = subplots(ax, legend_outside=True)
     depth = depth_dim(ds)
-    colors = ["tab:red", "tab:blue", "tab:green", "tab:purple", "tab:orange", "tab:brown"]
-    markers = ["s", "D", "o", "^", "v", "<"]
-    kW = done(ds, ds["kappa"] * ds["box_width"]).where(ds["mode_kind"] == 0)
+    kW = done(ds, width_scaled(ds, "kappa_W")).where(ds["mode_kind"] == 0)
     stats = ensemble(kW)
     p = ds["p"].values
     shown = []
     for iw, w in enumerate(ds["width"].values):
+        color, marker = COLORS[iw % len(COLORS)], MARKERS[iw % len(MARKERS)]
         for idp, d in enumerate(ds[depth].values):
             st = stats.isel(width=iw, **{depth: idp})
             ok = st["count"].values >= min_count
             if not ok.any():
                 continue
-            face = "none" if idp == 0 and ds.sizes[depth] > 1 else colors[iw % len(colors)]
             ax.errorbar(
                 p[ok],
                 st["mean"].values[ok],
                 yerr=np.nan_to_num(st["stderr"].values[ok]),
-                fmt=markers[iw % len(markers)],
-                ms=4,
-                color=colors[iw % len(colors)],
-                mfc=face,
-                label=f"W = {w:g}, {depth} {d:g}",
+                fmt=marker,
+                color=color,
+                mfc="white" if idp == 0 and ds.sizes[depth] > 1 else color,
+                ms=4.5,
+                mew=1.2,
+                # the narrowest width (fewest labels p) on top of the wider ones
+                zorder=3 + ds.sizes["width"] - iw,
+                label=_shape_label(depth, w, d),
             )
             shown.extend(p[ok].tolist())
     if shown:
-        pp = np.array([min(shown), max(shown)])
-        ax.plot(pp, np.pi * pp / 2, "k--", lw=1, label="elastic, pi p / 2")
-    ax.set_xlabel("p")
-    ax.set_ylabel("kappa W")
-    ax.set_title(f"decay rates of the pessimistic basis ({ds.attrs.get('study', '')})", fontsize=9)
-    ax.legend(fontsize=7)
+        pp = np.array([min(shown), max(shown)], dtype=float)
+        ax.plot(pp, np.pi * pp / 2, "k--", lw=1.2, label=r"elastic, $\kappa W = \pi p / 2$")
+    ax.axhline(0.0, color="0.6", lw=0.8, zorder=0)
+    ax.set_xlabel(r"mode label $p$")
+    ax.set_ylabel(r"decay rate $\kappa_p W$")
+    ax.set_title(f"pessimistic basis, ensemble means ({ds.attrs.get('study', '')})", loc="left")
+    place_legend(ax, outside=True, title="largest radii")
     return ax
 
 
+@styled
 def plot_chi_against_inverse_width(ds, *, estimator: str = "fit", ax=None):
     """Figure 7: chi against 1/W, per depth and averaged over depths, with 0.6/W and pi/(2W).
 
@@ -109,7 +157,7 @@ def plot_chi_against_inverse_width(ds, *, estimator: str = "fit", ax=None):
     matplotlib.axes.Axes
         The Axes drawn on.
     """
-    ax = _axes(ax)
+    (ax,) = subplots(ax)
     depth = depth_dim(ds)
     chi = done(ds, ds["chi"].sel(estimator=estimator))
     inv_w = ensemble(done(ds, 1.0 / ds["box_width"]))["mean"]
@@ -121,29 +169,30 @@ def plot_chi_against_inverse_width(ds, *, estimator: str = "fit", ax=None):
             inv_w.isel({depth: idp}).values,
             per["mean"].isel({depth: idp}).values,
             yerr=np.nan_to_num(per["stderr"].isel({depth: idp}).values),
-            fmt="o",
-            ms=4,
+            fmt=MARKERS[(idp + 2) % len(MARKERS)],
+            color=COLORS[(idp + 2) % len(COLORS)],
             mfc="none",
-            alpha=0.7,
-            label=f"{depth} {d:g}",
+            mew=1.2,
+            label=_depth_label(depth, d),
         )
     ax.errorbar(
         pooled_x.values,
         pooled["mean"].values,
         yerr=np.nan_to_num(pooled["stderr"].values),
-        fmt="ks",
-        ms=5,
+        fmt="s",
+        color="k",
+        ms=7,
         label="averaged over depths",
     )
     x = np.linspace(0, 1.1 * float(np.nanmax(pooled_x.values)), 50)
-    ax.plot(x, 0.6 * x, "r-", lw=1, label="0.6 / W (the paper)")
-    ax.plot(x, np.pi * x / 2, "k--", lw=1, label="pi / (2W), elastic")
+    ax.plot(x, _CHI_W_PAPER * x, "-", color=COLORS[1], label=r"$\chi = 0.6/W$ (the paper)")
+    ax.plot(x, _CHI_W_ELASTIC * x, "k--", lw=1.2, label=r"elastic, $\chi = \pi/(2W)$")
     ax.set_xlim(0, None)
     ax.set_ylim(0, None)
-    ax.set_xlabel("1 / W")
-    ax.set_ylabel("chi")
-    ax.set_title(f"decay-rate slope ({estimator})", fontsize=9)
-    ax.legend(fontsize=7)
+    ax.set_xlabel(length_label("$1/W$", INVERSE_LENGTH_UNIT))
+    ax.set_ylabel(length_label(r"slope $\chi$", INVERSE_LENGTH_UNIT))
+    ax.set_title(f"estimator: {_estimator_label(estimator)}", loc="left")
+    place_legend(ax)
     return ax
 
 
@@ -197,87 +246,165 @@ def fit_midline_a(ds):
     return a, float(np.sqrt(s2 / np.sum(J**2))), len(y)
 
 
-def plot_midline_projection(ds, *, ax=None):
-    """Figure 8's inset, measured: f(0) W against N per shape, with the theory.
+def _square_theory(ax, n_range: tuple[float, float]) -> None:
+    """The paper's curve, a = 0.6 at N = m^2 for every integer m in the range (no steps)."""
+    from theory import A_PAPER, projection_midline
 
-    The theory with the fitted a at each shape's measured mode count, the
-    paper's curve (a = 0.6, N = m^2), and N^-1/2 and N^-0.4 through the data.
+    m = np.arange(max(2, math.floor(math.sqrt(n_range[0]))), math.ceil(math.sqrt(n_range[1])) + 1)
+    f0 = [projection_midline(m=int(mi), a=A_PAPER) for mi in m]
+    ax.plot(
+        m.astype(float) ** 2, f0, "-", color="0.45", lw=1.2, label="square, $a = 0.6$ (the paper)"
+    )
+
+
+def _slopes(ax, N: np.ndarray, f0: np.ndarray, n_range: tuple[float, float]) -> None:
+    """N^-1/2 and N^-0.4 through the geometric centre of the points (N, f0)."""
+    ok = np.isfinite(N) & np.isfinite(f0) & (f0 > 0)
+    if ok.sum() < 2:
+        return
+    n0, y0 = math.exp(np.mean(np.log(N[ok]))), math.exp(np.mean(np.log(f0[ok])))
+    Ns = np.geomspace(*n_range, 20)
+    ax.plot(Ns, y0 * (Ns / n0) ** -0.5, "k--", lw=1.0, label=r"$\propto N^{-1/2}$")
+    ax.plot(Ns, y0 * (Ns / n0) ** -0.4, "k:", lw=1.4, label=r"$\propto N^{-0.4}$ (Sussman et al.)")
+
+
+@styled
+def plot_midline_projection(ds, *, ax=None):
+    """Figure 8's inset, measured: f(0) W against N, a panel per depth, with the theory.
+
+    Each panel holds one depth (or aspect) of the grid, its widths giving the N:
+    the measured means with standard errors, the theory with the fitted a at each
+    shape's measured mode count and aspect, and the paper's square-system curve
+    (a = 0.6, N = m^2); for an aspect grid also N^-1/2 and N^-0.4 through the
+    panel's points (along a fixed depth the aspect changes with N: no power law).
 
     Parameters
     ----------
     ds : xarray.Dataset
         A study, as :func:`~transmissibility.study.open_study` returns it.
         It needs the projection analysis.
-    ax : matplotlib.axes.Axes, optional
-        Where to draw (default: a new figure).
+    ax : matplotlib.axes.Axes or sequence of Axes, optional
+        Where to draw: one Axes for every depth, or one per depth (default: a new
+        figure with a panel per depth).
 
     Returns
     -------
-    matplotlib.axes.Axes
-        The Axes drawn on.
+    matplotlib.axes.Axes or ndarray of Axes
+        The Axes drawn on (an array when there is more than one).
     """
-    from theory import projection_midline
-
-    ax = _axes(ax)
     depth = depth_dim(ds)
+    depths = ds[depth].values
+    axes = subplots(ax, ncols=len(depths), legend_outside=True, sharey=True)
+    targets = list(axes) if len(axes) == len(depths) else [axes[0]] * len(depths)
     f0 = ensemble(done(ds, ds["f_mid_W"]))
     N = ensemble(done(ds, ds["n_particles"].astype(float)))["mean"]
     m = ensemble(done(ds, ds["n_free_modes"].astype(float)))["mean"]
     r = ensemble(done(ds, ds["box_depth"] / ds["box_width"]))["mean"]
     a, a_err, _ = fit_midline_a(ds)
-    for idp, d in enumerate(ds[depth].values):
-        sel = {depth: idp}
-        ax.errorbar(
-            N.isel(sel).values,
-            f0["mean"].isel(sel).values,
+    finite_N = N.values[np.isfinite(N.values)]
+    n_range = (
+        (0.7 * float(finite_N.min()), 1.4 * float(finite_N.max())) if len(finite_N) else (1, 10)
+    )
+    for idp, d in enumerate(depths):
+        t, sel = targets[idp], {depth: idp}
+        shared = targets.count(t) > 1
+        color = COLORS[idp % len(COLORS)] if shared else COLORS[0]
+        at = f", {_depth_label(depth, d)}" if shared else ""
+        n_d, f_d = N.isel(sel).values, f0["mean"].isel(sel).values
+        t.errorbar(
+            n_d,
+            f_d,
             yerr=np.nan_to_num(f0["stderr"].isel(sel).values),
             fmt="o",
-            ms=4,
-            label=f"measured, {depth} {d:g}",
+            color=color,
+            ms=7,
+            label="measured" + at,
         )
-    ok = np.isfinite(N.values) & np.isfinite(m.values)
-    if np.isfinite(a) and ok.any():
-        theo = _midline_model(np.round(m.values[ok]), r.values[ok], a)
-        ax.plot(N.values[ok], theo, "kx", ms=6, label=f"theory, fitted a = {a:.2f} ± {a_err:.2f}")
-    if ok.any():
-        n_lo, n_hi = float(np.nanmin(N.values)), float(np.nanmax(N.values))
-        Ns = np.geomspace(0.7 * n_lo, 1.4 * n_hi, 60)
-        paper = [projection_midline(m=max(1, round(math.sqrt(x))), a=0.6) for x in Ns]
-        ax.plot(Ns, paper, "k-", lw=0.8, label="theory, a = 0.6, N = m^2 (the paper)")
-        n0 = math.exp(np.nanmean(np.log(N.values[ok])))
-        y0 = math.exp(np.nanmean(np.log(f0["mean"].values[ok])))
-        ax.plot(Ns, y0 * (Ns / n0) ** -0.5, "k--", lw=0.8, label="N^-1/2")
-        ax.plot(Ns, y0 * (Ns / n0) ** -0.4, "k:", lw=0.8, label="N^-0.4 (Sussman et al.)")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("N")
-    ax.set_ylabel("f(0) W")
-    ax.set_title("mid-line projection", fontsize=9)
-    ax.legend(fontsize=6)
-    return ax
+        ok = np.isfinite(n_d) & np.isfinite(m.isel(sel).values)
+        if np.isfinite(a) and ok.any():
+            theo = _midline_model(np.round(m.isel(sel).values[ok]), r.isel(sel).values[ok], a)
+            t.plot(
+                n_d[ok],
+                theo,
+                "D",
+                color=color,
+                mfc="none",
+                ms=9,
+                mew=1.4,
+                label=rf"theory, fitted $a = {a:.2f} \pm {a_err:.2f}$" + at,
+            )
+        if not shared:
+            # at a fixed aspect N grows as W^2 and the theory falls as N^-1/2; along a
+            # fixed depth the aspect changes with N, and no power law is expected
+            if depth == "aspect":
+                _slopes(t, n_d, f_d, n_range)
+            t.set_title(length_label(_depth_label(depth, d)), loc="left")
+            for n_w, f_w, w in zip(n_d, f_d, ds["width"].values, strict=True):
+                if np.isfinite(n_w) and np.isfinite(f_w):
+                    t.annotate(
+                        f"$W = {w:g}$", (n_w, f_w), xytext=(9, -4), textcoords="offset points"
+                    )
+    for t in dict.fromkeys(targets):  # each distinct axes once, in order
+        _square_theory(t, n_range)
+        t.set_xscale("log")
+        t.set_yscale("log")
+        t.set_xlim(*n_range)
+        t.set_xlabel(r"particles $N$")
+        t.set_ylabel(r"mid-line value $f(0)\,W$")
+    for t in dict.fromkeys(targets):
+        readable_log_ticks(t)
+    _one_legend(list(dict.fromkeys(targets)))
+    return axes[0] if len(axes) == 1 else axes
 
 
+def _one_legend(axes) -> None:
+    """One legend for a row of panels that draw the same kinds of thing: outside the last."""
+    from matplotlib.container import ErrorbarContainer
+
+    seen = {}
+    for axx in axes:
+        for h, label in zip(*axx.get_legend_handles_labels(), strict=True):
+            seen.setdefault(label, h)
+    # the measurements (error bars) first, then the lines drawn beside them
+    handles = sorted(seen.values(), key=lambda h: not isinstance(h, ErrorbarContainer))
+    place_legend(axes[-1], outside=True, handles=handles)
+
+
+def _span(x: np.ndarray) -> float:
+    """The range of the finite x; a tenth of their size for a single value."""
+    x = x[np.isfinite(x)]
+    if not len(x):
+        return 1.0
+    return float(np.ptp(x)) or 0.1 * float(np.abs(x).max()) or 1.0
+
+
+@styled
 def plot_mode_counts(ds, *, ax=None, method: str = "strips"):
-    """Free, finite, transmitting and vanishing modes against depth (mean per width).
+    """Free, finite, transmitting and vanishing modes against D/W, a panel per width.
 
     ``method`` picks the spectrum ("strips" or "direct"); the basis's
-    exponential count is shown where the basis was computed.
+    exponential count is shown where the basis was computed. Means over
+    realisations with standard errors; the series at one D/W are spread a little
+    along x so that their error bars do not overlap.
 
     Parameters
     ----------
     ds : xarray.Dataset
         A study, as :func:`~transmissibility.study.open_study` returns it.
-    ax : matplotlib.axes.Axes, optional
-        Where to draw (default: a new figure).
+    ax : matplotlib.axes.Axes or sequence of Axes, optional
+        Where to draw: one Axes for every width, or one per width (default: a new
+        figure with a panel per width).
     method : {"strips", "direct"}
         The spectrum whose counts are drawn (the store's ``spectrum`` coordinate).
 
     Returns
     -------
-    matplotlib.axes.Axes
-        The Axes drawn on.
+    matplotlib.axes.Axes or ndarray of Axes
+        The Axes drawn on (an array when there is more than one).
     """
-    ax = _axes(ax)
+    widths = ds["width"].values
+    axes = subplots(ax, ncols=len(widths), legend_outside=True)
+    targets = list(axes) if len(axes) == len(widths) else [axes[0]] * len(widths)
     x = ensemble(done(ds, ds["box_depth"] / ds["box_width"]))["mean"]
     series = {
         "free": ds["n_free_modes"],
@@ -286,32 +413,40 @@ def plot_mode_counts(ds, *, ax=None, method: str = "strips"):
         "vanishing on a face": (
             ds["n_vanishing_left"] + ds["n_vanishing_right"] - ds["n_sliding"]
         ).sel(spectrum=method),
-        "exponential (basis)": ds["n_exponential_basis"],
+        "exponential (pessimistic basis)": ds["n_exponential_basis"],
     }
-    styles = {"free": "k-o", "transmitting": "-s", "finite": "-^", "vanishing on a face": ":v"}
-    for iw, w in enumerate(ds["width"].values):
-        for name, da in series.items():
-            vals = done(ds, da.where(da >= 0).astype(float))
-            st = ensemble(vals).isel(width=iw)
+    for iw, w in enumerate(widths):
+        t = targets[iw]
+        shared = targets.count(t) > 1
+        xs = x.isel(width=iw).values
+        span = _span(x.values if shared else xs)
+        for k, (name, da) in enumerate(series.items()):
+            st = ensemble(done(ds, da.where(da >= 0).astype(float))).isel(width=iw)
             if not np.isfinite(st["mean"].values).any():
                 continue
-            ax.errorbar(
-                x.isel(width=iw).values,
+            t.errorbar(
+                xs + (k - (len(series) - 1) / 2) * _DODGE * span,
                 st["mean"].values,
                 yerr=np.nan_to_num(st["stderr"].values),
-                fmt=styles.get(name, "--x"),
-                ms=4,
-                label=f"{name}, W = {w:g}",
+                fmt=MARKERS[k % len(MARKERS)] + ("-" if not shared or iw == 0 else "--"),
+                color="k" if name == "free" else COLORS[k % len(COLORS)],
+                lw=1.2,
+                label=name + (rf", $W = {w:g}$" if shared else ""),
             )
-    ax.set_xlabel("D / W")
-    ax.set_ylabel("modes (mean over realisations)")
-    ax.set_title(f"mode counts ({method} spectrum)", fontsize=9)
-    ax.legend(fontsize=6)
-    return ax
+        if not shared:
+            label = ANALYSES[spectrum_analysis(method)].label
+            t.set_title(rf"$W = {w:g}$ (largest radii), {label}", loc="left")
+    for t in dict.fromkeys(targets):
+        t.set_xlabel(r"aspect $D/W$")
+        t.set_ylabel("number of modes")
+        t.set_ylim(0, None)
+    _one_legend(list(dict.fromkeys(targets)))
+    return axes[0] if len(axes) == 1 else axes
 
 
+@styled
 def plot_chi_estimators(ds, *, ax=None):
-    """chi W by estimator, per shape and averaged over depths, mean and standard error.
+    """chi W by estimator at every shape, mean and standard error over realisations.
 
     Parameters
     ----------
@@ -325,31 +460,77 @@ def plot_chi_estimators(ds, *, ax=None):
     matplotlib.axes.Axes
         The Axes drawn on.
     """
-    ax = _axes(ax, figsize=(7.0, 4.5))
+    (ax,) = subplots(ax, panel=(7.5, 6.0))
     depth = depth_dim(ds)
-    names = [e for e in ds["estimator"].values if np.isfinite(chi_W(ds, e).values).any()]
+    stats = {str(e): chi_W(ds, str(e)) for e in ds["estimator"].values}
+    names = [e for e, st in stats.items() if int(st["count"].sum()) > 0]
     groups = [(w, d) for w in ds["width"].values for d in ds[depth].values]
-    width = 0.8 / max(len(names), 1)
+    step = 0.8 / max(len(names), 1)
     for k, e in enumerate(names):
-        st = ensemble(chi_W(ds, e))
+        st = stats[e]
         y = [float(st["mean"].sel(width=w, **{depth: d})) for w, d in groups]
         err = [float(st["stderr"].sel(width=w, **{depth: d})) for w, d in groups]
         ax.errorbar(
-            np.arange(len(groups)) + (k - (len(names) - 1) / 2) * width,
+            np.arange(len(groups)) + (k - (len(names) - 1) / 2) * step,
             y,
             yerr=np.nan_to_num(err),
-            fmt="o",
-            ms=4,
-            label=e,
+            fmt=MARKERS[k % len(MARKERS)],
+            color=COLORS[k % len(COLORS)],
+            ms=6,
+            label=_estimator_label(e),
         )
-    ax.axhline(0.6, color="r", lw=0.8, label="0.6 (the paper)")
-    ax.axhline(np.pi / 2, color="k", ls="--", lw=0.8, label="pi / 2 (elastic)")
+    ax.axhline(_CHI_W_PAPER, color="0.45", lw=1.4, label=r"$\chi W = 0.6$ (the paper)")
+    ax.axhline(_CHI_W_ELASTIC, color="k", ls="--", lw=1.2, label=r"elastic, $\chi W = \pi/2$")
     ax.set_xticks(np.arange(len(groups)))
-    ax.set_xticklabels([f"W {w:g}\n{depth} {d:g}" for w, d in groups], fontsize=7)
-    ax.set_ylabel("chi W")
-    ax.set_title("chi W by estimator", fontsize=9)
-    ax.legend(fontsize=6, ncol=2)
+    sym = "D" if depth == "depth" else "D/W"
+    ax.set_xticklabels([f"$W = {w:g}$\n${sym} = {d:g}$" for w, d in groups])
+    ax.set_xlabel("shape (largest radii)")
+    ax.set_ylabel(r"$\chi W$")
+    ax.set_ylim(0, None)
+    ax.set_title(rf"$\chi W$ by estimator ({ds.attrs.get('study', '')})", loc="left")
+    place_legend(ax, outside="below", ncols=2)
     return ax
+
+
+def _chi_table(ds) -> str:
+    """``chi_table.md``: chi W by estimator, with a heading, what its numbers are and a key.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A study, as :func:`~transmissibility.study.open_study` returns it.
+
+    Returns
+    -------
+    str
+        Markdown.
+    """
+    study = ds.attrs.get("study", "")
+    depth = "depth D" if depth_dim(ds) == "depth" else "aspect D/W"
+    table = estimator_table(ds)
+    shown = table.splitlines()[0].strip("| ").split(" | ")[3:]
+    key = [
+        f"- `{e}` (in the figures: {_estimator_label(e)}): {_estimator_description(ds, e)}"
+        for e in shown
+    ]
+    return "\n".join(
+        [
+            f"# chi W by estimator: study `{study}`",
+            "",
+            "Every number is chi W, the slope chi of the decay rates kappa_p = chi p + kappa_0 "
+            "times the packing's own width W (dimensionless; the elastic medium's is "
+            f"pi/2 = {_CHI_W_ELASTIC:.3f}): the mean ± standard error over realisations, "
+            f"their count in parentheses. Width W and {depth} in largest radii; N is the "
+            "median number of disks; `all` pools the depths at a width.",
+            "",
+            table,
+            "",
+            "Estimators:",
+            "",
+            *key,
+            "",
+        ]
+    )
 
 
 def save_study_figures(store, out_dir) -> list[Path]:
@@ -384,7 +565,7 @@ def save_study_figures(store, out_dir) -> list[Path]:
     if analyses & {"strips", "direct_spectrum"}:
         method = "strips" if "strips" in analyses else "direct"
         paths.append(save_figure(plot_mode_counts(ds, method=method), out / "mode_counts.png"))
-    if analyses & {"basis", "strips", "direct_spectrum"}:
+    if analyses & {e.needs for e in ESTIMATORS.values()}:
         paths.append(save_figure(plot_chi_estimators(ds), out / "chi_estimators.png"))
-        paths.append(write_text(out / "chi_table.md", estimator_table(ds)))
+        paths.append(write_text(out / "chi_table.md", _chi_table(ds)))
     return paths

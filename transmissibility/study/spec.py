@@ -41,6 +41,8 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
+from transfer.estimators import ANALYSES as _REGISTERED_ANALYSES
+
 __all__ = [
     "ANALYSES",
     "PHI_JAMMING",
@@ -62,14 +64,8 @@ _MIN_SIDE = 8.0
 # Smallest system the generator accepts.
 _MIN_N = 16
 
-# analysis: the analyses it needs
-ANALYSES = {
-    "basis": (),
-    "projection": (),
-    "direct_spectrum": (),
-    "strips": (),
-    "comparison": ("direct_spectrum", "strips"),
-}
+# analysis: the analyses it needs, from transfer's registry of analyses (one table)
+ANALYSES = {name: analysis.needs for name, analysis in _REGISTERED_ANALYSES.items()}
 _KEYS = {
     "study": {"name", "description"},
     "grid": {"width", "depth", "aspect", "seeds", "protocol", "convention", "cut_x"},

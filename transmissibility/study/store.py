@@ -11,26 +11,27 @@ writes a temporary file and renames it). ``status`` is written last, after
 the data of the realisation; a task killed mid-write has no status and is
 computed again on resume.
 
-``xarray.open_zarr(path, consolidated=False)`` is all a user needs; the store
-works on object storage too (an ``s3://`` or ``gs://`` URL with the matching
-fsspec package installed), with the packing cache on a shared file system.
+``xarray.open_zarr(path)`` is all a user needs (the metadata is consolidated).
 """
 
 from __future__ import annotations
 
 import json
 import math
+import warnings
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
 from .spec import StudySpec
-from .tasks import ESTIMATORS, METHODS, QUOTIENTS
+from .tasks import ESTIMATORS, METHODS, QUOTIENTS, WIDTH_SCALED
 
 __all__ = [
     "MEASUREMENTS",
     "STATUS",
     "StoreWriter",
+    "consolidate_store",
     "create_store",
     "empty_record",
     "export_study",
@@ -164,6 +165,9 @@ def _layout(spec: StudySpec) -> dict:
         }
     )
     out["profile_x"] = (*out["profile_x"][:4], "largest radius")
+    # the dimensionless rates follow from the task's own table: one schema, one source
+    for name, (rate, long_name) in WIDTH_SCALED.items():
+        out[name] = (*out[rate][:3], long_name, "1")
     return out, sizes
 
 
@@ -241,7 +245,9 @@ def _template(spec: StudySpec, attrs: dict):
         "estimator": ("estimator", np.array(list(ESTIMATORS), dtype=object)),
     }
     ds = xr.Dataset(data, coords=coords, attrs=attrs)
-    ds["estimator"].attrs["description"] = json.dumps({k: v[1] for k, v in ESTIMATORS.items()})
+    ds["estimator"].attrs["description"] = json.dumps(
+        {k: v.description for k, v in ESTIMATORS.items()}
+    )
     return ds
 
 
@@ -253,10 +259,43 @@ def _encoding(ds) -> dict:
     }
 
 
+@contextmanager
+def _consolidating():
+    """zarr-python's consolidated metadata, without its notice that zarr v3 does not
+    specify it: readers that do not know it read each array's own metadata, which is
+    the same (the engine writes chunks only, never metadata)."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings(
+            "ignore", message="Consolidated metadata is currently not part", category=UserWarning
+        )
+        yield
+
+
 def create_store(path: str | Path, spec: StudySpec, attrs: dict) -> None:
-    """Write the empty store of ``spec`` (every task pending)."""
+    """Write the empty store of ``spec`` (every task pending), its metadata consolidated.
+
+    Tasks write chunks, never metadata, so the consolidated metadata written here
+    holds for the store's whole life: ``xarray.open_zarr(path)`` reads it without a
+    warning, during a run, after one, or after one was killed.
+    """
     ds = _template(spec, attrs)
-    ds.to_zarr(str(path), mode="w", encoding=_encoding(ds), consolidated=False)
+    with _consolidating():
+        ds.to_zarr(str(path), mode="w", encoding=_encoding(ds), consolidated=True)
+
+
+def _is_consolidated(path: str) -> bool:
+    import zarr
+
+    return zarr.open_group(path, mode="r").metadata.consolidated_metadata is not None
+
+
+def consolidate_store(path: str | Path) -> None:
+    """Consolidate the metadata of a store written without it (by earlier versions)."""
+    import zarr
+
+    if not _is_consolidated(str(path)):
+        with _consolidating():
+            zarr.consolidate_metadata(str(path))
 
 
 def open_study(path: str | Path, *, load: bool = True):
@@ -291,7 +330,7 @@ def open_study(path: str | Path, *, load: bool = True):
         if path.suffix == ".nc":
             ds = xr.open_dataset(path, engine="h5netcdf")
         else:
-            ds = xr.open_zarr(str(path), consolidated=False)
+            ds = xr.open_zarr(str(path), consolidated=_is_consolidated(str(path)))
     except (FileNotFoundError, KeyError, ValueError, OSError) as exc:
         raise ValueError(f"{path}: not a study store ({type(exc).__name__})") from exc
     if "status" not in ds or "spec" not in ds.attrs:
@@ -309,17 +348,41 @@ def read_status(path: str | Path) -> np.ndarray:
 class StoreWriter:
     """Writes task records into an existing store, one region (chunk) per variable.
 
-    The zarr arrays are opened once; each record is a handful of chunk writes,
-    about a millisecond each, with ``status`` written last.
+    A run owns its writer and hands it to every task. Its zarr arrays are opened on
+    its first write, in the process that writes (about 20 ms), and live as long as
+    the writer: two runs, or two writers of one store, never share them. It pickles
+    as its path alone. Each record is a handful of chunk writes, about a millisecond
+    each, with ``status`` written last.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The store, as :func:`create_store` wrote it.
     """
 
     def __init__(self, path: str | Path):
-        import zarr
+        self.path = str(path)
+        self._arrays: dict | None = None
 
-        group = zarr.open_group(str(path), mode="r+")
-        self._arrays = {name: arr for name, arr in group.arrays()}
+    def __getstate__(self) -> dict:
+        return {"path": self.path}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__init__(state["path"])
 
     def write(self, record: dict) -> None:
+        """Write one task's record into its region, ``status`` last.
+
+        Parameters
+        ----------
+        record : dict
+            ``index`` (width, depth, seed), ``status``, ``error`` and ``values``, as
+            :func:`~transmissibility.study.tasks.run_task` returns it.
+        """
+        if self._arrays is None:
+            import zarr
+
+            self._arrays = dict(zarr.open_group(self.path, mode="r+").arrays())
         at = tuple(int(i) for i in record["index"])
         for name, value in record["values"].items():
             self._arrays[name][at] = value

@@ -17,31 +17,41 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["ESTIMATORS", "Task", "cached_packing", "packing_seed", "run_task"]
+from transfer.estimators import CHI_ESTIMATORS, QUOTIENTS, SPECTRUM_METHODS, spectrum_analysis
 
-# chi estimators a study stores, by the analysis that provides them
-ESTIMATORS = {
-    "fit": ("basis", "least-squares kappa_p of the pessimistic basis, |p| <= 5 (the paper's)"),
-    "fit_scaled": ("basis", "least-squares kappa_p of the pessimistic basis, |p| <= n/8"),
-    "side": ("basis", "kappa_p from the side intensities ln(I_L/I_R)/(2 Delta), |p| <= 5"),
-    "direct_spectrum": (
-        "direct_spectrum",
-        "slope at zero of the sorted transmission spectrum, translations removed, |p| <= 5",
-    ),
-    "direct_spectrum_finite": (
-        "direct_spectrum",
-        "the same with every mode that vanishes on a face removed too",
-    ),
-    "strips": (
-        "strips",
-        "slope at zero of the sorted strip spectrum, translations removed, |p| <= 5",
-    ),
-    "strips_finite": ("strips", "the same with every mode that vanishes on a face removed too"),
+__all__ = [
+    "ESTIMATORS",
+    "METHODS",
+    "QUOTIENTS",
+    "WIDTH_SCALED",
+    "Task",
+    "cached_packing",
+    "packing_seed",
+    "run_task",
+]
+
+# The chi estimators a study stores: transfer's registry itself (one table, so that an
+# estimator registered there reaches the store, the table and the figures); its order
+# is the store's estimator coordinate.
+ESTIMATORS = CHI_ESTIMATORS
+# The store's spectrum coordinate, (direct, strips): the spectrum analyses in the
+# registry's order, as every store so far was written (transfer.exponents.METHODS lists
+# the same methods with the strips, its default, first). Its quotient coordinate is
+# transfer's QUOTIENTS, (translations, finite).
+METHODS = SPECTRUM_METHODS
+# The dimensionless variables a study stores: name -> (the rate it scales, long_name).
+# Each is its rate times the packing's own periodic width (box_width), never the
+# grid's nominal width, which the jammed box only approximates; the store declares
+# them from this table with the dims of their rate and units "1".
+WIDTH_SCALED = {
+    "chi_W": ("chi", "chi W: the slope times the packing's width"),
+    "chi_W_stderr": ("chi_stderr", "standard error of chi W"),
+    "kappa_0_W": ("kappa_0", "kappa_0 W: the intercept times the packing's width"),
+    "kappa_0_W_stderr": ("kappa_0_stderr", "standard error of kappa_0 W"),
+    "kappa_W": ("kappa", "kappa_p W: the basis's decay rate times the packing's width"),
+    "kappa_side_W": ("kappa_side", "the side-intensity rate times the packing's width"),
+    "spectrum_kappa_W": ("spectrum_kappa", "the spectrum's decay rate times the packing's width"),
 }
-METHODS = ("direct", "strips")
-QUOTIENTS = ("translations", "finite")
-# window of the spectrum slopes, as the paper's basis fit
-_P_FIT = 5
 
 
 @dataclass(frozen=True)
@@ -195,7 +205,8 @@ def _lattice_network(task: Task):
     return net
 
 
-def _chi(values: dict, name: str, fit, n_points: int | None = None) -> None:
+def _chi(values: dict, name: str, fit) -> None:
+    """One estimator's line into its slot of the store's estimator axis (none: fill values)."""
     if fit is None:
         return
     k = list(ESTIMATORS).index(name)
@@ -203,7 +214,7 @@ def _chi(values: dict, name: str, fit, n_points: int | None = None) -> None:
     values["chi_stderr"][k] = fit.slope_stderr
     values["kappa_0"][k] = fit.intercept
     values["kappa_0_stderr"][k] = fit.intercept_stderr
-    values["chi_points"][k] = fit.n_points if n_points is None else n_points
+    values["chi_points"][k] = fit.n_points
 
 
 def _put(values: dict, name: str, data) -> None:
@@ -218,95 +229,90 @@ def _put(values: dict, name: str, data) -> None:
     target[..., : data.shape[0]] = data
 
 
-def _analyse(task: Task, packing, values: dict) -> None:
-    from transfer import (
-        compare_decay_rates,
-        cut_packing,
-        decay_spectra,
-        fit_decay,
-        fit_rank_slope,
-        pessimistic_basis,
-        projection,
-        projection_profile,
-        scaled_p_max,
-        side_decay_rates,
-        zero_modes,
-    )
-    from transfer.analysis import chi_fit
-
-    todo = set(task.analyses)
-    cut = cut_packing(packing, cut_x=task.cut_x)
-    W = cut.width
-    values["n_cut"] = cut.n_cut
-    zero = None
-    if todo & {"basis", "projection", "direct_spectrum"}:
-        zero = zero_modes(cut)
-        values["n_free_modes"] = zero.n_modes
-    if "basis" in todo:
-        pb = pessimistic_basis(cut, zero)
-        decay = fit_decay(cut.x[cut.particles], pb.modes, min_zero=2 * cut.n_cut)
-        side = side_decay_rates(cut, pb)
-        n = zero.n_modes
-        _chi(values, "fit", chi_fit(pb.p, decay, p_max=_P_FIT))
-        _chi(values, "fit_scaled", chi_fit(pb.p, decay, p_max=scaled_p_max(n)))
-        _chi(values, "side", chi_fit(pb.p, decay, p_max=_P_FIT, kappa=side))
-        # p runs over -P .. P on the store's axis; index p + P
-        P = (values["kappa"].shape[-1] - 1) // 2
-        if np.max(np.abs(pb.p)) > P:
-            raise ValueError(f"labels |p| up to {np.max(np.abs(pb.p))} exceed the store's {P}")
-        at = pb.p + P
-        values["kappa"][at] = decay.kappa
-        values["kappa_stderr"][at] = decay.kappa_stderr
-        values["kappa_side"][at] = np.where(decay.finite, np.nan, side)
-        values["mode_kind"][at] = decay.finite.astype(np.int8)
-        values["n_finite_basis"] = int(decay.finite.sum())
-        values["n_exponential_basis"] = int(n - decay.finite.sum())
-    if "projection" in todo:
-        prof = projection_profile(cut, projection(zero.Z))
-        values["f_mid_W"] = prof.f_mid * W
-        _put(values, "profile", prof.f)
-        _put(values, "profile_x", prof.x)
-    methods = tuple(m for m in METHODS if {"direct": "direct_spectrum"}.get(m, m) in todo)
-    if methods:
-        layers = {}
-        if task.lattice is not None:
-            # a lattice's rows are sqrt 3/2 apart and its bonds shorter than 0.53:
-            # end and shared layers of one row (the packings' 3 and 4 would not fit)
-            h = float(packing.attrs["row_spacing"])
-            layers = dict(end_layer=h, shared_layer=h)
-        spectra = decay_spectra(cut, methods=methods, quotients=QUOTIENTS, zero=zero, **layers)
-        for (method, quotient), spec in spectra.items():
-            i, j = METHODS.index(method), QUOTIENTS.index(quotient)
-            _put_row(values, "spectrum_kappa", (i, j), spec.kappa)
-            _put_row(values, "spectrum_kappa_stderr", (i, j), spec.kappa_stderr)
-            values["n_transmitting"][i, j] = spec.n_transmitting
-            values["n_finite"][i, j] = spec.n_finite
-            values["n_vanishing_left"][i] = spec.n_vanishing_left
-            values["n_vanishing_right"][i] = spec.n_vanishing_right
-            values["n_sliding"][i] = spec.n_sliding
-            values["precision_floor"][i] = spec.precision_floor
-            name = ("direct_spectrum" if method == "direct" else "strips") + (
-                "" if quotient == "translations" else "_finite"
-            )
-            _chi(values, name, fit_rank_slope(spec.kappa, p_max=_P_FIT))
-            if method == "strips":
-                values["n_free_modes"] = spec.n_free_modes
-        if "comparison" in todo:
-            for j, q in enumerate(QUOTIENTS):
-                try:
-                    diff = compare_decay_rates(spectra["strips", q], spectra["direct", q])
-                except ValueError:
-                    continue  # the methods disagree on the count: n_compared stays -1
-                values["n_compared"][j] = len(diff)
-                values["max_difference"][j] = float(np.max(np.abs(diff))) if len(diff) else 0.0
-
-
 def _put_row(values: dict, name: str, at: tuple, data) -> None:
     data = np.asarray(data)
     row = values[name][at]
     if len(data) > len(row):
         raise ValueError(f"{len(data)} rates exceed the store's padded axis of {len(row)}")
     row[: len(data)] = data
+
+
+def _label_index(values: dict, p: np.ndarray) -> np.ndarray:
+    """Where the basis labels p sit on the store's padded axis, which runs over -P .. P."""
+    P = (values["kappa"].shape[-1] - 1) // 2
+    if np.max(np.abs(p)) > P:
+        raise ValueError(f"labels |p| up to {np.max(np.abs(p))} exceed the store's {P}")
+    return p + P
+
+
+def _put_basis(values: dict, res) -> None:
+    decay = res.decay
+    at = _label_index(values, res.basis.p)
+    values["kappa"][at] = decay.kappa
+    values["kappa_stderr"][at] = decay.kappa_stderr
+    values["kappa_side"][at] = np.where(decay.finite, np.nan, res.kappa_side)
+    values["mode_kind"][at] = decay.finite.astype(np.int8)
+    n = res.zero.n_modes
+    values["n_finite_basis"] = int(decay.finite.sum())
+    values["n_exponential_basis"] = int(n - decay.finite.sum())
+
+
+def _put_spectra(values: dict, res) -> None:
+    for (method, quotient), spec in res.spectra.items():
+        i, j = METHODS.index(method), QUOTIENTS.index(quotient)
+        _put_row(values, "spectrum_kappa", (i, j), spec.kappa)
+        _put_row(values, "spectrum_kappa_stderr", (i, j), spec.kappa_stderr)
+        values["n_transmitting"][i, j] = spec.n_transmitting
+        values["n_finite"][i, j] = spec.n_finite
+        values["n_vanishing_left"][i] = spec.n_vanishing_left
+        values["n_vanishing_right"][i] = spec.n_vanishing_right
+        values["n_sliding"][i] = spec.n_sliding
+        values["precision_floor"][i] = spec.precision_floor
+        if method == "strips":
+            values["n_free_modes"] = spec.n_free_modes
+
+
+def _analyse(task: Task, packing, values: dict) -> None:
+    """transfer's analyses of the task, and chi by every estimator, into ``values``."""
+    from transfer import analyze_modes, chi_estimates
+
+    todo = set(task.analyses)
+    layers = {}
+    if task.lattice is not None:
+        # a lattice's rows are sqrt 3/2 apart and its bonds shorter than 0.53:
+        # end and shared layers of one row (the packings' 3 and 4 would not fit)
+        h = float(packing.attrs["row_spacing"])
+        layers = dict(end_layer=h, shared_layer=h)
+    # every quotient of each spectrum the spec switches on
+    spectra = [(m, q) for m in METHODS if spectrum_analysis(m) in todo for q in QUOTIENTS]
+    res = analyze_modes(
+        packing,
+        cut_x=task.cut_x,
+        basis="basis" in todo,
+        spectrum=False,
+        projection="projection" in todo,
+        spectra=spectra,
+        **layers,
+    )
+    values["n_cut"] = res.cut.n_cut
+    if res.zero is not None:
+        values["n_free_modes"] = res.zero.n_modes
+    if res.basis is not None:
+        _put_basis(values, res)
+    if res.profile is not None:
+        values["f_mid_W"] = res.profile.f_mid * res.cut.width
+        _put(values, "profile", res.profile.f)
+        _put(values, "profile_x", res.profile.x)
+    _put_spectra(values, res)
+    for name, fit in chi_estimates(res).items():
+        _chi(values, name, fit)
+    if "comparison" in todo:
+        for q, diff in res.comparison.items():
+            if diff is None:
+                continue  # the methods disagree on the count: n_compared stays -1
+            j = QUOTIENTS.index(q)
+            values["n_compared"][j] = len(diff)
+            values["max_difference"][j] = float(np.max(np.abs(diff))) if len(diff) else 0.0
 
 
 def _peak_memory_mb() -> float:
@@ -367,6 +373,9 @@ def run_task(task: Task, template: dict) -> dict:
             error = (
                 f"{type(exc).__name__}: {exc} ({Path(where.filename).name}:{where.lineno})"
             ).replace("\n", " ")
+    # after the analyses, failed or not: every stored rate has its twin times W
+    for name, (rate, _) in WIDTH_SCALED.items():
+        values[name][...] = values[rate] * values["box_width"]
     values["seconds_total"] = time.perf_counter() - t0
     values["peak_memory_mb"] = _peak_memory_mb()
     return {"index": task.index, "status": status, "error": error, "values": values}

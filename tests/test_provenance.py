@@ -1,0 +1,69 @@
+"""Provenance: versions, and the fingerprint of the code that decides a packing bit for bit."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from packings.provenance import _fingerprint, protocol_fingerprint, provenance
+
+PACKINGS = Path(__file__).resolve().parents[1] / "packings"
+
+
+@pytest.fixture
+def package_copy(tmp_path) -> Path:
+    copy = tmp_path / "packings"
+    shutil.copytree(PACKINGS, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    return copy
+
+
+def _edit(path: Path, old: str, new: str) -> None:
+    text = path.read_text(encoding="utf-8")
+    assert old in text, f"{old!r} not in {path.name}"
+    path.write_text(text.replace(old, new, 1), encoding="utf-8")
+
+
+def test_provenance_names_the_compiled_kernel_and_the_fingerprint():
+    attrs = provenance("a call")
+    assert attrs["version_numba"] not in ("", "not installed")
+    assert attrs["protocol_fingerprint"] == protocol_fingerprint()
+    assert attrs["call"] == "a call"
+
+
+def test_fingerprint_does_not_depend_on_string_hashing():
+    code = "from packings.provenance import protocol_fingerprint; print(protocol_fingerprint())"
+    seen = set()
+    for seed in ("1", "2"):
+        env = {**os.environ, "PYTHONHASHSEED": seed}
+        run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+        assert run.returncode == 0, run.stderr
+        seen.add(run.stdout.strip())
+    assert seen == {protocol_fingerprint()}
+
+
+def test_documentation_and_comments_leave_the_fingerprint(package_copy):
+    before = _fingerprint(package_copy)
+    slp = package_copy / "slp.py"
+    text = slp.read_text(encoding="utf-8")
+    # a module docstring, a comment and blank lines: nothing that runs
+    slp.write_text('"""Reworded."""\n# a comment\n\n' + text.split('"""', 2)[2], encoding="utf-8")
+    assert _fingerprint(package_copy) == before
+
+
+@pytest.mark.parametrize(
+    ("module", "old", "new"),
+    [
+        # a module the protocols import directly, and one reached only through others
+        ("generate.py", "import numpy as np", "import numpy as np\n_CHANGED = 1"),
+        ("_kernels.py", "import numpy as np", "import numpy as np\n_CHANGED = 1"),
+    ],
+)
+def test_a_change_of_code_changes_the_fingerprint(package_copy, module, old, new):
+    before = _fingerprint(package_copy)
+    _edit(package_copy / module, old, new)
+    assert _fingerprint(package_copy) != before

@@ -1,0 +1,295 @@
+"""The registries of the analyses and of the chi estimators: one table each, read by all.
+
+:data:`ANALYSES` names every analysis of the direct method and the strips (the keys of a
+study spec's ``[analyses]`` table), what each needs and, for the spectra, its method.
+:data:`CHI_ESTIMATORS` names every estimator of chi: its name (the value of a study's
+``estimator`` coordinate), its display name (figures, mathtext allowed), a one-line
+description (tables, the store's attributes), the analysis it needs, and the function
+that computes it from a :class:`~transfer.ModeAnalysis`. :func:`chi_estimates`, the
+study's tasks and store, ``chi_table.md`` and the figures all read these tables, so an
+estimator is added by one function and one entry::
+
+    def _fit_window3(res: ModeAnalysis) -> LineFit | None:
+        return chi_fit(res.basis.p, res.decay, p_max=3)
+
+    CHI_ESTIMATORS["fit_window3"] = Estimator(
+        label=r"basis fit, $|p| \\leq 3$",
+        description="least-squares kappa_p of the pessimistic basis, |p| <= 3",
+        needs="basis",
+        compute=_fit_window3,
+    )
+
+The order of the entries is the order of a study's ``estimator`` coordinate; the spectrum
+analyses' order, direct then strips, is that of its ``spectrum`` coordinate
+(:data:`SPECTRUM_METHODS`). Both orders are those of the stores written so far: append,
+never reorder.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from packings.regression import P_FIT
+
+from .fits import DecayFit, LineFit, fit_line, fit_rank_slope, scaled_p_max
+
+if TYPE_CHECKING:  # the analysis imports this module
+    from .analysis import ModeAnalysis
+
+__all__ = [
+    "ANALYSES",
+    "CHI_ESTIMATORS",
+    "P_FIT",
+    "QUOTIENTS",
+    "SPECTRUM_METHODS",
+    "Analysis",
+    "Estimator",
+    "chi_estimates",
+    "chi_fit",
+    "spectrum_analysis",
+]
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """One analysis: what it computes, what it needs, and for a spectrum its method.
+
+    Attributes
+    ----------
+    description : str
+        One line: what it computes.
+    needs : tuple of str
+        The analyses it needs (keys of :data:`ANALYSES`).
+    method : str or None
+        A spectrum's method (``"direct"`` or ``"strips"``,
+        :data:`transfer.exponents.METHODS`); None for the others.
+    label : str
+        A spectrum's display name (figures); empty for the others.
+    """
+
+    description: str
+    needs: tuple[str, ...] = ()
+    method: str | None = None
+    label: str = ""
+
+
+ANALYSES = {
+    "basis": Analysis("the pessimistic basis, its decay fits, chi"),
+    "projection": Analysis("the projection function f(x) and f(0)"),
+    "direct_spectrum": Analysis(
+        "the transmission spectrum of the whole-system free modes",
+        method="direct",
+        label="transmission spectrum",
+    ),
+    "strips": Analysis("the strip product", method="strips", label="strip spectrum"),
+    "comparison": Analysis(
+        "strips against direct, per realisation", needs=("direct_spectrum", "strips")
+    ),
+}
+# the spectrum methods in the registry's order: a study's spectrum coordinate
+SPECTRUM_METHODS = tuple(a.method for a in ANALYSES.values() if a.method)
+# What a spectrum's end relation is taken modulo (transfer.spectrum): the translations
+# of the whole (the convention), or also every mode that vanishes on a face. Its order
+# is a study's quotient coordinate.
+QUOTIENTS = ("translations", "finite")
+
+
+def spectrum_analysis(method: str) -> str:
+    """The analysis that computes the spectrum of ``method`` (``"direct"`` or ``"strips"``).
+
+    Parameters
+    ----------
+    method : str
+        A spectrum method, one of :data:`SPECTRUM_METHODS`.
+
+    Returns
+    -------
+    str
+        Its key in :data:`ANALYSES`.
+
+    Raises
+    ------
+    ValueError
+        For an unknown method.
+    """
+    for name, analysis in ANALYSES.items():
+        if analysis.method == method:
+            return name
+    raise ValueError(f"unknown spectrum method {method!r}; choose from {SPECTRUM_METHODS}")
+
+
+@dataclass(frozen=True)
+class Estimator:
+    """One estimator of chi: how it is shown, what it needs, and the function computing it.
+
+    Its name is its key in :data:`CHI_ESTIMATORS` (a study's ``estimator`` coordinate).
+
+    Attributes
+    ----------
+    label : str
+        Display name in figures and tables (mathtext allowed).
+    description : str
+        One line, plain text: what it fits over which window.
+    needs : str
+        The analysis whose results it reads (a key of :data:`ANALYSES`).
+    compute : callable
+        ``compute(res: ModeAnalysis) -> LineFit | None``: the line ``kappa = chi p +
+        kappa_0`` (None with too few modes in its window). It is called only when
+        :meth:`available` says its input was computed.
+    quotient : str or None
+        For an estimator on a spectrum: the quotient of the spectrum it reads
+        (:data:`transfer.QUOTIENTS`); None for the others.
+    """
+
+    label: str
+    description: str
+    needs: str
+    compute: Callable[[ModeAnalysis], LineFit | None]
+    quotient: str | None = None
+
+    def __post_init__(self):
+        if self.needs not in ANALYSES:
+            raise ValueError(
+                f"an estimator needs one of the analyses {', '.join(ANALYSES)}, not {self.needs!r}"
+            )
+        on_spectrum = ANALYSES[self.needs].method is not None
+        if on_spectrum != (self.quotient is not None):
+            what = "names the quotient of its spectrum" if on_spectrum else "takes no quotient"
+            raise ValueError(f"an estimator on {self.needs!r} {what}")
+
+    def available(self, res: ModeAnalysis) -> bool:
+        """Whether ``res`` holds what this estimator reads.
+
+        Parameters
+        ----------
+        res : ModeAnalysis
+
+        Returns
+        -------
+        bool
+        """
+        method = ANALYSES[self.needs].method
+        if method is not None:
+            return res.decay_rates(method, self.quotient) is not None
+        return self.needs in res.analyses
+
+
+def chi_fit(
+    p: np.ndarray, decay: DecayFit, *, p_max: int = P_FIT, kappa: np.ndarray | None = None
+) -> LineFit | None:
+    """``kappa = chi p + kappa_0`` over the exponential modes with ``|p| <= p_max``.
+
+    Parameters
+    ----------
+    p : ndarray of int, shape (n,)
+        Pessimistic-basis labels.
+    decay : DecayFit
+        Which modes are finite, and their least-squares rates.
+    p_max : int
+        The window ``|p| <= p_max``.
+    kappa : ndarray, shape (n,), optional
+        Rates to fit instead of ``decay.kappa`` (for example the side-intensity
+        rates); ``decay`` still says which modes are finite.
+
+    Returns
+    -------
+    LineFit or None
+        ``None`` with fewer than three exponential modes in the window.
+    """
+    kappa = decay.kappa if kappa is None else np.asarray(kappa, dtype=float)
+    ok = ~decay.finite & (np.abs(p) <= p_max) & np.isfinite(kappa)
+    if np.count_nonzero(ok) < 3:
+        return None
+    return fit_line(p[ok], kappa[ok])
+
+
+def _basis_fit(res: ModeAnalysis) -> LineFit | None:
+    return chi_fit(res.basis.p, res.decay, p_max=P_FIT)
+
+
+def _basis_fit_scaled(res: ModeAnalysis) -> LineFit | None:
+    return chi_fit(res.basis.p, res.decay, p_max=scaled_p_max(res.zero.n_modes))
+
+
+def _side_fit(res: ModeAnalysis) -> LineFit | None:
+    return chi_fit(res.basis.p, res.decay, p_max=P_FIT, kappa=res.kappa_side)
+
+
+def _spectrum_estimator(method: str, quotient: str, label: str, description: str) -> Estimator:
+    """The slope at zero of a sorted spectrum, its rates rank-labelled, ``|p| <= P_FIT``."""
+
+    def compute(res: ModeAnalysis) -> LineFit | None:
+        return fit_rank_slope(res.decay_rates(method, quotient), p_max=P_FIT)
+
+    return Estimator(
+        label=label,
+        description=description,
+        needs=spectrum_analysis(method),
+        compute=compute,
+        quotient=quotient,
+    )
+
+
+_DIRECT, _STRIPS = ANALYSES["direct_spectrum"].label, ANALYSES["strips"].label
+_VANISHING = "the same with every mode that vanishes on a face removed too"
+CHI_ESTIMATORS = {
+    "fit": Estimator(
+        label=rf"basis fit, $|p| \leq {P_FIT}$ (the paper's)",
+        description=f"least-squares kappa_p of the pessimistic basis, |p| <= {P_FIT} "
+        "(the paper's)",
+        needs="basis",
+        compute=_basis_fit,
+    ),
+    "fit_scaled": Estimator(
+        label=r"basis fit, $|p| \leq n/8$",
+        description="least-squares kappa_p of the pessimistic basis, |p| <= n/8",
+        needs="basis",
+        compute=_basis_fit_scaled,
+    ),
+    "side": Estimator(
+        label=rf"side intensities, $|p| \leq {P_FIT}$",
+        description=f"kappa_p from the side intensities ln(I_L/I_R)/(2 Delta), |p| <= {P_FIT}",
+        needs="basis",
+        compute=_side_fit,
+    ),
+    "direct_spectrum": _spectrum_estimator(
+        "direct",
+        "translations",
+        _DIRECT,
+        f"slope at zero of the sorted transmission spectrum, translations removed, |p| <= {P_FIT}",
+    ),
+    "direct_spectrum_finite": _spectrum_estimator(
+        "direct", "finite", f"{_DIRECT}, vanishing modes removed", _VANISHING
+    ),
+    "strips": _spectrum_estimator(
+        "strips",
+        "translations",
+        _STRIPS,
+        f"slope at zero of the sorted strip spectrum, translations removed, |p| <= {P_FIT}",
+    ),
+    "strips_finite": _spectrum_estimator(
+        "strips", "finite", f"{_STRIPS}, vanishing modes removed", _VANISHING
+    ),
+}
+
+
+def chi_estimates(res: ModeAnalysis) -> dict[str, LineFit | None]:
+    """chi by every estimator of :data:`CHI_ESTIMATORS` whose input ``res`` holds.
+
+    Parameters
+    ----------
+    res : ModeAnalysis
+        The basis estimators need ``res.basis``; the spectrum estimators the
+        spectrum of their method and quotient (:meth:`ModeAnalysis.decay_rates`).
+
+    Returns
+    -------
+    dict of str to LineFit or None
+        By estimator name, in the registry's order; those whose input was skipped
+        are absent, ``None`` means too few modes in the window.
+    """
+    return {name: est.compute(res) for name, est in CHI_ESTIMATORS.items() if est.available(res)}
