@@ -11,18 +11,14 @@ DOCS_STAMP := $(VENV)/.installed-docs
 
 .PHONY: demo test bench docs lint format lock clean
 
-# compat editable mode puts the checkout on sys.path, so the toolkit's packages are
-# found before a directory of the same name in the working directory (an output folder)
-EDITABLE := --config-settings editable_mode=compat
-
 $(STAMP): pyproject.toml $(LOCK)
 	$(PYTHON) -m venv $(VENV)
 	$(PIP) install --quiet --upgrade pip
-	$(PIP) install --quiet -c $(LOCK) $(EDITABLE) -e '.[test]'
+	$(PIP) install --quiet -c $(LOCK) -e '.[test]'
 	touch $(STAMP)
 
 $(DOCS_STAMP): $(STAMP)
-	$(PIP) install --quiet -c $(LOCK) $(EDITABLE) -e '.[test,docs]'
+	$(PIP) install --quiet -c $(LOCK) -e '.[test,docs]'
 	touch $(DOCS_STAMP)
 
 demo: $(STAMP)
