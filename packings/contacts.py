@@ -31,7 +31,6 @@ _GAP_SEARCH = 1e-6
 # are rounded to their own precision and are held to 100 instead
 # (packings.importers.MIN_SEPARATION).
 MIN_SEPARATION_GENERATED = 1e3
-MIN_GAP_RATIO = MIN_SEPARATION_GENERATED  # the former name
 # Gaps below this are treated as exact contacts whatever the split (roundoff on
 # distances of order 1).
 _ROUNDOFF_GAP = 1e-14

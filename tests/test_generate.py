@@ -7,7 +7,7 @@ import pytest
 import scipy.linalg as la
 
 from packings import compatibility_matrix, maxwell_count, rigidity_report, self_stress
-from packings.contacts import MIN_GAP_RATIO
+from packings.contacts import MIN_SEPARATION_GENERATED
 from packings.geometry import near_pairs
 
 KINDS = [
@@ -40,7 +40,9 @@ def test_packing_is_marginally_jammed(packings_by_kind, protocol, convention):
     assert z[p.backbone].min() >= 3
     assert np.all(z[p.rattler] == 0)
     # contacts are well separated from open pairs
-    assert p.attrs["smallest_open_gap"] / p.attrs["largest_contact_gap"] >= MIN_GAP_RATIO
+    assert (
+        p.attrs["smallest_open_gap"] / p.attrs["largest_contact_gap"] >= MIN_SEPARATION_GENERATED
+    )
 
     rep = rigidity_report(_C(p))
     # rank cut at eps * size * s_max (roundoff of a dense SVD); only the two
@@ -102,7 +104,9 @@ def test_paper_protocol_ends_at_a_clean_jamming_point(convention):
     p = generate_packing(n=108, rng=3510005847180204207, protocol="paper", convention=convention)
     assert maxwell_count(p.n_contacts, p.n_backbone) == convention
     assert p.attrs["largest_contact_gap"] < 1e-12
-    assert p.attrs["smallest_open_gap"] / p.attrs["largest_contact_gap"] >= MIN_GAP_RATIO
+    assert (
+        p.attrs["smallest_open_gap"] / p.attrs["largest_contact_gap"] >= MIN_SEPARATION_GENERATED
+    )
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])

@@ -29,7 +29,7 @@ import packings.lp as LP
 import packings.slp as S
 import packings.soft as SO
 from packings.compatibility import compatibility_matrix
-from packings.contacts import MIN_GAP_RATIO
+from packings.contacts import MIN_SEPARATION_GENERATED
 from packings.geometry import near_pairs
 from packings.packing import read_packing, write_packing
 from packings.rigidity import self_stress
@@ -95,7 +95,8 @@ try:
         overlap=overlap <= 1e-10,
         stress=bool(np.all(stress > 0)),
         rattlers=rattler_gap > 0,
-        split=p.attrs["smallest_open_gap"] / p.attrs["largest_contact_gap"] >= MIN_GAP_RATIO,
+        split=p.attrs["smallest_open_gap"] / p.attrs["largest_contact_gap"]
+        >= MIN_SEPARATION_GENERATED,
         file=same_file,
     )
     if twice:
