@@ -29,7 +29,7 @@ _GAP_SEARCH = 1e-6
 # jammed here have contact gaps at roundoff (~1e-13) and open gaps beyond 1e-10, so
 # a factor 1e3 is a margin no converged LP comes near; files written by other codes
 # are rounded to their own precision and are held to 100 instead
-# (packings.importers.MIN_SEPARATION).
+# (packings.io.importing.MIN_SEPARATION).
 MIN_SEPARATION_GENERATED = 1e3
 # Gaps below this are treated as exact contacts whatever the split (roundoff on
 # distances of order 1).

@@ -11,7 +11,7 @@ __all__ = ["CONVENTIONS", "DEFAULT_LP_SOLVER", "LP_SOLVERS", "PROTOCOLS"]
 PROTOCOLS = ("slp", "soft", "paper")
 # jammed: Nc = 2M - 1 (the jamming point); paper: Nc = 2M - 2 (weakest contact opened)
 CONVENTIONS = ("jammed", "paper")
-# HiGHS solvers of the growth LPs (packings.lp.LPSolver): ipm, IPX with crossover;
+# HiGHS solvers of the growth LPs (packings.protocols.lp.LPSolver): ipm, IPX with crossover;
 # hipo, HiPO without crossover (highspy-extras); simplex, dual simplex
 LP_SOLVERS = ("ipm", "hipo", "simplex")
 # the soft protocol is the one for large packings, where HiPO is 10 times faster

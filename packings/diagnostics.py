@@ -28,7 +28,7 @@ import numpy as np
 import scipy.linalg as la
 import scipy.sparse as sp
 
-from ._progress import progress_bar
+from ._support.progress import progress_bar
 from .compatibility import compatibility_matrix
 from .contacts import backbone, maxwell_count
 from .geometry import near_pairs
@@ -618,7 +618,7 @@ def diagnose_packing(packing: Packing, *, progress: bool | None = None) -> Diagn
     return Diagnosis(frequencies=omega, ipr=ipr, compression=comp)
 
 
-from ._style import COLORS, place_legend, styled, subplots  # noqa: E402
+from ._support.style import COLORS, place_legend, styled, subplots  # noqa: E402
 
 # frequencies of unit springs between unit masses are in units of sqrt(k / m)
 _OMEGA_UNIT = r"$\sqrt{k/m}$"

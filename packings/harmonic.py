@@ -126,7 +126,7 @@ def minimize_harmonic(
     skin : float
         Verlet-list skin.
     backend : {"compiled", "numpy"}
-        ``"compiled"``: the whole loop in :func:`packings._kernels.fire_minimize`
+        ``"compiled"``: the whole loop in :func:`packings.protocols._kernels.fire_minimize`
         (numba, with a cell-list neighbour list; 4 to 7 times faster per step
         than the NumPy loop at N = 4096 to 16384).
         ``"numpy"``: the reference loop over :func:`harmonic_forces`. Both take
@@ -146,7 +146,7 @@ def minimize_harmonic(
     pos = np.array(position, dtype=float)
     n = len(pos)
     if backend == "compiled" and n:
-        from ._kernels import fire_minimize
+        from .protocols._kernels import fire_minimize
 
         pos, energy, fmax, step, k, converged = fire_minimize(
             np.ascontiguousarray(pos),

@@ -6,7 +6,7 @@ import sys
 
 import numpy as np
 
-from ._progress import progress_bar
+from ._support.progress import progress_bar
 from .compatibility import compatibility_matrix
 from .contacts import maxwell_count
 from .geometry import near_pairs
@@ -37,7 +37,7 @@ def inspect_packing(
     ----------
     packing : Packing
     conditioning : bool
-        Also the rank of C, its states of self-stress and zero modes, and the
+        Also the rank of C, its states of self-stress and free (zero-energy) modes, and the
         condition number (:func:`~packings.rigidity.rigidity_report`).
     progress : bool, optional
         Show a progress bar over the stages (default: when stderr is a terminal
@@ -53,7 +53,7 @@ def inspect_packing(
         ``smallest_open_gap`` and ``largest_overlap`` among the pairs within 1
         of touching; ``min_stress`` and ``max_stress``, the extreme components
         of the unit self-stress (None unless ``Nc = 2M - 1``). With
-        ``conditioning``: ``rank``, ``n_self_stress`` and ``n_zero_modes``
+        ``conditioning``: ``rank``, ``n_self_stress`` and ``n_free_modes``
         (None above ``DENSE_LIMIT``) and ``condition_number``. Then
         ``provenance``, a dict of the file's version, call, seed and protocol
         attributes.
@@ -79,7 +79,7 @@ def inspect_packing(
             max_stress=rep.max_stress,
             rank=rep.rank,
             n_self_stress=rep.n_self_stress,
-            n_zero_modes=rep.n_zero_modes,
+            n_free_modes=rep.n_free_modes,
             condition_number=rep.condition_number,
         )
     elif C.shape[0] == C.shape[1] - 1:

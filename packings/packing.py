@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._validation import (
+from ._support.validation import (
     check_box,
     check_box_size,
     check_finite,
@@ -18,8 +18,8 @@ from ._validation import (
     check_radii,
     require_variables,
 )
-from .files import read_file_dataset, write_dataset
 from .geometry import near_pairs, packing_fraction, pair_geometry
+from .io.files import read_file_dataset, write_dataset
 
 __all__ = ["Packing", "PackingFileError", "read_packing", "write_dataset", "write_packing"]
 

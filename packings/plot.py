@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._style import COLORS, length_label, place_legend, styled, subplots
+from ._support.style import COLORS, length_label, place_legend, styled, subplots
 from .geometry import minimum_image
 from .packing import Packing
 

@@ -26,7 +26,18 @@ _PACKAGES = (
 # what decides a packing bit for bit besides the toolkit's own code
 _PROTOCOL_PACKAGES = ("numpy", "scipy", "highspy", "highspy-extras", "numba")
 # the entry point of every jamming protocol; the modules it imports are followed from it
-_PROTOCOL_ROOT = "generate.py"
+_PROTOCOL_ROOT = "protocols/generate.py"
+# modules the protocols import that compute nothing a packing is made of (file I/O,
+# checks that refuse, progress bars, this module): their changes keep the fingerprint
+_NOT_ARITHMETIC = frozenset(
+    {
+        "_support/progress.py",
+        "_support/validation.py",
+        "io/files.py",
+        "io/formats.py",
+        "provenance.py",
+    }
+)
 
 
 def _version(name: str) -> str:
@@ -82,7 +93,7 @@ def _normalised(path: Path, root: Path) -> tuple[str, set[Path]]:
 def protocol_fingerprint() -> str:
     """A hash of everything that decides a generated packing bit for bit.
 
-    The code of every module the jamming protocols run (``packings.generate`` and what it
+    The code of every module the jamming protocols run (``packings.protocols.generate`` and what it
     imports inside ``packings``, compared as syntax trees without docstrings, so comments,
     formatting and documentation do not change it), and the versions of NumPy, SciPy,
     HiGHS and numba and of Python. Two installations with the same fingerprint give the
@@ -102,7 +113,7 @@ def _fingerprint(root: Path) -> str:
     todo = [root / _PROTOCOL_ROOT]
     while todo:
         path = todo.pop()
-        if path not in code:
+        if path not in code and path.relative_to(root).as_posix() not in _NOT_ARITHMETIC:
             code[path], imports = _normalised(path, root)
             todo.extend(imports)
     digest = hashlib.sha256()

@@ -17,7 +17,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from packings import PackingFileError, generate_packing, read_packing, write_packing
-from packings.files import write_dataset
+from packings.io.files import write_dataset
 from transmissibility.cli import main
 
 # the packing every mutation starts from (module scope: generated once)

@@ -17,7 +17,7 @@ import scipy.linalg as la
 import sympy as sp
 from threadpoolctl import threadpool_limits
 
-from packings.lattices import TWISTED, kagome_cell, kagome_lattice
+from packings.networks.lattices import TWISTED, kagome_cell, kagome_lattice
 from theory.bloch import (
     BULK_TOL,
     _basis_labels,

@@ -5,7 +5,7 @@ import pytest
 import xarray as xr
 
 from packings import PackingFileError, generate_packing, read_packing, write_packing
-from packings.lp import LPError, LPSolver
+from packings.protocols.lp import LPError, LPSolver
 
 
 def test_same_seed_bit_identical_and_seeds_differ(tmp_path):
@@ -155,7 +155,7 @@ def test_no_highs_banner_on_stdout():
     import sys
 
     code = (
-        "from packings.lp import LPSolver; import scipy.sparse as sp, numpy as np;"
+        "from packings.protocols.lp import LPSolver; import scipy.sparse as sp, numpy as np;"
         "s = LPSolver(); LPSolver();"
         "s.solve(sp.csr_matrix(np.ones((1, 1))), cost=[1.0], col_lower=[0.0], col_upper=[1.0],"
         " row_lower=[0.5], row_upper=[np.inf])"
@@ -217,7 +217,7 @@ def test_a_csv_passed_as_a_packing_points_at_import(tmp_path, capsys):
 
 
 def test_an_output_file_needs_its_directory_and_a_directory_is_created(tmp_path, packings_by_kind):
-    from packings.files import make_output_directory, require_output_directory
+    from packings.io.files import make_output_directory, require_output_directory
 
     p = packings_by_kind("slp", "jammed")
     with pytest.raises(FileNotFoundError, match="does not exist"):

@@ -48,7 +48,7 @@ def test_packing_is_marginally_jammed(packings_by_kind, protocol, convention):
     # rank cut at eps * size * s_max (roundoff of a dense SVD); only the two
     # uniform translations are free
     assert rep.rank == 2 * M - 2
-    assert rep.n_zero_modes == 2
+    assert rep.n_free_modes == 2
     assert rep.condition_number is not None and np.isfinite(rep.condition_number)
     if convention == "jammed":
         assert rep.n_self_stress == 1
@@ -75,9 +75,9 @@ def test_paper_protocol_halves_its_step_on_failure_and_grows_it_back():
     """The paper's rule: an infeasible LP halves the compression step. The one
     departure: after an accepted compression the step doubles (up to the first
     step), so that a step halved early does not stay small for the whole run."""
-    from packings.generate import random_start
     from packings.harmonic import minimize_harmonic
-    from packings.paper import jam_paper
+    from packings.protocols.generate import random_start
+    from packings.protocols.paper import jam_paper
 
     start = random_start(32, 1.0, np.random.default_rng(3))
     init = minimize_harmonic(start.position, start.radius, start.box, step_tol=1e-5)

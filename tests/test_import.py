@@ -1,4 +1,4 @@
-"""Importing packings written by other codes (packings.importers).
+"""Importing packings written by other codes (packings.io.importing).
 
 One real jammed packing (slp, N = 64) is written through independent code paths
 (numpy.savetxt, numpy.savez, extended XYZ, LAMMPS data and dump files written by
@@ -18,7 +18,7 @@ import pytest
 from packings import generate_packing, read_packing, to_paper_convention, write_packing
 from packings.contacts import find_contacts, maxwell_count
 from packings.geometry import near_pairs
-from packings.importers import MIN_SEPARATION, PackingImportError, import_packing
+from packings.io.importing import MIN_SEPARATION, PackingImportError, import_packing
 
 _EPS = np.finfo(float).eps
 

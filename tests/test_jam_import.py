@@ -20,7 +20,7 @@ import pytest
 from packings import compatibility_matrix, maxwell_count, read_packing, rigidity_report
 from packings.contacts import MIN_SEPARATION_GENERATED
 from packings.geometry import near_pairs
-from packings.importers import PackingImportError, _splits, import_packing
+from packings.io.importing import PackingImportError, _splits, import_packing
 from transmissibility.cli import main
 
 _EPS = np.finfo(float).eps
@@ -332,7 +332,7 @@ def test_jam_reaches_an_exact_jamming_point(jammed_imports, p, fmt):
             pk.position, pk.box_length, pk.contact_i, pk.contact_j, particles=pk.backbone
         )
     )
-    assert rep.rank == 2 * M - 2 and rep.n_zero_modes == 2 and rep.n_self_stress == 1
+    assert rep.rank == 2 * M - 2 and rep.n_free_modes == 2 and rep.n_self_stress == 1
     assert rep.min_stress > 0, "the state of self-stress must be all positive"
 
 
@@ -544,8 +544,8 @@ def test_a_closed_ring_touches_at_zero_force_and_is_not_a_contact(ring_import):
 
 def test_the_lps_fall_back_to_ipx_when_hipo_fails(soft_files, monkeypatch):
     # HiPO ends some growth LPs in 'Solve error'; the import then runs them with IPX
-    import packings.rejam as rejam
-    from packings.lp import LPError
+    import packings.protocols.rejam as rejam
+    from packings.protocols.lp import LPError
 
     solvers = []
     growth_lps = rejam._growth_lps

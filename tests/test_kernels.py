@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from packings._kernels import build_pairs, fire_minimize, pair_forces
 from packings.geometry import near_pairs
 from packings.harmonic import _NeighbourList, harmonic_forces, minimize_harmonic
+from packings.protocols._kernels import build_pairs, fire_minimize, pair_forces
 
 
 def _configuration(seed, n, *, spread, box_aspect=1.0, phi=0.9):

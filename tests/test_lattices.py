@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from packings import kagome_cell, kagome_lattice
-from packings.lattices import ROW_SPACING, TWISTED
+from packings.networks.lattices import ROW_SPACING, TWISTED
 from packings.regression import fit_line
 from theory.bloch import continuum_limit, edge_mode_counts, edge_mode_rates
 from transfer import analyze_modes, cut_packing, direct_decay_rates, strip_spectrum
@@ -165,7 +165,7 @@ END_CORRECTION = 0.0121 * 1.1
 
 
 def _spectrum_cli(tmp_path, capsys, rows, *options):
-    from packings.files import read_dataset
+    from packings.io.files import read_dataset
     from transmissibility.cli import main
 
     net = tmp_path / f"kagome{rows}.nc"

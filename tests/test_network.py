@@ -19,7 +19,7 @@ from packings import (
     write_network,
     write_packing,
 )
-from packings.lattices import TWISTED
+from packings.networks.lattices import TWISTED
 from transfer import ZeroModeError, cut_packing, strip_spectrum, zero_modes
 
 EPS = np.finfo(float).eps

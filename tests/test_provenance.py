@@ -48,7 +48,7 @@ def test_fingerprint_does_not_depend_on_string_hashing():
 
 def test_documentation_and_comments_leave_the_fingerprint(package_copy):
     before = _fingerprint(package_copy)
-    slp = package_copy / "slp.py"
+    slp = package_copy / "protocols" / "slp.py"
     text = slp.read_text(encoding="utf-8")
     # a module docstring, a comment and blank lines: nothing that runs
     slp.write_text('"""Reworded."""\n# a comment\n\n' + text.split('"""', 2)[2], encoding="utf-8")
@@ -58,12 +58,22 @@ def test_documentation_and_comments_leave_the_fingerprint(package_copy):
 @pytest.mark.parametrize(
     ("module", "old", "new"),
     [
-        # a module the protocols import directly, and one reached only through others
-        ("generate.py", "import numpy as np", "import numpy as np\n_CHANGED = 1"),
-        ("_kernels.py", "import numpy as np", "import numpy as np\n_CHANGED = 1"),
+        # the entry point, a module reached only through others, and one outside
+        # protocols/ reached through a parent-relative import
+        ("protocols/generate.py", "import numpy as np", "import numpy as np\n_CHANGED = 1"),
+        ("protocols/_kernels.py", "import numpy as np", "import numpy as np\n_CHANGED = 1"),
+        ("geometry.py", "import numpy as np", "import numpy as np\n_CHANGED = 1"),
     ],
 )
 def test_a_change_of_code_changes_the_fingerprint(package_copy, module, old, new):
     before = _fingerprint(package_copy)
     _edit(package_copy / module, old, new)
     assert _fingerprint(package_copy) != before
+
+
+def test_file_writing_leaves_the_fingerprint(package_copy):
+    """A module the protocols import only to write files computes nothing a packing is
+    made of: rewording its messages keeps the fingerprint (and the shipped data valid)."""
+    before = _fingerprint(package_copy)
+    _edit(package_copy / "io" / "files.py", "import uuid", "import uuid\n_CHANGED = 1")
+    assert _fingerprint(package_copy) == before

@@ -7,11 +7,11 @@ import pytest
 
 from packings import compatibility_matrix, generate_packing, self_stress
 from packings.contacts import backbone
-from packings.generate import PHI_START, random_start
 from packings.geometry import near_pairs, pair_geometry
-from packings.lp import LPSolver
-from packings.refine import _roundoff_gap, refine_jamming_point, separate_rattlers
-from packings.slp import _DUAL_TOL, growth_lp_step
+from packings.protocols.generate import PHI_START, random_start
+from packings.protocols.lp import LPSolver
+from packings.protocols.refine import _roundoff_gap, refine_jamming_point, separate_rattlers
+from packings.protocols.slp import _DUAL_TOL, growth_lp_step
 
 
 def _perturbed(p, size, seed):
@@ -202,7 +202,7 @@ def test_growth_bound_that_stops_a_step_is_lifted(monkeypatch):
     """The growth strain is bounded by a few times the last one (fewer rows);
     an LP stopped by that bound must lift it to the trust region, never stall.
     A bound of 1e-3 times the last strain stops nearly every step."""
-    import packings.slp as slp
+    import packings.protocols.slp as slp
 
     monkeypatch.setattr(slp, "_EPS_CAP", 1e-3)
     start = random_start(64, 1.0, np.random.default_rng(4))
@@ -252,7 +252,7 @@ def test_soft_jamming_point_brackets_the_jamming_point():
     misses the linear law) and aim shorter, rather than carry on from an
     unjammed packing as its earlier energy threshold did."""
     from packings.harmonic import minimize_harmonic
-    from packings.soft import soft_jamming_point
+    from packings.protocols.soft import soft_jamming_point
 
     def relaxed_root_energy(point, radius, s):
         res = minimize_harmonic(
@@ -289,7 +289,7 @@ def test_soft_jamming_point_is_independent_of_the_disk_order():
     output exactly, bit for bit (the internal order, hence every FIRE step, is
     the same for both labellings)."""
     from packings.harmonic import minimize_harmonic
-    from packings.soft import soft_jamming_point
+    from packings.protocols.soft import soft_jamming_point
 
     start = random_start(128, 1.0, np.random.default_rng(2))
     scale = np.sqrt(PHI_START / 0.85)

@@ -20,7 +20,7 @@ path); the rest is numeric::
     pessimistic_chi_prediction            -- exact edge modes of kagome lattices
 """
 
-from packings._lazy import attach
+from packings._support.lazy import attach
 
 __getattr__, __dir__, __all__ = attach(
     __name__,

@@ -1,7 +1,7 @@
 """Exact Bloch analysis of the edge zero modes of a deformed kagome strip.
 
 Independent of the transfer code: everything follows from the unit cell of
-:mod:`packings.lattices` (``docs/lattices.md`` has the derivation).
+:mod:`packings.networks.lattices` (``docs/lattices.md`` has the derivation).
 
 Bloch compatibility matrix
 --------------------------
@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as la
 
-from packings.lattices import KagomeCell
+from packings.networks.lattices import KagomeCell
 from packings.regression import P_FIT
 
 __all__ = [

@@ -7,7 +7,14 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from packings._style import COLORS, MARKERS, place_legend, readable_log_ticks, styled, subplots
+from packings._support.style import (
+    COLORS,
+    MARKERS,
+    place_legend,
+    readable_log_ticks,
+    styled,
+    subplots,
+)
 
 from .projection import (
     A_PAPER,

@@ -28,7 +28,7 @@ Every spectrum is reported as decay rates kappa (1/length, descending) with the
 paper's sign: kappa > 0 for modes that decay from left to right.
 """
 
-from packings._lazy import attach
+from packings._support.lazy import attach
 
 __getattr__, __dir__, __all__ = attach(
     __name__,

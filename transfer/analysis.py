@@ -16,7 +16,7 @@ from functools import cached_property
 import numpy as np
 
 from packings import Packing
-from packings.network import Network
+from packings.networks.network import Network
 from packings.provenance import provenance
 
 from .basis import PessimisticBasis, pessimistic_basis, side_decay_rates
@@ -170,7 +170,7 @@ def analyze_modes(
     Parameters
     ----------
     packing : Packing or Network
-        A packing, or a :class:`packings.network.Network` (a lattice, an
+        A packing, or a :class:`packings.networks.network.Network` (a lattice, an
         imported network).
     cut_x : float, optional
         Cut line (default 0).

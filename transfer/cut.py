@@ -1,7 +1,7 @@
 """The cut system: a periodic network opened along the line x = X (docs/physics.md).
 
 Any central-force network can be cut: a disk packing (its contact network, with
-minimum-image bonds) or a :class:`packings.network.Network` (bonds with explicit
+minimum-image bonds) or a :class:`packings.networks.network.Network` (bonds with explicit
 periodic images, e.g. a lattice). Every bond that crosses x = X (mod Lx) is deleted. What
 remains is periodic in y only (width W = Ly) with two free faces, at x = X and
 x = X + Lx (depth D = Lx). Positions are unwrapped in x into [X, X + Lx) so that
@@ -16,7 +16,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from packings import Packing
-from packings.network import Network, as_network
+from packings.networks.network import Network, as_network
 
 __all__ = ["CutError", "CutSystem", "cut_network", "cut_packing"]
 
@@ -105,7 +105,7 @@ def cut_packing(packing: Packing | Network, *, cut_x: float | None = None) -> Cu
     ----------
     packing : Packing or Network
         A rigid network: a jammed or paper-convention packing, a lattice, any
-        :class:`packings.network.Network`.
+        :class:`packings.networks.network.Network`.
     cut_x : float, optional
         The cut line, in ``[0, Lx)``; default 0 (the box edge), so that ``x`` is
         the stored x.

@@ -1,5 +1,5 @@
 """Figures of the direct method (the paper's figures 4, 5 and 6) and of the spectra,
-drawn on matplotlib axes in the house style (:mod:`packings._style`)."""
+drawn on matplotlib axes in the house style (:mod:`packings._support.style`)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from packings._style import (
+from packings._support.style import (
     COLORS,
     MARKERS,
     length_label,

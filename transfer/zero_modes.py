@@ -160,7 +160,7 @@ def require_rigid(cut: CutSystem) -> str:
             ) from None
         return "jammed" if nb == m2 - 1 else "paper"
     if m2 <= DENSE_LIMIT:
-        from packings.network import NetworkError, check_rigid
+        from packings.networks.network import NetworkError, check_rigid
 
         try:
             check_rigid(cut.network, dense_limit=DENSE_LIMIT)

@@ -109,7 +109,7 @@ def _created(dirs: list[Path]) -> str:
 
 def _cmd_modes(args) -> int:
     from packings import read_packing_or_network
-    from packings.files import make_output_directory, require_output_directory
+    from packings.io.files import make_output_directory, require_output_directory
 
     out = require_output_directory(args.out)
     packing = read_packing_or_network(args.file)
@@ -126,7 +126,7 @@ def _cmd_modes(args) -> int:
 
 def _cmd_import(args) -> int:
     from packings import import_packing, write_packing
-    from packings.files import require_output_directory
+    from packings.io.files import require_output_directory
 
     require_output_directory(args.out)
     box = None if args.box is None else (args.box if len(args.box) == 2 else args.box[0])
@@ -217,7 +217,7 @@ def _layers_line(spec) -> str:
 
 def _cmd_spectrum(args) -> int:
     from packings import read_packing_or_network, write_dataset
-    from packings.files import make_output_directory, require_output_directory
+    from packings.io.files import make_output_directory, require_output_directory
     from transfer import cut_packing, direct_decay_rates, spectrum_dataset, strip_decay_rates
 
     require_output_directory(args.out)
@@ -387,7 +387,7 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument(
         "--conditioning",
         action="store_true",
-        help="also the rank of C, its states of self-stress and zero modes, and the condition "
+        help="also the rank of C, its states of self-stress and free (zero-energy) modes, and the condition "
         "number (dense SVDs: seconds at N = 1024)",
     )
     i.set_defaults(func=_cmd_inspect)

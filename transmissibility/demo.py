@@ -82,7 +82,7 @@ def run_demo(*, out: Path, n: int = 256, seed: int = 0, call: str = "", study: b
         0 (errors raise).
     """
     from packings import generate_packing, inspect_packing, plot_packing, write_packing, write_text
-    from packings.files import write_dataset
+    from packings.io.files import write_dataset
     from transfer import direct_decay_rates, spectrum_dataset, strip_decay_rates
 
     from .cli import run_modes, save_spectrum_figures

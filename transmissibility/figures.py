@@ -5,8 +5,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from packings._style import DPI
-from packings.files import atomic_path
+from packings._support.style import DPI
+from packings.io.files import atomic_path
 
 __all__ = ["save_figure"]
 
@@ -22,7 +22,7 @@ def save_figure(fig, path: str | os.PathLike, *, dpi: int = DPI) -> Path:
         The format follows the suffix (``.png``, ``.pdf``, ``.svg``).
     dpi : int
         Resolution of a raster format; default the house style's
-        (:data:`packings._style.DPI`).
+        (:data:`packings._support.style.DPI`).
 
     Returns
     -------

@@ -22,7 +22,7 @@ import sys
 _CHILD = r"""
 import json, resource, sys, time
 import numpy as np
-from packings.lattices import TWISTED, ROW_SPACING, kagome_lattice
+from packings.networks.lattices import TWISTED, ROW_SPACING, kagome_lattice
 from theory.bloch import edge_mode_rates
 from transfer import cut_packing, strip_spectrum
 W, R, direct = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3] == "1"

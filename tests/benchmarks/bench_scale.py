@@ -24,10 +24,10 @@ import sys
 _CHILD = r"""
 import json, os, resource, sys, tempfile, time
 import numpy as np
-import packings.generate as G
-import packings.lp as LP
-import packings.slp as S
-import packings.soft as SO
+import packings.protocols.generate as G
+import packings.protocols.lp as LP
+import packings.protocols.slp as S
+import packings.protocols.soft as SO
 from packings.compatibility import compatibility_matrix
 from packings.contacts import MIN_SEPARATION_GENERATED
 from packings.geometry import near_pairs

@@ -2,7 +2,7 @@
 
 Each function takes the study Dataset (:func:`open_study`) and ``ax=None``, and
 returns the Axes it drew on; :func:`save_study_figures` writes them all, with
-``chi_table.md``. Every figure is in the house style (:mod:`packings._style`).
+``chi_table.md``. Every figure is in the house style (:mod:`packings._support.style`).
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from packings._style import (
+from packings._support.style import (
     COLORS,
     INVERSE_LENGTH_UNIT,
     MARKERS,

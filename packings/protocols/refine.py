@@ -29,9 +29,9 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .compatibility import bond_rows, dof_indices
-from .contacts import backbone
-from .geometry import near_pairs, pair_geometry
+from ..compatibility import bond_rows, dof_indices
+from ..contacts import backbone
+from ..geometry import near_pairs, pair_geometry
 from .lp import INF, LPSolver
 
 __all__ = ["RefinedPacking", "refine_jamming_point", "separate_rattlers"]

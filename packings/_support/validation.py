@@ -1,7 +1,7 @@
 """The checks every reader of positions, radii, boxes and index lists applies, worded once.
 
-Packing files (:mod:`packings.packing`), network files (:mod:`packings.network`) and
-imported packings (:mod:`packings.importers`) check the same things; each check is
+Packing files (:mod:`packings.packing`), network files (:mod:`packings.networks.network`) and
+imported packings (:mod:`packings.io.importing`) check the same things; each check is
 written here once, with one wording. Every function takes ``fail``, a callable that
 raises the caller's own error class with the source (the file) named, and ``label``,
 which names item k in a message (``"disk 3"``, ``"node 3"``, ``"disk 3 (atom id 7)"``).
@@ -14,7 +14,7 @@ from typing import NoReturn
 
 import numpy as np
 
-from .files import describe_file, file_kind
+from ..io.files import describe_file, file_kind
 
 Fail = Callable[[str], NoReturn]
 Label = Callable[[int], str]
@@ -32,7 +32,7 @@ def require_variables(
         Variable name to its dims.
     fail : callable
     accepted : tuple of str
-        The file kinds (:func:`packings.files.file_kind`) the reader takes; a file
+        The file kinds (:func:`packings.io.files.file_kind`) the reader takes; a file
         of another kind is named as what it is rather than by its first missing
         variable.
     """

@@ -27,7 +27,7 @@ The end state is within ~1e-7 of jamming (the LPs' feasibility tolerance and the
 1e-9 floor of the compression step), where contacts and near-contacts are not
 separated: at N = 256, pairs spread continuously from 1e-11 to 7e-8.
 :func:`packings.generate_packing` therefore finishes it at its exact jamming
-point (a few growth LPs and the Newton refinement of :mod:`packings.refine`).
+point (a few growth LPs and the Newton refinement of :mod:`packings.protocols.refine`).
 
 Where the paper asks for energy per particle below 1e-13, this implementation
 asks for no overlap larger than ``overlap_tol`` (1e-12 by default), a stricter
@@ -43,8 +43,8 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .compatibility import bond_rows
-from .geometry import near_pairs, packing_fraction
+from ..compatibility import bond_rows
+from ..geometry import near_pairs, packing_fraction
 from .lp import INF, LPError, LPSolver
 from .slp import JammingResult
 

@@ -12,7 +12,7 @@ exactly: bonds longer than half the box and lattices of any size need no
 minimum-image guess. A disk packing converts to a network exactly
 (:func:`network_from_packing`: the shifts are the minimum images, which are
 unambiguous for contacts shorter than half the box); lattices come from
-:mod:`packings.lattices`, networks made elsewhere from a network file.
+:mod:`packings.networks.lattices`, networks made elsewhere from a network file.
 
 The network file (netCDF-4, ``engine="h5netcdf"``) has dims ``node``, ``dim``
 and ``bond``; variables ``position(node, dim)``, ``box_length(dim)``,
@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._validation import (
+from .._support.validation import (
     check_box,
     check_finite,
     check_indices,
@@ -37,7 +37,7 @@ from ._validation import (
     check_radii,
     require_variables,
 )
-from .files import file_kind, read_file_dataset, write_dataset
+from ..io.files import file_kind, read_file_dataset, write_dataset
 
 __all__ = [
     "Network",
@@ -155,7 +155,7 @@ class Network:
         -------
         scipy.sparse.csr_matrix, shape (B' [+ 2], 2 M)
         """
-        from .compatibility import compatibility_matrix
+        from ..compatibility import compatibility_matrix
 
         b = np.arange(self.n_bonds) if bonds is None else np.asarray(bonds, dtype=np.int64)
         return compatibility_matrix(
@@ -348,7 +348,7 @@ def network_counts(net: Network, *, dense_limit: int = 6000) -> NetworkCounts:
     """
     import scipy.linalg as la
 
-    from .rigidity import _numerical_rank
+    from ..rigidity import _numerical_rank
 
     m2 = 2 * net.n_backbone
     nb = net.n_bonds
@@ -484,7 +484,7 @@ def read_packing_or_network(path: str | os.PathLike):
     NetworkError or PackingFileError
         With a one-line message naming the problem.
     """
-    from .packing import _REQUIRED, Packing, PackingFileError
+    from ..packing import _REQUIRED, Packing, PackingFileError
 
     ds = read_file_dataset(path, PackingFileError)
     if file_kind(ds) == "network":

@@ -29,7 +29,7 @@ strain reaches this bound is still a valid step; the next one gets ``delta``.
 The LPs alone end within HiGHS's feasibility tolerance (~1e-10) of the jamming
 point, where contacts and near-contacts at 1e-9 cannot be told apart. So once
 the force-bearing rows are isostatic (``Nc = 2M - 1``) the packing is handed to
-:func:`packings.refine.refine_jamming_point`, whose Newton iteration puts every
+:func:`packings.protocols.refine.refine_jamming_point`, whose Newton iteration puts every
 contact at roundoff; the protocol has converged when that refinement is a
 packing (positive forces, no other overlap). Otherwise the LPs go on.
 """
@@ -42,9 +42,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from .compatibility import bond_rows
-from .contacts import backbone
-from .geometry import PairGeometry, near_pairs, packing_fraction, pair_geometry
+from ..compatibility import bond_rows
+from ..contacts import backbone
+from ..geometry import PairGeometry, near_pairs, packing_fraction, pair_geometry
 from .lp import INF, LPSolver
 from .refine import refine_jamming_point
 

@@ -9,18 +9,18 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse.linalg as spla
 
-from ._progress import progress_bar
-from .compatibility import compatibility_matrix
-from .contacts import ContactNetwork, find_contacts, maxwell_count
-from .conventions import CONVENTIONS, DEFAULT_LP_SOLVER, LP_SOLVERS, PROTOCOLS
-from .geometry import near_pairs, pair_geometry
-from .harmonic import minimize_harmonic
+from .._support.progress import progress_bar
+from ..compatibility import compatibility_matrix
+from ..contacts import ContactNetwork, find_contacts, maxwell_count
+from ..conventions import CONVENTIONS, DEFAULT_LP_SOLVER, LP_SOLVERS, PROTOCOLS
+from ..geometry import near_pairs, pair_geometry
+from ..harmonic import minimize_harmonic
+from ..packing import Packing
+from ..provenance import provenance
+from ..rigidity import _square, self_stress, weakest_contact
 from .lp import LPSolver
-from .packing import Packing
 from .paper import jam_paper
-from .provenance import provenance
 from .refine import separate_rattlers
-from .rigidity import _square, self_stress, weakest_contact
 from .slp import JammingResult, jam_slp
 from .soft import soft_jamming_point
 
@@ -252,7 +252,7 @@ def generate_packing(
     protocol : {"slp", "soft", "paper"}
         ``"slp"``: soft pre-jamming then sequential growth LPs to the jamming
         point. ``"soft"``: the same, with the soft packing first decompressed
-        to just above its jamming point (:mod:`packings.soft`), which spares
+        to just above its jamming point (:mod:`packings.protocols.soft`), which spares
         the LPs most of their steps at N >= 4096. ``"paper"``: the paper's
         gradient-descent start, feasibility LPs and step-halving compression.
     convention : {"jammed", "paper"}
@@ -266,7 +266,7 @@ def generate_packing(
     max_tries : int
         Seeds tried with ``strict`` before giving up.
     solver : {"ipm", "hipo", "simplex"}, optional
-        HiGHS solver of the growth LPs (:class:`packings.lp.LPSolver`); by
+        HiGHS solver of the growth LPs (:class:`packings.protocols.lp.LPSolver`); by
         default ``"hipo"`` for the soft protocol and ``"ipm"`` for the others.
     max_lps : int
         Largest number of LPs of one protocol run.

@@ -6,12 +6,12 @@ contacts are not closed as a hard-disk packing needs. Such a packing is already
 next to a jamming point, and the soft protocol of
 :func:`~packings.generate_packing` finishes exactly this situation:
 
-1. :func:`packings.soft.soft_jamming_point` decompresses it to within ``1e-6``
+1. :func:`packings.protocols.soft.soft_jamming_point` decompresses it to within ``1e-6``
    (strain) of its soft jamming point (nothing to do below that, which is every
    packing within a pressure of about ``1e-6`` of jamming);
-2. :func:`packings.slp.jam_slp` runs its growth LPs, with the soft protocol's
+2. :func:`packings.protocols.slp.jam_slp` runs its growth LPs, with the soft protocol's
    trust regions and scaled LPs, until the force-bearing rows are isostatic, and
-   :func:`packings.refine.refine_jamming_point` puts every contact at roundoff.
+   :func:`packings.protocols.refine.refine_jamming_point` puts every contact at roundoff.
 
 The result keeps the particle order and, up to the one common factor the
 jamming point fixes (the LPs' growth strain), the radii and the box: returned
@@ -41,10 +41,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .contacts import MIN_SEPARATION_GENERATED, ContactNetwork, maxwell_count
-from .conventions import DEFAULT_LP_SOLVER
+from ..contacts import MIN_SEPARATION_GENERATED, ContactNetwork, maxwell_count
+from ..conventions import DEFAULT_LP_SOLVER
+from ..geometry import minimum_image, near_pairs, pair_geometry
 from .generate import SOFT_DELTA0, SOFT_DELTA_MAX
-from .geometry import minimum_image, near_pairs, pair_geometry
 from .lp import LPError, LPSolver
 from .refine import separate_rattlers
 from .slp import jam_slp
@@ -200,7 +200,7 @@ def _soft_energy(position, radius, box) -> float:
 def _clear_rattlers(position, radius, box, rattler, fallback) -> np.ndarray:
     """Move the rattlers that overlap or touch a disk off it, by as little as it takes.
 
-    :func:`~packings.refine.separate_rattlers` moves the touching rattlers, each
+    :func:`~packings.protocols.refine.separate_rattlers` moves the touching rattlers, each
     by at most a trust region per coordinate, to make their smallest gap as
     large as it can. The trust region starts at twice the largest such overlap;
     a rattler that a moved one then touches is moved too, and the trust region

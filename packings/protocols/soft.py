@@ -26,7 +26,7 @@ Two choices make this both correct and fast:
   overshoot). FIRE's relaxation time grows towards jamming, so fewer, well
   aimed minimisations are what saves time.
 
-The growth LPs of :func:`packings.slp.jam_slp` started at a distance below
+The growth LPs of :func:`packings.protocols.slp.jam_slp` started at a distance below
 1e-6 converge in a handful of steps (N = 4096 seed 0: 4 LPs from 6e-7, against
 50 from the energy-threshold start). Going on to 1e-7 gives the same packing
 after the same number of LPs, and its relaxation is the slowest of all.
@@ -38,9 +38,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .contacts import backbone
-from .geometry import near_pairs
-from .harmonic import minimize_harmonic
+from ..contacts import backbone
+from ..geometry import near_pairs
+from ..harmonic import minimize_harmonic
 
 __all__ = ["SoftJammingPoint", "soft_jamming_point", "soft_network_excess"]
 

@@ -16,7 +16,7 @@ package) factorises them directly and took 7 s and 48 s. It runs without
 crossover, which cost more than the interior point itself at N = 65536 (65 s) and
 once, cleaning up an imprecise basis by simplex, 688 s at N = 16384; its solution
 is interior (``LPSolution.vertex`` is False) and the caller reads the active set
-off it by strict complementarity (:func:`packings.slp.growth_lp_step`).
+off it by strict complementarity (:func:`packings.protocols.slp.growth_lp_step`).
 HiGHS's presolve finds little to remove from a growth LP (every column is
 bounded, every row has 2 to 5 non-zeros), so it is off for the interior points;
 the simplex LPs of the paper protocol keep it. Those are feasibility LPs posed
@@ -37,7 +37,7 @@ import highspy
 import numpy as np
 import scipy.sparse as sp
 
-from .conventions import LP_SOLVERS
+from ..conventions import LP_SOLVERS
 
 __all__ = ["INF", "LPError", "LPSolution", "LPSolver"]
 

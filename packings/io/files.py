@@ -27,6 +27,8 @@ import uuid
 from collections.abc import Iterator
 from pathlib import Path
 
+from .formats import format_of
+
 __all__ = [
     "atomic_path",
     "describe_file",
@@ -271,9 +273,7 @@ def _unreadable(path: Path, exc: Exception) -> str:
         )
     if head.startswith(_NETCDF3_SIGNATURE):
         return "a netCDF-3 (classic) file: the toolkit reads netCDF-4 files (nccopy -k nc4)"
-    from .importers import FORMATS
-
-    fmt = next((name for name, ends in FORMATS.items() if path.suffix.lower() in ends), None)
+    fmt = format_of(path)
     if fmt is not None:
         return (
             f"a {fmt} file, not netCDF-4: convert it with `transmissibility import` "
