@@ -9,7 +9,7 @@ LOCK := requirements/constraints.txt
 STAMP := $(VENV)/.installed
 DOCS_STAMP := $(VENV)/.installed-docs
 
-.PHONY: demo test bench docs lint format lock clean
+.PHONY: demo test bench shipped docs lint format lock clean
 
 $(STAMP): pyproject.toml $(LOCK)
 	$(PYTHON) -m venv $(VENV)
@@ -30,6 +30,17 @@ test: $(STAMP)
 # the benchmarks (long; not part of the tests); their tables go to docs/benchmarks.md
 bench: $(STAMP)
 	$(BIN)/python tests/benchmarks/run_all.py --out docs/benchmarks.md
+
+# every number, table, figure and dataset the repository ships, from scratch with the
+# current code (about 35 minutes on two cores): docs/answer.md's tables, the notebooks'
+# study (notebooks/data/paper_study.nc) and the README's figure (docs/images/overview.png);
+# tests/test_shipped.py fails when they were made by other protocol code
+SHIPPED_CACHE := tests/benchmarks/.cache/shipped
+shipped: $(STAMP)
+	rm -rf $(SHIPPED_CACHE)
+	$(BIN)/python tests/benchmarks/bench_answer.py --out $(SHIPPED_CACHE) \
+		--export notebooks/data/paper_study.nc --page docs/answer.md \
+		--overview docs/images/overview.png
 
 # the documentation, warnings as errors
 docs: $(DOCS_STAMP)

@@ -37,8 +37,9 @@ def inspect_packing(
     ----------
     packing : Packing
     conditioning : bool
-        Also the rank of C, its states of self-stress and free (zero-energy) modes, and the
-        condition number (:func:`~packings.rigidity.rigidity_report`).
+        Also the rank of C, its states of self-stress and zero modes (its null space,
+        the translations included), and the condition number
+        (:func:`~packings.rigidity.rigidity_report`).
     progress : bool, optional
         Show a progress bar over the stages (default: when stderr is a terminal
         and ``conditioning`` is set; the default stages take well under a second).
@@ -53,7 +54,7 @@ def inspect_packing(
         ``smallest_open_gap`` and ``largest_overlap`` among the pairs within 1
         of touching; ``min_stress`` and ``max_stress``, the extreme components
         of the unit self-stress (None unless ``Nc = 2M - 1``). With
-        ``conditioning``: ``rank``, ``n_self_stress`` and ``n_free_modes``
+        ``conditioning``: ``rank``, ``n_self_stress`` and ``n_zero_modes``
         (None above ``DENSE_LIMIT``) and ``condition_number``. Then
         ``provenance``, a dict of the file's version, call, seed and protocol
         attributes.
@@ -79,7 +80,7 @@ def inspect_packing(
             max_stress=rep.max_stress,
             rank=rep.rank,
             n_self_stress=rep.n_self_stress,
-            n_free_modes=rep.n_free_modes,
+            n_zero_modes=rep.n_zero_modes,
             condition_number=rep.condition_number,
         )
     elif C.shape[0] == C.shape[1] - 1:

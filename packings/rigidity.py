@@ -145,7 +145,7 @@ class RigidityReport:
         Rank of C (dense SVD; None above ``DENSE_LIMIT`` degrees of freedom).
     n_self_stress : int or None
         ``Nc - rank``.
-    n_free_modes : int or None
+    n_zero_modes : int or None
         ``2M - rank``, including the two uniform translations.
     singular_value_gap : tuple of float or None
         The singular values of C on either side of the rank cut.
@@ -161,7 +161,7 @@ class RigidityReport:
     n_contacts: int
     rank: int | None
     n_self_stress: int | None
-    n_free_modes: int | None
+    n_zero_modes: int | None
     singular_value_gap: tuple[float, float] | None
     condition_number: float | None
     min_stress: float | None
@@ -186,13 +186,13 @@ def rigidity_report(C: sp.spmatrix) -> RigidityReport:
     """
     C = sp.csr_matrix(C)
     nc, m2 = C.shape
-    rank = n_ss = n_free = gap = None
+    rank = n_ss = n_zero = gap = None
     if m2 <= DENSE_LIMIT:
         s = la.svdvals(C.toarray())  # descending, min(nc, m2) values
         rank, kept, dropped, _ = _numerical_rank(s, (nc, m2))
         gap = (kept, dropped)
         n_ss = nc - rank
-        n_free = m2 - rank
+        n_zero = m2 - rank
     cond = min_s = max_s = None
     square = None
     if nc == m2 - 2:
@@ -213,7 +213,7 @@ def rigidity_report(C: sp.spmatrix) -> RigidityReport:
         n_contacts=nc,
         rank=rank,
         n_self_stress=n_ss,
-        n_free_modes=n_free,
+        n_zero_modes=n_zero,
         singular_value_gap=gap,
         condition_number=cond,
         min_stress=min_s,

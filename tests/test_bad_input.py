@@ -302,7 +302,7 @@ def test_a_junk_reference_csv_is_refused_by_line(tmp_path_factory, header, rows,
 
 
 def _no_work(*args, **kwargs):
-    raise AssertionError("the zero modes were computed before the arguments were checked")
+    raise AssertionError("the free modes were computed before the arguments were checked")
 
 
 @pytest.mark.parametrize(
@@ -317,14 +317,14 @@ def _no_work(*args, **kwargs):
     ],
 )
 def test_out_of_range_layers_are_refused_by_name(monkeypatch, kwargs, name):
-    import transfer.exponents
+    import transfer.decay
     import transfer.strips
     from transfer import cut_packing, direct_decay_rates, strip_decay_rates
 
     cut = cut_packing(_base())
     monkeypatch.setattr(transfer.strips, "require_rigid", _no_work)
     monkeypatch.setattr(transfer.strips, "_Geometry", _no_work)
-    monkeypatch.setattr(transfer.exponents, "zero_modes", _no_work)
+    monkeypatch.setattr(transfer.decay, "free_modes", _no_work)
     with pytest.raises(
         ValueError, match=rf"^{name} = .* \(--{name.replace('_', '-')}\) must lie in"
     ):
@@ -383,7 +383,7 @@ def test_a_figure_directory_is_created_and_announced(tmp_path, capsys, command):
     src = tmp_path / "p.nc"
     write_packing(_base(), src)
     figures = tmp_path / "figs" / "sub"
-    argv = [command, str(src), "--out", str(tmp_path / "x.nc"), "--figures", str(figures)]
+    argv = [command, str(src), "--out", str(tmp_path / "x.nc"), "--out-dir", str(figures)]
     capsys.readouterr()
     assert main(argv) == 0
     out = capsys.readouterr().out

@@ -1,4 +1,4 @@
-"""theory.bloch: the exact Bloch analysis of the kagome edge modes, checked against
+"""theory.bloch: the exact Bloch analysis of the kagome free modes, checked against
 an independent dense SVD of the cut strip built here with numpy.
 
 Tolerances. ``EPS = 2.2e-16``. The Bloch matrices have O(1) entries (unit bond
@@ -27,8 +27,8 @@ from theory.bloch import (
     bloch_matrix,
     bloch_roots,
     continuum_limit,
-    edge_mode_counts,
-    edge_mode_rates,
+    free_mode_counts,
+    free_mode_rates,
     pessimistic_chi_prediction,
 )
 
@@ -90,7 +90,7 @@ def sector_basis(Z, width, rows, n):
     """Orthonormal basis (rows, 6, k) of the q_n = 2 pi n / W part of the null space Z.
 
     Node ``3 (r W + c) + s`` is site s of cell c in row r, so Z reshapes to
-    (rows, W, 6, m); the FFT over c picks the part ``~ e^{+i q_n c}``."""
+    (rows, W, 6, n_null); the FFT over c picks the part ``~ e^{+i q_n c}``."""
     F = np.fft.fft(Z.reshape(rows, width, 6, -1), axis=1)[:, n].reshape(6 * rows, -1)
     U, sv, _ = np.linalg.svd(F, full_matrices=False)
     k = int(np.count_nonzero(sv > 1e-8 * sv[0]))  # sv: ~1 or ~1e-14 (measured)
@@ -239,24 +239,24 @@ def test_strip_zero_modes_are_the_bloch_solutions(name, width, rows):
         # each eigen-combination is a pure exponential: the row-to-row amplitude
         # ratio far from both edges is |lambda| (rows where the mode is above 1e-4
         # of its largest value, so the 1e-13 noise is <= 1e-9 relative)
-        for m in range(k):
-            amp = np.linalg.norm((Y @ V[:, m]), axis=1)
+        for j in range(k):
+            amp = np.linalg.norm((Y @ V[:, j]), axis=1)
             mid = np.arange(rows // 4, 3 * rows // 4)
             mid = mid[(amp[mid] > 1e-4 * amp.max()) & (amp[mid + 1] > 1e-4 * amp.max())]
             assert len(mid) >= 3
             ratio = amp[mid + 1] / amp[mid]
-            bloch = np.abs(lam[np.argmin(np.abs(lam - ev[m]))])
+            bloch = np.abs(lam[np.argmin(np.abs(lam - ev[j]))])
             assert np.abs(ratio / bloch - 1).max() < 1e-8
     # every zero mode of the strip is accounted for by the Bloch count; the free modes
-    # (all but the q = 0 translations) are the edge modes, 2W - 2 of them
+    # (all but the q = 0 translations) are the roots off the unit circle, 2W - 2 of them
     assert counts == Z.shape[1]
-    assert sum(edge_mode_counts(cell, width)) == Z.shape[1] - 2 == 2 * width - 2
+    assert sum(free_mode_counts(cell, width)) == Z.shape[1] - 2 == 2 * width - 2
 
 
 @pytest.mark.parametrize(("name", "width", "rows"), [("twisted", 6, 24), ("polar_left", 4, 20)])
 def test_strip_modes_sit_on_the_edge_the_bloch_count_says(name, width, rows):
     """The free modes (all but the translations) of the strip, split by the side of the
-    strip that carries more of their weight, number edge_mode_counts."""
+    strip that carries more of their weight, number free_mode_counts."""
     _, _, _, Z = strip_modes(name, width, rows)
     n_left = n_right = 0
     for n in range(1, width):
@@ -264,27 +264,27 @@ def test_strip_modes_sit_on_the_edge_the_bloch_count_says(name, width, rows):
         k = Y.shape[2]
         T, *_ = np.linalg.lstsq(Y[:-1].reshape(-1, k), Y[1:].reshape(-1, k), rcond=None)
         _, V = np.linalg.eig(T)
-        for m in range(k):
-            amp = np.linalg.norm(Y @ V[:, m], axis=1)
+        for j in range(k):
+            amp = np.linalg.norm(Y @ V[:, j], axis=1)
             left, right = amp[: rows // 2].sum(), amp[rows // 2 :].sum()
             n_left += left > right
             n_right += right > left
-    assert (n_left, n_right) == edge_mode_counts(CELLS[name], width)
+    assert (n_left, n_right) == free_mode_counts(CELLS[name], width)
 
 
 # --- counts per edge and polarization --------------------------------------------------
 
 
 @pytest.mark.parametrize("width", [4, 7, 16])
-def test_edge_mode_counts(width):
-    assert edge_mode_counts(TWISTED, width) == (width - 1, width - 1)
-    assert edge_mode_counts(MIXED, width) == (width - 1, width - 1)
-    assert edge_mode_counts(POLAR_LEFT, width) == (2 * width - 2, 0)
-    assert edge_mode_counts(POLAR_RIGHT, width) == (0, 2 * width - 2)
+def test_free_mode_counts(width):
+    assert free_mode_counts(TWISTED, width) == (width - 1, width - 1)
+    assert free_mode_counts(MIXED, width) == (width - 1, width - 1)
+    assert free_mode_counts(POLAR_LEFT, width) == (2 * width - 2, 0)
+    assert free_mode_counts(POLAR_RIGHT, width) == (0, 2 * width - 2)
 
 
 def test_twisted_has_one_root_on_each_side_for_every_q():
-    rates = edge_mode_rates(TWISTED, 12)
+    rates = free_mode_rates(TWISTED, 12)
     assert np.all(rates.side[0] == 0) and np.allclose(rates.kappa[0], 0, atol=1e-14)
     assert np.all(rates.side[1:, 0] == 1) and np.all(rates.side[1:, 1] == -1)
     # the twisted kagome's mirror symmetry: |lambda_1 lambda_2| = 1 (kappa_L = -kappa_R),
@@ -301,7 +301,7 @@ def test_polarization_decides_the_imbalance(signs):
     R_T = (1/2) sum a_p sign x_p, rotated to the toolkit's frame)."""
     cell = kagome_cell(*(0.1 * np.array(signs)), 0.05 if signs != (1, 1, 1) else 0.0)
     W = 6
-    n_left, n_right = edge_mode_counts(cell, W)
+    n_left, n_right = free_mode_counts(cell, W)
     assert n_left + n_right == 2 * (W - 1)
     excess = -2 * cell.polarization[0] / cell.row_spacing
     assert round(excess) == pytest.approx(excess, abs=1e-12)
@@ -381,7 +381,7 @@ def test_chi_prediction_converges_to_the_staircase():
         prev = err
     # the intercept: the mean of the window, +-(3/11) 2 pi c / W (sign: whichever side
     # holds the slowest mode, decided by rounding for the mirror-symmetric twisted kagome)
-    assert abs(pred.kappa0) * W == pytest.approx(6 * np.pi * c / 11, rel=1e-3)
+    assert abs(pred.kappa_0) * W == pytest.approx(6 * np.pi * c / 11, rel=1e-3)
 
 
 def test_chi_prediction_reference_values():

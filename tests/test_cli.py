@@ -1,11 +1,13 @@
+import argparse
 import dataclasses
 import json
 
 import numpy as np
+import pytest
 import xarray as xr
 
 from packings import generate_packing, write_packing
-from transmissibility.cli import main
+from transmissibility.cli import build_parser, main
 
 
 def test_generate_and_inspect(tmp_path, capsys):
@@ -39,6 +41,11 @@ def test_demo_writes_packing_modes_figures_and_summary(tmp_path):
         "fig_theory.png",
     ):
         assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # the packing's rank and conditioning, as `inspect --conditioning` gives them
+    info = json.loads((tmp_path / "summary.json").read_text())
+    assert info["rank"] + info["n_zero_modes"] == 2 * info["n_backbone"]
+    assert info["rank"] + info["n_self_stress"] == info["n_contacts"]
+    assert info["condition_number"] >= 1
 
 
 def _packing_file(tmp_path, n=128, seed=0):
@@ -51,7 +58,7 @@ def _packing_file(tmp_path, n=128, seed=0):
 def test_modes_command(tmp_path, capsys):
     path = _packing_file(tmp_path)
     out = tmp_path / "modes.nc"
-    assert main(["modes", str(path), "--out", str(out), "--figures", str(tmp_path / "figs")]) == 0
+    assert main(["modes", str(path), "--out", str(out), "--out-dir", str(tmp_path / "figs")]) == 0
     line = capsys.readouterr().out.strip()
     assert line.count("\n") == 0 and "chi W=" in line and "m=" in line
     ds = xr.open_dataset(out, engine="h5netcdf")
@@ -74,7 +81,7 @@ def test_modes_on_a_floppy_network_is_a_one_line_error(tmp_path, capsys):
 
 def test_diagnose_command(tmp_path, capsys):
     path = _packing_file(tmp_path)
-    assert main(["diagnose", str(path), "--figures", str(tmp_path)]) == 0
+    assert main(["diagnose", str(path), "--out-dir", str(tmp_path)]) == 0
     assert "IPR*M" in capsys.readouterr().out
     for name in ("frequency_density.png", "single_bond_ipr.png", "compression_scaling.png"):
         assert (tmp_path / name).stat().st_size > 0
@@ -90,7 +97,7 @@ def test_spectrum_command_both(tmp_path, capsys):
         "both",
         "--out",
         str(out),
-        "--figures",
+        "--out-dir",
         str(tmp_path),
     ]
     assert main(argv) == 0
@@ -131,11 +138,12 @@ def test_spectrum_rejects_a_thin_layer(tmp_path, capsys):
 
 
 def test_theory_command(tmp_path, capsys):
-    assert main(["theory", "--modes", "9", "17", "33", "91", "--out-dir", str(tmp_path)]) == 0
+    n_modes = ["9", "17", "33"]
+    assert main(["theory", "--n-modes", *n_modes, "--out-dir", str(tmp_path)]) == 0
     text = capsys.readouterr().out
     assert "pi^2/(2a)" in text
     rows = (tmp_path / "theory_table.csv").read_text().splitlines()
-    assert rows[0].startswith("m,N,") and len(rows) == 5
+    assert rows[0].startswith("n_modes,N,") and [r.split(",")[0] for r in rows[1:]] == n_modes
     assert (tmp_path / "fig_theory.png").read_bytes()[:4] == b"\x89PNG"
 
 
@@ -247,3 +255,99 @@ def test_the_executable_keeps_dask_out_of_commands_that_never_use_it(tmp_path):
     *printed, imported = done.stdout.splitlines()
     assert imported == "False"
     assert "n_contacts" in "\n".join(printed)
+
+
+def _commands(parser=None, name="transmissibility"):
+    """Every (sub)command's parser, by its full name."""
+    parser = parser or build_parser()
+    found = {name: parser}
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub_name, sub in action.choices.items():
+                found.update(_commands(sub, f"{name} {sub_name}"))
+    return found
+
+
+def _help(parser) -> str:
+    return " ".join(parser.format_help().split())
+
+
+@pytest.mark.parametrize("command", sorted(_commands()))
+def test_every_help_states_every_default(command):
+    """Every option that takes a value and may be left out says what it defaults to."""
+    parser = _commands()[command]
+    silent = [
+        a.option_strings[0]
+        for a in parser._actions
+        if a.option_strings
+        and not a.required
+        and a.nargs != 0  # flags: off unless given
+        and "default" not in (a.help or "")
+    ]
+    assert not silent
+    assert "%" not in _help(parser)  # every %(default)s filled in
+
+
+def test_outputs_are_named_one_way():
+    """``--out FILE`` for the one file a command writes, ``--out-dir DIR`` for a
+    directory of files; no other spelling of an output."""
+    outputs = {}
+    for command, parser in _commands().items():
+        for a in parser._actions:
+            for flag in a.option_strings:
+                if "out" in flag or "fig" in flag:
+                    outputs.setdefault(flag, set()).add(command.split(" ", 1)[-1])
+    assert set(outputs) == {"--out", "--out-dir"}
+    assert outputs["--out-dir"] >= {"modes", "spectrum", "diagnose", "theory", "demo"}
+
+
+def test_study_run_help_lists_the_shipped_specs():
+    from transmissibility.study import SHIPPED_SPECS, load_spec
+
+    parser = _commands()["transmissibility study run"]
+    spec = next(a for a in parser._actions if a.dest == "spec")
+    assert spec.help in _help(parser)
+    names = [name.strip() for name in spec.help.split("shipped spec: ", 1)[1].split(",")]
+    assert sorted(names) == sorted(SHIPPED_SPECS)
+    assert all(load_spec(name).name for name in names)
+
+
+def test_help_names_the_files_each_directory_receives():
+    from transmissibility.runs import DIAGNOSIS_FIGURES, MODE_FIGURES, SPECTRUM_FILES, THEORY_FILES
+
+    commands = _commands()
+    for command, names in (
+        ("modes", MODE_FIGURES),
+        ("spectrum", SPECTRUM_FILES),
+        ("diagnose", DIAGNOSIS_FIGURES),
+        ("theory", THEORY_FILES),
+    ):
+        text = _help(commands[f"transmissibility {command}"])
+        assert all(name in text for name in names), command
+
+
+def test_theory_defaults_are_the_papers():
+    """The CLI states the paper's m and a without importing theory (a second of start-up)."""
+    from theory.projection import A_PAPER, N_MODES_PAPER
+
+    args = build_parser().parse_args(["theory"])
+    assert (tuple(args.n_modes), args.a) == (tuple(N_MODES_PAPER), A_PAPER)
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["theory", "--m", "9"],  # renamed --n-modes
+        ["theory", "--modes", "9"],
+        ["modes", "p.nc", "--out", "m.nc", "--figures", "figs"],  # renamed --out-dir
+        ["study", "plot", "s.zarr", "--out", "figs"],  # an abbreviation of --out-dir
+        ["generate", "--n-particles", "64", "--asp", "2", "--out", "p.nc"],
+    ],
+)
+def test_only_the_documented_spellings_parse(argv, capsys):
+    """Renamed options are gone and no option parses abbreviated: the docs' spelling
+    is the only one."""
+    with pytest.raises(SystemExit) as stop:
+        build_parser().parse_args(argv)
+    assert stop.value.code == 2
+    assert "error:" in capsys.readouterr().err

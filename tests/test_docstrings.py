@@ -7,7 +7,7 @@ import pytest
 
 numpydoc = pytest.importorskip("numpydoc.docscrape")
 
-PACKAGES = ("packings", "transfer", "theory", "transmissibility.study")
+PACKAGES = ("packings", "transfer", "theory", "transmissibility.study", "transmissibility.runs")
 
 
 def _public(pkg):

@@ -2,6 +2,8 @@
 table and the figures: an estimator registered there (the documentation's worked example,
 chi over |p| <= 3) reaches all of them with no other change."""
 
+import importlib
+import inspect
 import json
 from pathlib import Path
 
@@ -11,8 +13,7 @@ import pytest
 import transfer
 from packings.regression import fit_line
 from transfer import CHI_ESTIMATORS, Estimator, analyze_modes, chi_estimates, chi_fit
-from transfer.estimators import ANALYSES, QUOTIENTS, SPECTRUM_METHODS
-from transfer.exponents import METHODS as EXPONENT_METHODS
+from transfer.estimators import ANALYSES, QUOTIENTS, SPECTRUM_METHODS, AnalysisResults
 from transfer.plot import SPECTRUM_LABELS
 
 SPEC = """
@@ -96,8 +97,12 @@ def test_the_study_and_the_api_read_one_registry():
     assert ESTIMATORS is CHI_ESTIMATORS
     assert {name: a.needs for name, a in ANALYSES.items()} == SPEC_ANALYSES
     assert METHODS is SPECTRUM_METHODS and STUDY_QUOTIENTS is QUOTIENTS
-    assert transfer.QUOTIENTS is QUOTIENTS
-    assert set(SPECTRUM_METHODS) == set(EXPONENT_METHODS)
+    assert transfer.QUOTIENTS is QUOTIENTS and transfer.SPECTRUM_METHODS is SPECTRUM_METHODS
+    # the modules that compute the spectra read the registry's tuples, not copies of them
+    for name in ("decay", "spectrum", "strips"):
+        assert importlib.import_module(f"transfer.{name}").QUOTIENTS is QUOTIENTS, name
+    methods = inspect.signature(transfer.decay_spectra).parameters["methods"].default
+    assert methods is SPECTRUM_METHODS
 
     assert SPECTRUM_LABELS == {a.method: a.label for a in ANALYSES.values() if a.method}
 
@@ -161,6 +166,9 @@ def test_the_api_gives_the_studys_numbers(study):
     assert cached
     spectra = [(m, q) for m in SPECTRUM_METHODS for q in QUOTIENTS]
     res = analyze_modes(packing, spectrum=False, projection=False, spectra=spectra)
+    # the analysis holds all that the registry reads of it (by name: a renamed field fails)
+    read = [name for name in vars(AnalysisResults) if not name.startswith("_")]
+    assert read and all(hasattr(res, name) for name in read), read
     est = chi_estimates(res)
     assert list(est) == list(CHI_ESTIMATORS)
     stored = ds.isel(width=0, depth=0, seed=0)
@@ -181,7 +189,7 @@ def test_chi_estimates_follow_what_was_computed(packings_by_kind, registered):
         packing, basis=False, spectrum=False, projection=False, spectra=[("strips", "finite")]
     )
     # the strips need no free modes of the whole system
-    assert strips_only.zero is None and strips_only.analyses == {"strips"}
+    assert strips_only.free is None and strips_only.analyses == {"strips"}
     assert list(chi_estimates(strips_only)) == ["strips_finite"]
     # the direct method's rates from the full spectrum and from the decay spectrum: one set
     both = analyze_modes(packing, basis=False, spectra=[("direct", "translations")])

@@ -67,10 +67,10 @@ def written(packings_by_kind, tmp_path_factory):
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(saving, "save_figure", keep)
         for argv in (
-            ["modes", str(path), "--out", str(root / "m.nc"), "--figures", str(root / "modes")],
-            ["spectrum", str(path), *spectrum, "--figures", str(root / "spectrum")],
+            ["modes", str(path), "--out", str(root / "m.nc"), "--out-dir", str(root / "modes")],
+            ["spectrum", str(path), *spectrum, "--out-dir", str(root / "spectrum")],
             ["theory", "--out-dir", str(root / "theory")],
-            ["diagnose", str(path), "--figures", str(root / "diagnose")],
+            ["diagnose", str(path), "--out-dir", str(root / "diagnose")],
             ["study", "plot", str(study), "--out-dir", str(root / "study")],
         ):
             assert main(argv) == 0, argv

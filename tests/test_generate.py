@@ -48,7 +48,7 @@ def test_packing_is_marginally_jammed(packings_by_kind, protocol, convention):
     # rank cut at eps * size * s_max (roundoff of a dense SVD); only the two
     # uniform translations are free
     assert rep.rank == 2 * M - 2
-    assert rep.n_free_modes == 2
+    assert rep.n_zero_modes == 2
     assert rep.condition_number is not None and np.isfinite(rep.condition_number)
     if convention == "jammed":
         assert rep.n_self_stress == 1

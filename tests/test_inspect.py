@@ -41,7 +41,7 @@ def test_default_inspect_computes_no_dense_svd(
 ):
     p = packings_by_kind("slp", convention)
     info = inspect_packing(p)
-    assert {"rank", "n_self_stress", "n_free_modes", "condition_number"}.isdisjoint(info)
+    assert {"rank", "n_self_stress", "n_zero_modes", "condition_number"}.isdisjoint(info)
     assert info["n_particles"] == p.n_particles
     assert info["n_backbone"] == p.n_backbone
     assert info["n_contacts"] == p.n_contacts
@@ -62,7 +62,7 @@ def test_conditioning_gives_the_numbers_of_rigidity_report(packings_by_kind, con
     # the same deterministic computation: the same bits
     assert full["rank"] == rep.rank == p.n_contacts - (convention == "jammed")
     assert full["n_self_stress"] == rep.n_self_stress
-    assert full["n_free_modes"] == rep.n_free_modes == 2
+    assert full["n_zero_modes"] == rep.n_zero_modes == 2
     assert full["condition_number"] == rep.condition_number
     assert full["min_stress"] == rep.min_stress and full["max_stress"] == rep.max_stress
     # and the cheap default reports the same self-stress and everything else alike
@@ -147,6 +147,6 @@ def test_diagnose_figures_help_names_the_files_it_writes(
     monkeypatch.setattr(transmissibility.figures, "save_figure", record)
     path = tmp_path / "p.nc"
     write_packing(packings_by_kind("slp", "jammed"), path)
-    assert main(["diagnose", str(path), "--figures", str(tmp_path / "figures")]) == 0
+    assert main(["diagnose", str(path), "--out-dir", str(tmp_path / "figures")]) == 0
     assert capsys.readouterr().err == ""  # no progress bar off a terminal
     assert len(written) == 3 and all(name in text for name in written)

@@ -332,7 +332,7 @@ def test_jam_reaches_an_exact_jamming_point(jammed_imports, p, fmt):
             pk.position, pk.box_length, pk.contact_i, pk.contact_j, particles=pk.backbone
         )
     )
-    assert rep.rank == 2 * M - 2 and rep.n_free_modes == 2 and rep.n_self_stress == 1
+    assert rep.rank == 2 * M - 2 and rep.n_zero_modes == 2 and rep.n_self_stress == 1
     assert rep.min_stress > 0, "the state of self-stress must be all positive"
 
 

@@ -1,6 +1,6 @@
 """The transfer pipeline on kagome lattices, against the exact Bloch analysis.
 
-``theory.bloch`` computes the edge-mode rates of a lattice periodic along the
+``theory.bloch`` computes the free modes' decay rates of a lattice periodic along the
 edge from det C(q, lambda) = 0, independently of the transfer code; these tests
 hold the strip product, the direct method and the pessimistic basis to them.
 
@@ -20,7 +20,7 @@ import pytest
 from packings import kagome_cell, kagome_lattice
 from packings.networks.lattices import ROW_SPACING, TWISTED
 from packings.regression import fit_line
-from theory.bloch import continuum_limit, edge_mode_counts, edge_mode_rates
+from theory.bloch import continuum_limit, free_mode_counts, free_mode_rates
 from transfer import analyze_modes, cut_packing, direct_decay_rates, strip_spectrum
 
 H = ROW_SPACING
@@ -31,7 +31,7 @@ POLAR_LEFT = kagome_cell(0.1, -0.1, 0.1, 0.05)
 
 def _bloch(cell, width):
     """The exact rates of the free modes, descending (q = 0, the translations, left out)."""
-    k = np.sort(edge_mode_rates(cell, width).kappa.ravel())[::-1]
+    k = np.sort(free_mode_rates(cell, width).kappa.ravel())[::-1]
     return k[np.abs(k) > 1e-6]
 
 
@@ -55,7 +55,7 @@ def test_local_rates_are_the_bloch_rates(x, width):
 def test_local_rates_in_the_translation_convention_add_the_two_translations():
     cut = cut_packing(kagome_lattice(TWISTED, width=5, rows=12))
     sp = strip_spectrum(cut, **SLICING, periodic_depth=True)
-    ref = np.sort(edge_mode_rates(TWISTED, 5).kappa.ravel())[::-1]  # with q = 0's two zeros
+    ref = np.sort(free_mode_rates(TWISTED, 5).kappa.ravel())[::-1]  # with q = 0's two zeros
     # the double root lambda = 1 of q = 0 is known to sqrt(eps) only in theory.bloch
     np.testing.assert_allclose(
         sp.periodic_kappa, np.broadcast_to(ref, sp.periodic_kappa.shape), atol=1e-7
@@ -114,10 +114,10 @@ def test_disordered_kagome_strips_equal_direct():
 def test_mode_counts_per_edge_and_a_polarized_lattice():
     width = 6
     tw = _strips(TWISTED, width, 16)
-    n_left, n_right = edge_mode_counts(TWISTED, width)
+    n_left, n_right = free_mode_counts(TWISTED, width)
     assert (np.count_nonzero(tw.kappa > 0), np.count_nonzero(tw.kappa < 0)) == (n_left, n_right)
     pol = _strips(POLAR_LEFT, width, 16)
-    assert edge_mode_counts(POLAR_LEFT, width) == (2 * width - 2, 0)
+    assert free_mode_counts(POLAR_LEFT, width) == (2 * width - 2, 0)
     # one-sided: every free mode decays from the left face
     assert pol.n_free_modes == 2 * width - 2 and np.all(pol.kappa > 0)
     np.testing.assert_allclose(

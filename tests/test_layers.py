@@ -35,6 +35,51 @@ def test_layer_imports_only_downwards(layer):
     assert not {k: v for k, v in offending.items() if v}
 
 
+def _application_imports(path: Path) -> set[str]:
+    """The modules of the application package that ``path`` imports."""
+    names = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            names |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            base = "transmissibility." * node.level + (node.module or "")
+            names |= {f"{base}.{a.name}".replace("..", ".") for a in node.names}
+    return {n.split(".")[1] for n in names if n.startswith("transmissibility.")}
+
+
+@pytest.mark.parametrize(
+    ("module", "forbidden"), [("demo", {"cli"}), ("runs", {"cli", "demo"}), ("figures", {"cli"})]
+)
+def test_the_command_line_sits_on_top_of_the_application(module, forbidden):
+    """The CLI may call the demo and the runs; they never import the CLI (nor the runs
+    the demo): what a command computes is callable without its argument parsing."""
+    path = ROOT / "transmissibility" / f"{module}.py"
+    assert not _application_imports(path) & forbidden
+
+
+def _sibling_imports(path: Path) -> set[str]:
+    """The sibling modules that ``path`` imports relatively, anywhere in it (a function's
+    import and a type checker's count too: a reader follows them all the same)."""
+    names = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.level == 1:
+            names |= {node.module.split(".")[0]} if node.module else {a.name for a in node.names}
+    return names
+
+
+def test_transfer_has_no_import_circle():
+    """No module of transfer imports, however indirectly, one that imports it: the shared
+    constants and the registry sit below the modules that read them."""
+    from graphlib import CycleError, TopologicalSorter
+
+    modules = {p.stem: p for p in (ROOT / "transfer").glob("*.py") if p.stem != "__init__"}
+    graph = {name: _sibling_imports(path) & set(modules) for name, path in modules.items()}
+    try:
+        tuple(TopologicalSorter(graph).static_order())
+    except CycleError as exc:
+        pytest.fail(f"an import circle in transfer: {' -> '.join(exc.args[1])}")
+
+
 HEAVY = ("scipy.stats", "matplotlib", "sympy", "mpmath")
 
 

@@ -1,4 +1,4 @@
-"""The direct method: cut, zero modes, pessimistic basis, fits, spectrum, projection."""
+"""The direct method: cut, free modes, pessimistic basis, fits, spectrum, projection."""
 
 import dataclasses
 
@@ -11,17 +11,17 @@ from packings import generate_packing, write_dataset
 from packings.compatibility import dof_indices
 from transfer import (
     CutError,
-    ZeroModeError,
+    FreeModeError,
     analyze_modes,
     cut_packing,
     fit_decay,
+    free_modes,
     modes_dataset,
     pessimistic_basis,
     projection,
     side_intensity,
     translations,
     transmission_spectrum,
-    zero_modes,
 )
 
 EPS = np.finfo(float).eps
@@ -62,11 +62,12 @@ def test_cut_that_removes_nothing_is_refused(cuts):
 
 
 @pytest.mark.parametrize("convention", ["jammed", "paper"])
-def test_sparse_and_dense_zero_modes_agree(cuts, convention):
+def test_sparse_and_dense_free_modes_agree(cuts, convention):
     cut = cuts[convention]
-    zs = zero_modes(cut, method="sparse")
-    zd = zero_modes(cut, method="dense")
-    # exact counts: m (paper) or m - 1 (jammed: the cut destroys the self-stress)
+    zs = free_modes(cut, solver="sparse")
+    zd = free_modes(cut, solver="dense")
+    assert (zs.solver, zd.solver) == ("sparse", "dense")
+    # exact counts: n_cut (paper) or n_cut - 1 (jammed: the cut destroys the self-stress)
     assert zs.n_modes == zd.n_modes == cut.n_cut - (1 if convention == "jammed" else 0)
     assert zd.n_self_stress == 0
     # the dense count was decided by a clear gap (roundoff threshold vs. the
@@ -78,9 +79,9 @@ def test_sparse_and_dense_zero_modes_agree(cuts, convention):
 
 
 @pytest.mark.parametrize("convention", ["jammed", "paper"])
-def test_zero_modes_are_orthonormal_free_and_not_translations(cuts, convention):
+def test_free_modes_are_orthonormal_zero_energy_and_not_translations(cuts, convention):
     cut = cuts[convention]
-    z = zero_modes(cut)
+    z = free_modes(cut)
     n = z.n_modes
     assert np.abs(z.Z.T @ z.Z - np.eye(n)).max() < 100 * EPS * n
     assert np.abs(translations(cut.n_backbone).T @ z.Z).max() < 100 * EPS * z.cond
@@ -95,13 +96,13 @@ def test_floppy_network_is_refused(cuts):
     p = cuts["paper"].packing
     q = dataclasses.replace(p, contact_i=p.contact_i[2:], contact_j=p.contact_j[2:])
     # two contacts fewer than the paper count: exactly two floppy modes
-    with pytest.raises(ZeroModeError, match=r"floppy: Nc = .* leave at least 2 zero modes"):
-        zero_modes(cut_packing(q))
+    with pytest.raises(FreeModeError, match=r"floppy: Nc = .* leave at least 2 free modes"):
+        free_modes(cut_packing(q))
 
 
 def test_pessimistic_basis_construction(cuts):
     cut = cuts["paper"]
-    z = zero_modes(cut)
+    z = free_modes(cut)
     b = pessimistic_basis(cut, z)
     n = z.n_modes
     assert sorted(b.p) == list(range(b.p.min(), b.p.max() + 1))
@@ -132,7 +133,7 @@ def test_pessimistic_basis_construction(cuts):
 
 def test_pessimistic_basis_does_not_depend_on_the_input_basis(cuts):
     cut = cuts["paper"]
-    z = zero_modes(cut)
+    z = free_modes(cut)
     rng = np.random.default_rng(5)
     R, _ = np.linalg.qr(rng.standard_normal((z.n_modes, z.n_modes)))
     b1 = pessimistic_basis(cut, z)
@@ -169,7 +170,7 @@ def test_decay_fit_recovers_synthetic_rates():
 
 
 def test_projection_sums_to_one_and_is_basis_free(cuts):
-    z = zero_modes(cuts["jammed"])
+    z = free_modes(cuts["jammed"])
     f = projection(z.Z)
     assert f.sum() == pytest.approx(1.0, abs=100 * EPS * len(f))
     R, _ = np.linalg.qr(np.random.default_rng(1).standard_normal((z.n_modes, z.n_modes)))
@@ -179,7 +180,7 @@ def test_projection_sums_to_one_and_is_basis_free(cuts):
 @pytest.mark.parametrize("convention", ["jammed", "paper"])
 def test_transmission_spectrum_sparse_equals_dense(cuts, convention):
     cut = cuts[convention]
-    zs, zd = zero_modes(cut), zero_modes(cut, method="dense")
+    zs, zd = free_modes(cut), free_modes(cut, solver="dense")
     s1, s2 = transmission_spectrum(cut, zs), transmission_spectrum(cut, zd)
     assert len(s1.kappa) == zs.n_modes
     assert np.all(np.diff(s1.kappa) <= 0)
@@ -188,7 +189,7 @@ def test_transmission_spectrum_sparse_equals_dense(cuts, convention):
     # a rate ln(c/s)/d inherits the modes' relative error eps*cond over d
     tol = 1e3 * EPS * max(zs.cond, zd.cond) / s1.distance
     np.testing.assert_allclose(s1.kappa[ok], s2.kappa[ok], atol=tol, rtol=1e-6)
-    # the partition does not depend on the zero-mode path
+    # the partition does not depend on the solver
     for attr in ("n_finite", "n_vanishing_left", "n_vanishing_right", "n_sliding"):
         assert getattr(s1, attr) == getattr(s2, attr), attr
 
@@ -199,7 +200,7 @@ def test_modes_file_schema_round_trip(cuts, tmp_path):
     path = write_dataset(ds, tmp_path / "modes.nc")
     back = xr.open_dataset(path, engine="h5netcdf")
     for name, dims in {
-        "zero_mode": ("mode", "particle", "dim"),
+        "free_mode": ("mode", "particle", "dim"),
         "basis": ("p", "particle", "dim"),
         "intensity_left": ("p",),
         "intensity_right": ("p",),
@@ -209,10 +210,15 @@ def test_modes_file_schema_round_trip(cuts, tmp_path):
         "projection": ("particle",),
     }.items():
         assert back[name].dims == dims
-    for key in ("cut_x", "n_cut", "n_self_stress", "width", "depth", "chi", "chi_stderr"):
+    for key in ("cut_x", "n_cut", "n_free_modes", "n_self_stress", "width", "depth"):
         assert key in back.attrs
+    for key in ("free_mode_solver", "free_mode_gap", "free_mode_cond"):
+        assert key in back.attrs
+    assert back.attrs["free_mode_solver"] == res.free.solver
+    assert back.attrs["chi"] == res.chi.slope and back.attrs["kappa_0"] == res.chi.intercept
+    assert back.attrs["kappa_0_stderr"] == res.chi.intercept_stderr
     assert "precision_floor" in back["transmission_kappa"].attrs
-    assert np.all(back["zero_mode"].values[:, res.cut.packing.rattler] == 0)
+    assert np.all(back["free_mode"].values[:, res.cut.packing.rattler] == 0)
     xr.testing.assert_identical(back.load(), ds)
     back.close()
 
@@ -284,7 +290,7 @@ def test_modes_file_stores_chi_W_and_the_rates_times_W(cuts, tmp_path):
 
 def test_modes_summary_reads_the_stored_chi_W(cuts):
     """The CLI's summary line prints the file's own chi W, not a product of attributes."""
-    from transmissibility.cli import _modes_summary
+    from transmissibility.runs import _modes_summary
 
     ds = modes_dataset(analyze_modes(cuts["jammed"].packing, spectrum=False))
     # distinct values that no product of the attributes gives

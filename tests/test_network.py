@@ -20,7 +20,7 @@ from packings import (
     write_packing,
 )
 from packings.networks.lattices import TWISTED
-from transfer import ZeroModeError, cut_packing, strip_spectrum, zero_modes
+from transfer import FreeModeError, cut_packing, free_modes, strip_spectrum
 
 EPS = np.finfo(float).eps
 
@@ -91,9 +91,9 @@ def test_floppy_network_is_refused():
     )
     with pytest.raises(NetworkError, match="floppy: 1 zero modes"):
         check_rigid(diluted)
-    with pytest.raises(ZeroModeError, match="floppy"):
-        zero_modes(cut_packing(diluted))
-    with pytest.raises(ZeroModeError, match="floppy"):
+    with pytest.raises(FreeModeError, match="floppy"):
+        free_modes(cut_packing(diluted))
+    with pytest.raises(FreeModeError, match="floppy"):
         strip_spectrum(cut_packing(diluted))
 
 

@@ -10,12 +10,12 @@ import pytest
 
 from packings import read_packing
 from transfer import (
-    ZeroModeError,
+    FreeModeError,
     compare_decay_rates,
     cut_packing,
     direct_decay_rates,
+    free_modes,
     strip_decay_rates,
-    zero_modes,
 )
 from transfer.lyapunov import lyapunov_spectrum
 from transfer.strips import StripError, longest_contact, slice_strips, strip_spectrum
@@ -123,7 +123,7 @@ def test_deep_system_is_exact_where_double_direct_is_not():
     kappa = np.array([float(v) for v in ref["kappa"]])
     s = strip_decay_rates(cut)
     np.testing.assert_allclose(s.kappa, kappa, rtol=1e-12)
-    raw = transmission_spectrum(cut, zero_modes(cut))
+    raw = transmission_spectrum(cut, free_modes(cut))
     beyond = ~raw.trusted
     assert np.count_nonzero(beyond) == ref["n_finite"] > 0
     # the double direct method reports finite numbers there, near its floor
@@ -195,7 +195,7 @@ def test_floppy_network_is_refused(cuts):
     q = dataclasses.replace(p, contact_i=p.contact_i[4:], contact_j=p.contact_j[4:])
     # four contacts fewer (particle 0 loses all of its): floppy by counting alone
     with pytest.raises(
-        ZeroModeError, match=r"floppy: Nc = 474 bonds on 2M = 478 .* at least 2 zero modes"
+        FreeModeError, match=r"floppy: Nc = 474 bonds on 2M = 478 .* at least 2 free modes"
     ):
         strip_spectrum(cut_packing(q))
 
@@ -215,7 +215,7 @@ def test_one_strip_relation_is_a_zero_mode_space(cuts):
 
 def test_cut_position_changes_nothing_beyond_ensemble_noise(packings_by_kind):
     """Two cut lines (x = 0 and x = Lx / 2) on five packings: the fastest and
-    slowest exponents agree within three standard errors of the ensemble."""
+    slowest decay rates agree within three standard errors of the ensemble."""
     fast, slow = {0: [], 1: []}, {0: [], 1: []}
     for seed in range(5):
         p = packings_by_kind("slp", "jammed", n=256, seed=seed)
@@ -241,7 +241,7 @@ def test_strips_equal_direct_in_both_orientations(packings_by_kind, seed):
     """Mirroring x swaps born and dying modes; a mode that dies far from the left
     face then carries a huge L-value (up to e^36 here), and the double end
     problem can no longer resolve every direction of the end relation. Seed 0
-    mirrored used to give exponents off by up to 20 % while its precision floor
+    mirrored used to give decay rates off by up to 20 % while its precision floor
     called them sound. The strips must agree with the direct method in both
     orientations, with the same partition of the free modes."""
     for convention in ("jammed", "paper"):

@@ -86,6 +86,8 @@ def test_shipped_specs_parse_and_load_by_name():
         (("depth = [14.0, 18.0]", "aspect = [1.0]\ndepth = [14.0]"), "exactly one of"),
         (("basis = true", "basis = 1"), "analyses.basis must be true or false"),
         (("[grid]", "[grid\n"), "not valid TOML"),
+        (("seeds = 3", "seeds = 3\ncut_x = 14.0"), r"grid.cut_x = 14 is outside the 14 x 14 box"),
+        (("seeds = 3", "seeds = 3\ncut_x = -1.0"), r"grid.cut_x = -1 is outside"),
     ],
 )
 def test_bad_spec_is_a_one_line_error_before_any_task(tmp_path, edit, message):
@@ -570,3 +572,38 @@ def test_plot_and_status_of_a_partial_store_say_so(serial, tmp_path, capsys):
     assert main(["study", "plot", str(partial), "--out-dir", str(tmp_path / "figs")]) == 0
     assert note in capsys.readouterr().out
     assert (tmp_path / "figs" / "fig7_chi_width.png").stat().st_size > 0
+
+
+def test_a_store_started_by_other_protocol_code_is_not_resumed(tmp_path):
+    """Its remaining realisations would come from other packings than its first ones."""
+    from packings.provenance import protocol_fingerprint
+    from transmissibility.study import engine, store
+
+    spec = parse_spec(ONE.replace("seeds = 3", "seeds = 1"))
+    path = tmp_path / "other.zarr"
+    attrs = engine._attrs(spec, "pytest") | {"protocol_fingerprint": "0123456789abcdef"}
+    store.create_store(path, spec, attrs)
+    assert protocol_fingerprint() != "0123456789abcdef"
+    with pytest.raises(ValueError, match=r"other protocol code \(fingerprint 0123456789abcdef"):
+        run_study(spec, path, workers=0)
+    assert int(xr.open_zarr(path)["status"].sum()) == 0  # nothing was computed into it
+
+
+def test_an_interrupted_store_creation_leaves_no_store(tmp_path, monkeypatch):
+    """The store is written beside its path and renamed: a rerun never finds half a store."""
+    import xarray
+
+    from transmissibility.study import engine, store
+
+    written = xarray.Dataset.to_zarr
+
+    def interrupted(self, *args, **kwargs):  # Ctrl-C just as the arrays are written
+        written(self, *args, **kwargs)
+        raise KeyboardInterrupt
+
+    spec = parse_spec(ONE.replace("seeds = 3", "seeds = 1"))
+    path = tmp_path / "new.zarr"
+    monkeypatch.setattr(xarray.Dataset, "to_zarr", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        store.create_store(path, spec, engine._attrs(spec, "pytest"))
+    assert list(tmp_path.iterdir()) == []

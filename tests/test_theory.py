@@ -63,15 +63,17 @@ def test_sympy_and_numpy_agree_at_random_m_a_x():
     worst = 0.0
     with mpmath.workdps(40):
         for _ in range(12):
-            m = int(rng.integers(1, 41))
+            n_modes = int(rng.integers(1, 41))
             a = float(np.exp(rng.uniform(np.log(0.05), np.log(10.0))))
             W = float(rng.uniform(0.5, 40.0))
             # x, a, W enter as exact binary mpf values (a sympy Float would print
             # 15 digits into the lambdified code)
-            f_sym = sp.lambdify((sym.x, sym.a, sym.W), sym.projection_expr(m), "mpmath")
+            f_sym = sp.lambdify((sym.x, sym.a, sym.W), sym.projection_expr(n_modes), "mpmath")
             xs = _edge_points(W, rng, n_uniform=6)
             ref = [f_sym(mpmath.mpf(float(x)), mpmath.mpf(a), mpmath.mpf(W)) for x in xs]
-            worst = max(worst, _rel_err_ulps(projection_function(xs, m=m, W=W, a=a), ref))
+            worst = max(
+                worst, _rel_err_ulps(projection_function(xs, n_modes=n_modes, W=W, a=a), ref)
+            )
     assert worst <= TOL_ULPS, worst
 
 
@@ -84,8 +86,8 @@ def test_integral_is_one_symbolically():
     assert sym.projection_integral(5) == 1
 
 
-@pytest.mark.parametrize(("m", "a"), [(1, 0.6), (2, 0.6), (9, 0.6), (91, 0.6), (400, 2.0)])
-def test_integral_is_one_numerically(m, a):
+@pytest.mark.parametrize(("n_modes", "a"), [(1, 0.6), (2, 0.6), (9, 0.6), (91, 0.6), (400, 2.0)])
+def test_integral_is_one_numerically(n_modes, a):
     # composite Gauss-Legendre, panels graded towards the faces where f varies
     # over W / (Q a); 32 nodes on each of ~40 panels is exact to rounding here
     W = 3.0
@@ -94,67 +96,67 @@ def test_integral_is_one_numerically(m, a):
     t, w = np.polynomial.legendre.leggauss(32)
     lo, hi = edges[:-1, None], edges[1:, None]
     nodes = 0.5 * (lo + hi) + 0.5 * (hi - lo) * t
-    total = np.sum(projection_function(nodes, m=m, W=W, a=a) * w * 0.5 * (hi - lo))
+    total = np.sum(projection_function(nodes, n_modes=n_modes, W=W, a=a) * w * 0.5 * (hi - lo))
     assert abs(total - 1.0) < 1e-13
 
 
-@pytest.mark.parametrize("m", [1, 2, 9, 10, 91, 1000, 100_000])
+@pytest.mark.parametrize("n_modes", [1, 2, 9, 10, 91, 1000, 100_000])
 @pytest.mark.parametrize("a", [1e-3, 0.6, 10.0])
-def test_positive_and_even(m, a):
-    x = np.random.default_rng(m).uniform(-0.5, 0.5, 2001) * 7.0
-    f = projection_function(x, m=m, W=7.0, a=a)
+def test_positive_and_even(n_modes, a):
+    x = np.random.default_rng(n_modes).uniform(-0.5, 0.5, 2001) * 7.0
+    f = projection_function(x, n_modes=n_modes, W=7.0, a=a)
     assert np.all(f > 0)
     # the p set is symmetric: the two sides are summed in either order, bit for bit
-    assert np.array_equal(f, projection_function(-x, m=m, W=7.0, a=a))
+    assert np.array_equal(f, projection_function(-x, n_modes=n_modes, W=7.0, a=a))
 
 
 def test_midline_value_of_the_paper():
-    assert round(projection_midline(m=10, a=0.6), 4) == 0.6906
+    assert round(projection_midline(n_modes=10, a=0.6), 4) == 0.6906
     with mpmath.workdps(30):
         exact = sym.projection_expr(10).subs({sym.a: sp.Rational(3, 5), sym.W: 1, sym.x: 0})
-        assert abs(projection_midline(m=10, a=0.6) - float(sp.N(exact, 30))) < 4 * ULP
+        assert abs(projection_midline(n_modes=10, a=0.6) - float(sp.N(exact, 30))) < 4 * ULP
 
 
 def test_reference_methods_agree():
-    """The closed-form mpmath reference (used for large m) equals the plain sum."""
+    """The closed-form mpmath reference (used for many modes) equals the plain sum."""
     xs = _edge_points(2.0, np.random.default_rng(1), n_uniform=3)
-    for m, a in [(2001, 0.6), (2000, 0.05), (301, 10.0)]:
-        d = sym.projection_function_mp(xs, m=m, W=2.0, a=a, method="direct")
-        c = sym.projection_function_mp(xs, m=m, W=2.0, a=a, method="closed")
+    for n_modes, a in [(2001, 0.6), (2000, 0.05), (301, 10.0)]:
+        d = sym.projection_function_mp(xs, n_modes=n_modes, W=2.0, a=a, method="direct")
+        c = sym.projection_function_mp(xs, n_modes=n_modes, W=2.0, a=a, method="closed")
         assert max(abs(u - v) / u for u, v in zip(d, c, strict=True)) < 1e-45
 
 
 def test_reference_closed_form_at_m_1e5_against_the_plain_sum():
     xs = [0.5 - 2.0**-40, 0.1]
-    d = sym.projection_function_mp(xs, m=100_000, a=0.6, dps=30, method="direct")
-    c = sym.projection_function_mp(xs, m=100_000, a=0.6, dps=30, method="closed")
+    d = sym.projection_function_mp(xs, n_modes=100_000, a=0.6, dps=30, method="direct")
+    c = sym.projection_function_mp(xs, n_modes=100_000, a=0.6, dps=30, method="closed")
     assert max(abs(u - v) / u for u, v in zip(d, c, strict=True)) < 1e-25
 
 
 @pytest.mark.parametrize(
-    ("m", "a"),
+    ("n_modes", "a"),
     [(100_000, 0.6), (99_999, 0.6), (3335, 0.6), (201, 10.0), (100_000, 10.0), (100_000, 0.05)],
 )
-def test_no_overflow_and_few_ulps_at_large_m_and_pa(m, a):
-    """m = 1e5, and p a up to 1e3 (m = 3335 at 0.6, m = 201 at 10) or 5e5."""
-    rng = np.random.default_rng(m)
+def test_no_overflow_and_few_ulps_at_many_modes_and_large_pa(n_modes, a):
+    """n_modes = 1e5, and p a up to 1e3 (n_modes = 3335 at 0.6, n_modes = 201 at 10) or 5e5."""
+    rng = np.random.default_rng(n_modes)
     W = 5.0
     xs = _edge_points(W, rng, n_uniform=4)
     with np.errstate(over="raise", invalid="raise", divide="raise"):
-        f = projection_function(xs, m=m, W=W, a=a)
+        f = projection_function(xs, n_modes=n_modes, W=W, a=a)
     assert np.all(np.isfinite(f))
-    ref = sym.projection_function_mp(xs, m=m, W=W, a=a, dps=50)
+    ref = sym.projection_function_mp(xs, n_modes=n_modes, W=W, a=a, dps=50)
     assert _rel_err_ulps(f, ref) <= TOL_ULPS
 
 
 def test_bad_input_is_refused():
     with pytest.raises(ValueError, match="W/2"):
-        projection_function([0.6], m=9, W=1.0)
+        projection_function([0.6], n_modes=9, W=1.0)
     with pytest.raises(ValueError, match="a must"):
-        projection_function([0.0], m=9, a=0.0)
+        projection_function([0.0], n_modes=9, a=0.0)
     with pytest.raises(ValueError, match="positive integer"):
-        projection_function([0.0], m=0)
-    assert np.isnan(projection_function([np.nan], m=9)[0])
+        projection_function([0.0], n_modes=0)
+    assert np.isnan(projection_function([np.nan], n_modes=9)[0])
 
 
 # --- limits and the exponent ----------------------------------------------------------
@@ -165,18 +167,18 @@ def test_continuum_limit_is_derived_and_matches():
     assert sp.simplify(limit - sp.pi**2 / (2 * sym.a)) == 0
     for a in (0.3, 0.45, 0.6):
         value = float(limit.subs(sym.a, a))
-        # m large enough that the missing terms, ~4 Q a e^{-Q a}, are < 1e-16, and
+        # n_modes large enough that the missing terms, ~4 Q a e^{-Q a}, are < 1e-16, and
         # a small enough that the lattice corrections, 2 sech^2(pi^2/a) ~ 8 e^{-2 pi^2/a},
         # are too (4e-14 at a = 0.6; 2e-8 at a = 1 would fail)
-        m = int(2 * 80 / a) + 1
-        assert abs(m * projection_midline(m=m, a=a) / value - 1) < 1e-12
+        n_modes = int(2 * 80 / a) + 1
+        assert abs(n_modes * projection_midline(n_modes=n_modes, a=a) / value - 1) < 1e-12
         assert abs(projection_midline_limit(a=a) / value - 1) < 1e-12
 
 
 @pytest.mark.parametrize("a", [0.6, 3.0, 10.0])
 @pytest.mark.parametrize("parity", ["odd", "even"])
 def test_lattice_limit_by_poisson_summation(a, parity):
-    """The large-m limit is the lattice sum; checked with mpmath, and against large m."""
+    """The limit for many modes is the lattice sum; checked with mpmath, and against 2000 modes."""
     off = 0 if parity == "odd" else mpmath.mpf(1) / 2
     with mpmath.workdps(30):
         lattice = 1 + 2 * mpmath.nsum(
@@ -188,33 +190,33 @@ def test_lattice_limit_by_poisson_summation(a, parity):
         assert abs(2 * ghat - mpmath.pi**2 / 2 * mpmath.sech(mpmath.pi) ** 2) < 1e-25
     lim = projection_midline_limit(a=a, parity=parity)
     assert abs(lim / float(lattice) - 1) < 1e-13
-    m = 2001 if parity == "odd" else 2000
-    assert abs(m * projection_midline(m=m, a=a) / lim - 1) < 1e-13
+    n_modes = 2001 if parity == "odd" else 2000
+    assert abs(n_modes * projection_midline(n_modes=n_modes, a=a) / lim - 1) < 1e-13
     if a == 10.0:  # the continuum value alone is far off at large a
         assert abs(lim / (math.pi**2 / (2 * a)) - 1) > 0.1
 
 
 def test_local_exponent_derived_and_evaluated():
     assert sym.local_exponent_limit() == sp.Rational(-1, 2)
-    nu = sp.lambdify((sym.m, sym.a), sym.local_exponent_expr(), "mpmath")
-    for m in (5, 15, 40):
-        assert abs(float(nu(m, 0.6)) - midline_local_exponent(m, a=0.6)) < 1e-10
+    nu = sp.lambdify((sym.n_modes, sym.a), sym.local_exponent_expr(), "mpmath")
+    for n_modes in (5, 15, 40):
+        assert abs(float(nu(n_modes, 0.6)) - midline_local_exponent(n_modes, a=0.6)) < 1e-10
     assert abs(midline_local_exponent(1000, a=0.6) + 0.5) < 1e-12
-    # about -0.4 at N = 225 (m = 15), inside the paper's N = 81 .. 1089
+    # about -0.4 at N = 225 (n_modes = 15), inside the paper's N = 81 .. 1089
     assert abs(midline_local_exponent(15, a=0.6) + 0.40) < 0.01
     # the continuum exponent is the centred difference of the exact sums
-    for m in (9, 17, 33, 91):
-        fd = math.log(projection_midline(m=m + 1) / projection_midline(m=m - 1)) / (
-            2 * math.log((m + 1) / (m - 1))
-        )
-        assert abs(fd - midline_local_exponent(m)) < 1e-3
+    for n_modes in (9, 17, 33, 91):
+        fd = math.log(
+            projection_midline(n_modes=n_modes + 1) / projection_midline(n_modes=n_modes - 1)
+        ) / (2 * math.log((n_modes + 1) / (n_modes - 1)))
+        assert abs(fd - midline_local_exponent(n_modes)) < 1e-3
 
 
 def test_theory_table_rows():
     rows = theory_table([9, 17, 33, 91], a=0.6)
     assert [r.N for r in rows] == [81, 289, 1089, 8281]
-    assert all(abs(r.m_f0_W - r.m * r.f0_W) < 1e-15 for r in rows)
-    assert abs(rows[-1].m_f0_W - math.pi**2 / 1.2) < 1e-9
+    assert all(abs(r.n_modes_f0_W - r.n_modes * r.f0_W) < 1e-15 for r in rows)
+    assert abs(rows[-1].n_modes_f0_W - math.pi**2 / 1.2) < 1e-9
     assert [round(r.local_exponent, 2) for r in rows] == [-0.25, -0.43, -0.5, -0.5]
 
 
@@ -382,7 +384,7 @@ def test_capacity_numbers():
 # --- the fit of a and the comparison with chi W ----------------------------------------
 
 
-def _synthetic(rng, *, m, W, depth, a, rel_noise, relative, bin_width=2.0):
+def _synthetic(rng, *, n_modes, W, depth, a, rel_noise, relative, bin_width=2.0):
     half = 0.5 * depth
     k = int(np.ceil((half - 0.5 * bin_width) / bin_width))
     edges = bin_width * (np.arange(-k, k + 2) - 0.5)
@@ -390,7 +392,7 @@ def _synthetic(rng, *, m, W, depth, a, rel_noise, relative, bin_width=2.0):
     t, w = np.polynomial.legendre.leggauss(16)
     lo, hi = edges[:-1, None], edges[1:, None]
     nodes = 0.5 * (lo + hi) + 0.5 * (hi - lo) * t
-    true = projection_function(nodes, m=m, W=depth, a=a * depth / W) @ w / 2
+    true = projection_function(nodes, n_modes=n_modes, W=depth, a=a * depth / W) @ w / 2
     # heteroscedastic (relative) noise goes with its sigma; equal noise without
     sigma = rel_noise * (true if relative else np.full_like(true, true.mean()))
     f = true + sigma * rng.standard_normal(true.shape)
@@ -400,14 +402,26 @@ def _synthetic(rng, *, m, W, depth, a, rel_noise, relative, bin_width=2.0):
 @pytest.mark.parametrize(("depth_over_W", "weighted"), [(1.0, False), (1.0, True), (3.0, False)])
 def test_fit_recovers_a(depth_over_W, weighted):
     rng = np.random.default_rng(3)
-    W, a_true, m = 30.0, 0.6, 33
+    W, a_true, n_modes = 30.0, 0.6, 33
     pulls = []
     for _ in range(25):
         x, f, edges, sigma = _synthetic(
-            rng, m=m, W=W, depth=W * depth_over_W, a=a_true, rel_noise=0.03, relative=weighted
+            rng,
+            n_modes=n_modes,
+            W=W,
+            depth=W * depth_over_W,
+            a=a_true,
+            rel_noise=0.03,
+            relative=weighted,
         )
         fit = fit_projection(
-            x, f, m=m, W=W, depth=W * depth_over_W, edges=edges, sigma=sigma if weighted else None
+            x,
+            f,
+            n_modes=n_modes,
+            W=W,
+            depth=W * depth_over_W,
+            edges=edges,
+            sigma=sigma if weighted else None,
         )
         assert fit.a_stderr > 0
         pulls.append((fit.a - a_true) / fit.a_stderr)
@@ -421,15 +435,15 @@ def test_fit_recovers_a(depth_over_W, weighted):
 def test_fit_exact_profile_and_comparison():
     W = 10.0
     x = np.linspace(-5.0, 5.0, 41)
-    f = projection_function(x, m=17, W=W, a=0.72)
-    fit = fit_projection(x, f, m=17, W=W, a0=0.3)
+    f = projection_function(x, n_modes=17, W=W, a=0.72)
+    fit = fit_projection(x, f, n_modes=17, W=W, a0=0.3)
     assert abs(fit.a - 0.72) < 1e-9
     cmp = compare_a_chi(fit, chi=0.6 / W, chi_stderr=0.03 / W)
     assert cmp.chi_W == pytest.approx(0.6)
     assert cmp.n_sigma == pytest.approx((fit.a - 0.6) / math.hypot(fit.a_stderr, 0.03))
     assert "combined sigma" in cmp.summary()
     with pytest.raises(ValueError):
-        fit_projection(x[:1], f[:1], m=17, W=W)
+        fit_projection(x[:1], f[:1], n_modes=17, W=W)
 
 
 # --- reference data and the CLI -------------------------------------------------------
@@ -439,7 +453,7 @@ def test_reference_csv_round_trip(tmp_path):
     prof = ProfileData(
         np.array([-0.5, 0.0, 0.25]), np.array([3.0, 0.25, 0.5]), label="ex", source="test"
     )
-    mid = MidlineData(np.array([81.0, 289.0]), np.array([0.73, 0.47]), label="m", source="test")
+    mid = MidlineData(np.array([81.0, 289.0]), np.array([0.73, 0.47]), label="mid", source="test")
     for data in (prof, mid):
         path = write_reference_csv(tmp_path / "ref.csv", data)
         back = load_reference_csv(path)
@@ -472,19 +486,19 @@ def test_reference_csv_errors(tmp_path, text, message):
 
 
 def test_run_theory_writes_figure_and_table(tmp_path):
-    from transmissibility.cli import run_theory
+    from transmissibility.runs import run_theory
 
     ref = write_reference_csv(
         tmp_path / "in" / "mid.csv",
         MidlineData(np.array([100.0, 400.0]), np.array([0.7, 0.4]), label="ex", source="test"),
     )
     text = run_theory(
-        m_values=[9, 17, 33, 91], a=0.6, out_dir=tmp_path / "out", reference_csv=[ref]
+        n_modes=[9, 17, 33, 91], a=0.6, out_dir=tmp_path / "out", reference_csv=[ref]
     )
     assert (tmp_path / "out" / "fig_theory.png").stat().st_size > 10_000
     lines = (tmp_path / "out" / "theory_table.csv").read_text().splitlines()
-    assert lines[0].startswith("m,N,f0_times_W")
+    assert lines[0].startswith("n_modes,N,f0_times_W")
     row = lines[1].split(",")
     assert (int(row[0]), int(row[1])) == (9, 81)
-    assert float(row[2]) == projection_midline(m=9)
+    assert float(row[2]) == projection_midline(n_modes=9)
     assert "0.730726" in text and "reference: ex" in text

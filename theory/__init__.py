@@ -1,23 +1,24 @@
-"""Every analytic result a measurement is compared with (PHYSICS.md sections 3, 5 and 6).
+"""Every analytic result a measurement is compared with.
 
-The exact expressions are in :mod:`theory.symbolic` (sympy; never in a hot
-path); the rest is numeric::
+The physics is in docs/physics.md, sections "The pessimistic basis and its decay
+rates", "The projection function" and "Signal capacity". The exact expressions are
+in :mod:`theory.symbolic` (sympy; never in a hot path); the rest is numeric::
 
     projection_function, projection_midline, projection_midline_limit
-                          -- f(x) of the paper, fast and to a few ulps for m <= 1e5
+                          -- f(x) of the paper, fast and to a few ulps for n_modes <= 1e5
     midline_local_exponent, midline_secant_exponent -- d ln f(0) / d ln N
     elastic_coefficients, elastic_profile -- the paper's eq. (elasticProfile)
     elastic_rates, elastic_slope          -- the staircase, slope pi/(2W)
     strip_transmission                    -- finite elastic strip, stable for any kR
     signal_capacity, elastic_capacity, mode_capacity, precision_needed
-                                          -- PHYSICS.md section 6
+                                          -- docs/physics.md, "Signal capacity"
     fit_projection, compare_a_chi         -- a from a profile against chi W
     theory_table, format_theory_table, theory_table_csv, plot_theory
                                           -- the table and figure of ``transmissibility theory``
     load_reference_csv, write_reference_csv -- external reference data (format
                                              in theory.reference)
-    bloch_roots, edge_mode_rates, edge_mode_counts, continuum_limit,
-    pessimistic_chi_prediction            -- exact edge modes of kagome lattices
+    bloch_roots, free_mode_rates, free_mode_counts, continuum_limit,
+    pessimistic_chi_prediction            -- exact free modes of kagome lattices
 """
 
 from packings._support.lazy import attach
@@ -28,17 +29,17 @@ __getattr__, __dir__, __all__ = attach(
         "AChiComparison": "compare",
         "BlochRoots": "bloch",
         "ChiPrediction": "bloch",
-        "EdgeModeRates": "bloch",
+        "FreeModeRates": "bloch",
         "bloch_coefficients": "bloch",
         "bloch_eigenvalues": "bloch",
         "bloch_matrix": "bloch",
         "bloch_roots": "bloch",
         "continuum_limit": "bloch",
-        "edge_mode_counts": "bloch",
-        "edge_mode_rates": "bloch",
+        "free_mode_counts": "bloch",
+        "free_mode_rates": "bloch",
         "pessimistic_chi_prediction": "bloch",
         "A_PAPER": "projection",
-        "M_PAPER": "projection",
+        "N_MODES_PAPER": "projection",
         "MidlineData": "reference",
         "ProfileData": "reference",
         "ProjectionFit": "compare",

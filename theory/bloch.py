@@ -1,7 +1,10 @@
-"""Exact Bloch analysis of the edge zero modes of a deformed kagome strip.
+"""Exact Bloch analysis of the free modes of a deformed kagome strip.
 
-Independent of the transfer code: everything follows from the unit cell of
-:mod:`packings.networks.lattices` (``docs/lattices.md`` has the derivation).
+The free modes are, as for the packings, the zero-energy modes of the cut system
+besides the two uniform translations; the lattice literature (Kane & Lubensky,
+Nature Physics 10, 39, 2014) calls them the edge (or boundary) zero modes of the
+cut lattice. Independent of the transfer code: everything follows from the unit
+cell of :mod:`packings.networks.lattices` (``docs/lattices.md`` has the derivation).
 
 Bloch compatibility matrix
 --------------------------
@@ -20,7 +23,7 @@ the companion linearisation (:func:`bloch_eigenvalues`). ``C_{+-1}`` have rank 1
 (one bond per cell reaches each neighbouring row), so 5 of the 12 eigenvalues
 are zero and 5 infinite; ``lambda det C`` is a quadratic and two roots remain.
 
-Edge modes
+Free modes
 ----------
 A strip cut between rows only *loses* bonds, so every bulk solution restricted
 to rows ``0 .. R-1`` is an exact zero mode of the strip (no boundary
@@ -28,7 +31,7 @@ correction). Per ``q`` the strip has ``6R`` degrees of freedom and ``6R - 2``
 bonds, so at least two zero modes: the two Bloch solutions. ``|lambda| < 1``
 decays from the left edge (row 0) into the strip: ``kappa = -ln|lambda| / h > 0``
 with ``h`` the row spacing. At ``q = 0`` the two roots are ``lambda = 1``, the
-uniform translations.
+uniform translations; every other root is a free mode, localised at one edge.
 """
 
 from __future__ import annotations
@@ -44,14 +47,14 @@ from packings.regression import P_FIT
 __all__ = [
     "BlochRoots",
     "ChiPrediction",
-    "EdgeModeRates",
+    "FreeModeRates",
     "bloch_coefficients",
     "bloch_eigenvalues",
     "bloch_matrix",
     "bloch_roots",
     "continuum_limit",
-    "edge_mode_counts",
-    "edge_mode_rates",
+    "free_mode_counts",
+    "free_mode_rates",
     "pessimistic_chi_prediction",
 ]
 
@@ -61,7 +64,7 @@ _EPS = np.finfo(float).eps
 # pencil's norm: QZ is backward stable, the structural zeros come out at
 # <= 1e-16 (observed) and genuine roots of the kagome family at >= 0.1.
 _DISCARD_EPS = 1000.0
-# A root is on the unit circle (a bulk mode, not an edge mode) when
+# A root is on the unit circle (a bulk mode, not a free mode) when
 # |ln |lambda|| is below this. The only such roots of a gapped lattice are the
 # q = 0 translations, a semisimple double root computed to ~1e-15.
 BULK_TOL = 1e-9
@@ -237,8 +240,11 @@ def bloch_roots(cell: KagomeCell, q: float) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class EdgeModeRates:
+class FreeModeRates:
     """Bloch roots and decay rates of the zero modes of a strip W cells wide.
+
+    Every root is there: the free modes (``side`` +-1) and, at ``q = 0``, the two
+    translations (``side`` 0).
 
     Attributes
     ----------
@@ -272,12 +278,12 @@ class EdgeModeRates:
         """Modes decaying from the right edge."""
         return int(np.sum(self.side == -1))
 
-    def edge_rates(self) -> np.ndarray:
-        """The rates of the edge modes (the free modes but for the translations), shape (n,)."""
+    def free_rates(self) -> np.ndarray:
+        """The decay rates of the free modes (every root but the translations), shape (n,)."""
         return self.kappa[self.side != 0]
 
 
-def edge_mode_rates(cell: KagomeCell, width: int) -> EdgeModeRates:
+def free_mode_rates(cell: KagomeCell, width: int) -> FreeModeRates:
     """Decay rates of every zero mode of the cut strip, wavenumber by wavenumber.
 
     Parameters
@@ -289,7 +295,7 @@ def edge_mode_rates(cell: KagomeCell, width: int) -> EdgeModeRates:
 
     Returns
     -------
-    EdgeModeRates
+    FreeModeRates
     """
     width = int(width)
     if width < 1:
@@ -305,11 +311,11 @@ def edge_mode_rates(cell: KagomeCell, width: int) -> EdgeModeRates:
     side = np.zeros(lam.shape, dtype=int)
     side[log_mod < -BULK_TOL] = 1
     side[log_mod > BULK_TOL] = -1
-    return EdgeModeRates(width=width, q=q, lam=lam, kappa=kappa, side=side)
+    return FreeModeRates(width=width, q=q, lam=lam, kappa=kappa, side=side)
 
 
-def edge_mode_counts(cell: KagomeCell, width: int) -> tuple[int, int]:
-    """Zero modes localised on the left and on the right edge of a strip W cells wide.
+def free_mode_counts(cell: KagomeCell, width: int) -> tuple[int, int]:
+    """Free modes localised on the left and on the right edge of a strip W cells wide.
 
     The translations (``q = 0``, ``lambda = 1``) are on neither. The twisted
     kagome gives ``(W - 1, W - 1)``; a lattice polarized towards one edge gives
@@ -326,7 +332,7 @@ def edge_mode_counts(cell: KagomeCell, width: int) -> tuple[int, int]:
     -------
     n_left, n_right : int
     """
-    rates = edge_mode_rates(cell, width)
+    rates = free_mode_rates(cell, width)
     return rates.n_left, rates.n_right
 
 
@@ -343,7 +349,7 @@ def _stress_quadratic(cell: KagomeCell) -> np.ndarray:
         )
     r = cell.bond_vectors()
     u = r / np.linalg.norm(r, axis=1)[:, None]
-    sigma = [np.einsum("b,bi,bj->ij", U[:, m], u, r) for m in (-2, -1)]
+    sigma = [np.einsum("b,bi,bj->ij", U[:, j], u, r) for j in (-2, -1)]
     # det[s1 k, s2 k] with k = (t, -1): each s k = t s[:, 0] - s[:, 1]
     a1, b1 = sigma[0][:, 0], -sigma[0][:, 1]
     a2, b2 = sigma[1][:, 0], -sigma[1][:, 1]
@@ -361,8 +367,8 @@ def continuum_limit(cell: KagomeCell) -> float:
     ``C(0, 1)`` has two states of self-stress ``s_1, s_2``. With the complex
     wavevector ``k`` of the mode (``e^{ik.edge} = e^{iq}``, ``e^{ik.row} = lambda``)
     the 2 x 2 block of ``C`` between self-stresses and translations is, to first
-    order, ``i T . sigma_m k`` with ``sigma_m = sum_b s_{m,b} u_b r_b^T`` the
-    macroscopic stress of ``s_m``. The small-q roots solve
+    order, ``i T . sigma_j k`` with ``sigma_j = sum_b s_{j,b} u_b r_b^T`` the
+    macroscopic stress of ``s_j``. The small-q roots solve
     ``det[sigma_1 k, sigma_2 k] = 0``, a real quadratic in ``t = k_x / q``
     (``k_y = -q``), and ``kappa = Im k_x``. Complex-conjugate roots give
     ``kappa = +- c q`` with ``c = |Im t|`` (one mode per edge); real roots give
@@ -399,12 +405,12 @@ class ChiPrediction:
         Least-squares slope of ``kappa = chi p + kappa_0`` over ``|p| <= p_max``.
     chi_W : float
         ``chi * W`` (W in units of length, ``|edge| = 1``).
-    kappa0 : float
+    kappa_0 : float
         The intercept.
-    p : ndarray of int, shape (m,)
+    p : ndarray of int, shape (2 p_max + 1,)
         The labels in the window, ascending.
-    kappa : ndarray, shape (m,)
-        Their exact rates.
+    kappa : ndarray, shape (2 p_max + 1,)
+        Their exact decay rates.
     staircase_chi_W : float
         The same fit through the ideal staircase ``kappa = +- c |q|``:
         ``2 pi c S(p_max)`` (see :func:`pessimistic_chi_prediction`); NaN if c
@@ -414,7 +420,7 @@ class ChiPrediction:
     width: int
     chi: float
     chi_W: float
-    kappa0: float
+    kappa_0: float
     p: np.ndarray
     kappa: np.ndarray
     staircase_chi_W: float
@@ -455,12 +461,12 @@ def pessimistic_chi_prediction(
 ) -> ChiPrediction:
     """chi W of the pessimistic basis predicted from the exact Bloch rates.
 
-    The free modes of the strip (all but the two translations) are the Bloch
-    edge modes; the pessimistic basis orders them by decay, ``p = 0`` the last
-    (slowest) mode, left modes ``p = 1, 2, ...`` and right modes ``-1, -2, ...``
-    (transfer.basis). As in transfer's estimator ``fit`` (``chi_fit``), chi
-    and kappa_0 are the ordinary least-squares line through ``(p, kappa_p)``,
-    ``|p| <= p_max``.
+    The free modes of the strip (all its zero modes but the two translations) are
+    the Bloch roots off the unit circle; the pessimistic basis orders them by
+    decay, ``p = 0`` the last (slowest) mode, left modes ``p = 1, 2, ...`` and
+    right modes ``-1, -2, ...`` (transfer.basis). As in transfer's estimator
+    ``fit`` (``chi_fit``), chi and kappa_0 are the ordinary least-squares line
+    through ``(p, kappa_p)``, ``|p| <= p_max``.
 
     For a lattice with one mode per edge per q and ``kappa = +- c |q|``, each
     ``|n| = 1, 2, ...`` gives two left and two right modes of rate
@@ -486,8 +492,8 @@ def pessimistic_chi_prediction(
     -------
     ChiPrediction
     """
-    rates = edge_mode_rates(cell, width)
-    kappa = rates.edge_rates()
+    rates = free_mode_rates(cell, width)
+    kappa = rates.free_rates()
     p = _basis_labels(kappa)
     ok = np.abs(p) <= p_max
     if np.count_nonzero(ok) < 2 * p_max + 1:
@@ -498,7 +504,7 @@ def pessimistic_chi_prediction(
     order = np.argsort(p[ok], kind="stable")
     pw, kw = p[ok][order], kappa[ok][order]
     X = np.stack([pw.astype(float), np.ones(len(pw))], axis=1)
-    (chi, kappa0), *_ = np.linalg.lstsq(X, kw, rcond=None)
+    (chi, kappa_0), *_ = np.linalg.lstsq(X, kw, rcond=None)
     length = float(width * np.linalg.norm(cell.edge))
     try:
         stair = 2.0 * np.pi * continuum_limit(cell) * _staircase_sum(p_max)
@@ -508,7 +514,7 @@ def pessimistic_chi_prediction(
         width=width,
         chi=float(chi),
         chi_W=float(chi * length),
-        kappa0=float(kappa0),
+        kappa_0=float(kappa_0),
         p=pw,
         kappa=kw,
         staircase_chi_W=float(stair),

@@ -1,10 +1,10 @@
 """Signal capacity: how many modes a measurement of precision eps resolves at depth R.
 
-PHYSICS.md section 6. A mode of decay rate ``kappa_p`` launched with unit
-amplitude on one face arrives at depth ``R`` with ``e^{-kappa_p R}``; it can be
-detected when that is at least ``eps``, i.e. ``kappa_p R <= -ln eps``. A sender
-on one face uses the modes concentrated on its side, ``p = 0, 1, 2, ...``
-(``p = 0`` is free when ``kappa_0 = 0``).
+From docs/physics.md, section "Signal capacity". A mode of decay rate ``kappa_p``
+launched with unit amplitude on one face arrives at depth ``R`` with
+``e^{-kappa_p R}``; it can be detected when that is at least ``eps``, i.e.
+``kappa_p R <= -ln eps``. A sender on one face uses the modes concentrated on its
+side, ``p = 0, 1, 2, ...`` (``p = 0`` is free when ``kappa_0 = 0``).
 
 * Elastic medium, ``kappa_p = pi p / (2W)``: ``p = -(2W / (pi R)) ln eps``.
 * Measured line ``kappa_p = chi p + kappa_0``: ``p = (-ln(eps)/R - kappa_0) / chi``,

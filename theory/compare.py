@@ -7,7 +7,7 @@ same packings measure the same number. :func:`compare_a_chi` reports by how
 many combined standard errors they differ.
 
 A system of depth ``D != W`` has, with the same ``kappa_p = p a / W``,
-``f(x) = (1/m) sum_p kappa_p e^{2 kappa_p x} / sinh(kappa_p D)``: the square
+``f(x) = (1/n_modes) sum_p kappa_p e^{2 kappa_p x} / sinh(kappa_p D)``: the square
 formula with ``W -> D`` and ``a -> a D / W``, which is how it is fitted.
 """
 
@@ -55,7 +55,8 @@ class ProjectionFit:
         From the Jacobian: ``s^2 / (J^T J)`` with ``s^2`` the residual variance
         (unweighted fit: equal errors on every point assumed), or ``1 / (J^T J)``
         for residuals weighted by a given sigma (absolute errors).
-    m : int
+    n_modes : int
+        Number of free modes of the model.
     W : float
     depth : float
     n_points : int
@@ -65,27 +66,27 @@ class ProjectionFit:
 
     a: float
     a_stderr: float
-    m: int
+    n_modes: int
     W: float
     depth: float
     n_points: int
     rms_residual: float
 
 
-def _bin_model(edges: np.ndarray, *, m: int, depth: float, a_eff: float) -> np.ndarray:
+def _bin_model(edges: np.ndarray, *, n_modes: int, depth: float, a_eff: float) -> np.ndarray:
     """Bin averages of ``f`` (square formula, width ``depth``, constant ``a_eff``)."""
     t, w = np.polynomial.legendre.leggauss(_GL_NODES)
     lo, hi = edges[:-1, None], edges[1:, None]
     nodes = 0.5 * (lo + hi) + 0.5 * (hi - lo) * t  # (B, G)
     nodes = np.clip(nodes, -0.5 * depth, 0.5 * depth)
-    return projection_function(nodes, m=m, W=depth, a=a_eff) @ w / 2.0
+    return projection_function(nodes, n_modes=n_modes, W=depth, a=a_eff) @ w / 2.0
 
 
 def fit_projection(
     x: np.ndarray,
     f: np.ndarray,
     *,
-    m: int,
+    n_modes: int,
     W: float,
     depth: float | None = None,
     edges: np.ndarray | None = None,
@@ -101,7 +102,7 @@ def fit_projection(
         is given).
     f : ndarray, shape (B,)
         Measured profile (1/length), e.g. ``transfer.ProjectionProfile.f``.
-    m : int
+    n_modes : int
         Number of free modes the profile averages over.
     W : float
         Width (the period along the faces); ``kappa_p = p a / W``.
@@ -147,8 +148,8 @@ def fit_projection(
 
     def model(a: float) -> np.ndarray:
         if edges is not None:
-            return _bin_model(edges, m=m, depth=depth, a_eff=a * scale)
-        return projection_function(x, m=m, W=depth, a=a * scale)
+            return _bin_model(edges, n_modes=n_modes, depth=depth, a_eff=a * scale)
+        return projection_function(x, n_modes=n_modes, W=depth, a=a * scale)
 
     def resid(theta: np.ndarray) -> np.ndarray:
         return (model(theta[0]) - f) * weight
@@ -169,7 +170,7 @@ def fit_projection(
     return ProjectionFit(
         a=float(res.x[0]),
         a_stderr=math.sqrt(var),
-        m=int(m),
+        n_modes=int(n_modes),
         W=float(W),
         depth=depth,
         n_points=len(x),
@@ -249,31 +250,35 @@ class TheoryRow:
 
     Attributes
     ----------
-    m : int
+    n_modes : int
+        Number of free modes.
     N : int
-        ``m^2``, the paper's particle number for ``m`` modes.
+        ``n_modes^2``, the paper's particle number for ``n_modes`` modes.
     f0_W : float
         ``f(0) W``.
-    m_f0_W : float
-        ``m f(0) W`` (tends to ``pi^2/(2a)``).
+    n_modes_f0_W : float
+        ``n_modes f(0) W`` (tends to ``pi^2/(2a)``).
     local_exponent : float
         ``d ln f(0) / d ln N`` (:func:`theory.projection.midline_local_exponent`).
     """
 
-    m: int
+    n_modes: int
     N: int
     f0_W: float
-    m_f0_W: float
+    n_modes_f0_W: float
     local_exponent: float
 
 
-def theory_table(m_values, *, a: float = A_PAPER) -> list[TheoryRow]:
-    """Mid-line numbers for each ``m``: ``(m, N = m^2, f(0) W, m f(0) W, exponent)``.
+def theory_table(n_modes, *, a: float = A_PAPER) -> list[TheoryRow]:
+    """The theory's mid-line numbers, one row per number of modes.
+
+    Each row holds ``N = n_modes^2``, ``f(0) W``, ``n_modes f(0) W`` and the local
+    exponent.
 
     Parameters
     ----------
-    m_values : iterable of int
-        Numbers of free modes, each ``>= 1``.
+    n_modes : iterable of int
+        Numbers of free modes, each ``>= 1``: one row each.
     a : float, optional
         Decay constant of the theory: mode ``p`` decays over ``W / (p a)``. Default
         :data:`~theory.projection.A_PAPER`.
@@ -281,20 +286,18 @@ def theory_table(m_values, *, a: float = A_PAPER) -> list[TheoryRow]:
     Returns
     -------
     list of TheoryRow
-        One row per ``m``, in the order given.
+        One row per number of modes, in the order given.
     """
     rows = []
-    for m in m_values:
-        f0 = projection_midline(m=int(m), a=a)
-        rows.append(
-            TheoryRow(int(m), int(m) ** 2, f0, int(m) * f0, midline_local_exponent(m, a=a))
-        )
+    for n in map(int, n_modes):
+        f0 = projection_midline(n_modes=n, a=a)
+        rows.append(TheoryRow(n, n**2, f0, n * f0, midline_local_exponent(n, a=a)))
     return rows
 
 
 def format_theory_table(rows, *, a: float = A_PAPER) -> str:
-    """The rows of :func:`theory_table` as aligned text, with the large-m limit of
-    ``m f(0) W`` and the mean exponent over the range of ``m``.
+    """The rows of :func:`theory_table` as aligned text, with the limit of
+    ``n_modes f(0) W`` for many modes and the mean exponent over the rows' range.
 
     Parameters
     ----------
@@ -310,29 +313,31 @@ def format_theory_table(rows, *, a: float = A_PAPER) -> str:
         The table, lines joined by newlines (no trailing newline).
     """
     lines = [f"projection function at the mid-line, a = {a:g}"]
-    lines.append(f"{'m':>6} {'N':>9} {'f(0) W':>12} {'m f(0) W':>12} {'dlnf0/dlnN':>11}")
+    head = f"{'n_modes':>7} {'N':>9} {'f(0) W':>12} {'n_modes f(0) W':>14} {'dlnf0/dlnN':>11}"
+    lines.append(head)
     for r in rows:
         lines.append(
-            f"{r.m:>6d} {r.N:>9d} {r.f0_W:>12.6f} {r.m_f0_W:>12.6f} {r.local_exponent:>11.4f}"
+            f"{r.n_modes:>7d} {r.N:>9d} {r.f0_W:>12.6f} {r.n_modes_f0_W:>14.6f} "
+            f"{r.local_exponent:>11.4f}"
         )
     lines.append(
-        f"m f(0) W -> {projection_midline_limit(a=a):.10g} (odd m), "
-        f"{projection_midline_limit(a=a, parity='even'):.10g} (even m); "
+        f"n_modes f(0) W -> {projection_midline_limit(a=a):.10g} (odd n_modes), "
+        f"{projection_midline_limit(a=a, parity='even'):.10g} (even n_modes); "
         f"continuum pi^2/(2a) = {math.pi**2 / (2 * a):.10g}"
     )
-    ms = sorted(r.m for r in rows)
-    if len(ms) >= 2 and ms[0] < ms[-1]:
+    ns = sorted(r.n_modes for r in rows)
+    if len(ns) >= 2 and ns[0] < ns[-1]:
         lines.append(
-            f"mean exponent over N = {ms[0] ** 2}..{ms[-1] ** 2}: "
-            f"{midline_secant_exponent(ms[0], ms[-1], a=a):.4f} (asymptote -0.5)"
+            f"mean exponent over N = {ns[0] ** 2}..{ns[-1] ** 2}: "
+            f"{midline_secant_exponent(ns[0], ns[-1], a=a):.4f} (asymptote -0.5)"
         )
     return "\n".join(lines)
 
 
 def theory_table_csv(rows, *, a: float = A_PAPER) -> str:
-    """The rows of :func:`theory_table` as CSV, one line per m.
+    """The rows of :func:`theory_table` as CSV, one line per number of modes.
 
-    The header is ``m,N,f0_times_W,m_f0_times_W,local_exponent,a``.
+    The header is ``n_modes,N,f0_times_W,n_modes_f0_times_W,local_exponent,a``.
 
     Parameters
     ----------
@@ -347,6 +352,7 @@ def theory_table_csv(rows, *, a: float = A_PAPER) -> str:
     str
         Header line and one line per row, each ending in a newline.
     """
-    return "m,N,f0_times_W,m_f0_times_W,local_exponent,a\n" + "".join(
-        f"{r.m},{r.N},{r.f0_W!r},{r.m_f0_W!r},{r.local_exponent!r},{a!r}\n" for r in rows
+    return "n_modes,N,f0_times_W,n_modes_f0_times_W,local_exponent,a\n" + "".join(
+        f"{r.n_modes},{r.N},{r.f0_W!r},{r.n_modes_f0_W!r},{r.local_exponent!r},{a!r}\n"
+        for r in rows
     )

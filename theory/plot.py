@@ -18,7 +18,7 @@ from packings._support.style import (
 
 from .projection import (
     A_PAPER,
-    M_PAPER,
+    N_MODES_PAPER,
     midline_local_exponent,
     projection_function,
     projection_midline,
@@ -31,14 +31,14 @@ __all__ = ["plot_theory"]
 # Sussman et al.'s power law, drawn as a slope through the theory where its
 # local exponent is -0.4 (no numbers of theirs are shipped)
 _SUSSMAN_EXPONENT = -0.4
-# the mid-line curve is drawn from m = 3 to this multiple of the largest m shown
-_M_RANGE = 3
+# the mid-line curve is drawn from 3 modes to this multiple of the most modes shown
+_N_MODES_RANGE = 3
 # points of the mid-line curve
 _N_MIDLINE = 80
 
 
-def _tangent_m(a: float) -> float:
-    """The real ``m`` where the local exponent is -0.4 (bisection; it falls with m)."""
+def _tangent_n_modes(a: float) -> float:
+    """The real ``n_modes`` where the local exponent is -0.4 (bisection; it falls with n_modes)."""
     lo, hi = 1.0, 1e3
     for _ in range(80):
         mid = np.sqrt(lo * hi)
@@ -49,14 +49,14 @@ def _tangent_m(a: float) -> float:
     return float(np.sqrt(lo * hi))
 
 
-def _profiles(ax, m_values, a: float, profiles: Sequence[ProfileData]) -> None:
+def _profiles(ax, n_modes, a: float, profiles: Sequence[ProfileData]) -> None:
     xs = np.linspace(-0.5, 0.5, 801)
-    for i, m in enumerate(m_values):
+    for i, n in enumerate(map(int, n_modes)):
         ax.semilogy(
             xs,
-            projection_function(xs, m=int(m), a=a),
+            projection_function(xs, n_modes=n, a=a),
             color=COLORS[i % len(COLORS)],
-            label=rf"$m = {m}$ ($N = {int(m) ** 2}$)",
+            label=rf"{n} modes ($N = {n**2}$)",
         )
     for j, prof in enumerate(profiles):
         ax.semilogy(
@@ -65,7 +65,7 @@ def _profiles(ax, m_values, a: float, profiles: Sequence[ProfileData]) -> None:
             MARKERS[j % len(MARKERS)],
             mfc="none",
             mew=1.3,
-            color=COLORS[(len(m_values) + j) % len(COLORS)],
+            color=COLORS[(len(n_modes) + j) % len(COLORS)],
             label=prof.label,
         )
     ax.set_xlabel(r"$x / W$ (from the mid-line)")
@@ -74,33 +74,34 @@ def _profiles(ax, m_values, a: float, profiles: Sequence[ProfileData]) -> None:
     ax.set_title(rf"projection function, $a = {a:g}$", loc="left")
 
 
-def _midline(ax, m_values, a: float, midlines: Sequence[MidlineData], n_colours: int) -> None:
-    # the theory lives at integer m, N = m^2: exact points, log-spaced, make a smooth curve
-    # (rounding N to the nearest m instead would draw steps)
-    m_top = _M_RANGE * max(100, max(int(m) for m in m_values))
-    m_dense = np.unique(np.geomspace(3, m_top, _N_MIDLINE).astype(int))
-    f0 = np.array([projection_midline(m=int(m), a=a) for m in m_dense])
-    N = m_dense.astype(float) ** 2
+def _midline(ax, n_modes, a: float, midlines: Sequence[MidlineData], n_colours: int) -> None:
+    # the theory lives at integer n_modes, N = n_modes^2: exact points, log-spaced, make a
+    # smooth curve (rounding N to the nearest n_modes instead would draw steps)
+    shown = [int(n) for n in n_modes]
+    n_top = _N_MODES_RANGE * max(100, max(shown))
+    n_dense = np.unique(np.geomspace(3, n_top, _N_MIDLINE).astype(int))
+    f0 = np.array([projection_midline(n_modes=int(n), a=a) for n in n_dense])
+    N = n_dense.astype(float) ** 2
     ax.loglog(N, f0, "k-", label=rf"theory, $a = {a:g}$")
     ax.loglog(
-        [int(m) ** 2 for m in m_values],
-        [projection_midline(m=int(m), a=a) for m in m_values],
+        [n**2 for n in shown],
+        [projection_midline(n_modes=n, a=a) for n in shown],
         "o",
         color="k",
         ms=6,
-        label=r"the $m$ at left",
+        label="the mode counts at left",
     )
     lim = projection_midline_limit(a=a)
     ax.loglog(N, lim / np.sqrt(N), "--", color=COLORS[0], lw=1.2, label=r"$(\pi^2/2a)\,N^{-1/2}$")
-    mt = max(round(_tangent_m(a)), 1)  # 15 at a = 0.6
-    f_t = projection_midline(m=mt, a=a)
+    n_t = max(round(_tangent_n_modes(a)), 1)  # 15 at a = 0.6
+    f_t = projection_midline(n_modes=n_t, a=a)
     ax.loglog(
         N,
-        f_t * (N / mt**2) ** _SUSSMAN_EXPONENT,
+        f_t * (N / n_t**2) ** _SUSSMAN_EXPONENT,
         ":",
         color=COLORS[1],
         lw=1.6,
-        label=rf"$N^{{-0.4}}$ (Sussman et al.), at $m = {mt}$",
+        label=rf"$N^{{-0.4}}$ (Sussman et al.), at {n_t} modes",
     )
     for j, mid in enumerate(midlines):
         ax.loglog(
@@ -112,7 +113,7 @@ def _midline(ax, m_values, a: float, midlines: Sequence[MidlineData], n_colours:
             color=COLORS[(n_colours + j) % len(COLORS)],
             label=mid.label,
         )
-    ax.set_xlabel(r"particles $N = m^2$")
+    ax.set_xlabel(r"particles $N = n^2$ ($n$ free modes)")
     ax.set_ylabel(r"mid-line value $f(0)\,W$")
     ax.set_title("at the mid-line", loc="left")
     readable_log_ticks(ax)
@@ -121,7 +122,7 @@ def _midline(ax, m_values, a: float, midlines: Sequence[MidlineData], n_colours:
 @styled
 def plot_theory(
     *,
-    m_values: Sequence[int] = M_PAPER,
+    n_modes: Sequence[int] = N_MODES_PAPER,
     a: float = A_PAPER,
     profiles: Sequence[ProfileData] = (),
     midlines: Sequence[MidlineData] = (),
@@ -132,9 +133,9 @@ def plot_theory(
 
     Parameters
     ----------
-    m_values : sequence of int, optional
-        Mode counts of the theory curves. Default the paper's 9, 17, 33, 91
-        (:data:`~theory.projection.M_PAPER`).
+    n_modes : sequence of int, optional
+        Numbers of free modes of the theory curves, one curve each. Default the
+        paper's 9, 17, 33, 91 (:data:`~theory.projection.N_MODES_PAPER`).
     a : float, optional
         Decay constant of the theory: mode ``p`` decays over ``W / (p a)``. Default
         :data:`~theory.projection.A_PAPER`.
@@ -156,9 +157,9 @@ def plot_theory(
     if ax is None:
         ax, new_mid = subplots(ncols=2, panel=(5.6, 4.4))
         midline_ax = new_mid if midline_ax is None else midline_ax
-    _profiles(ax, m_values, a, profiles)
+    _profiles(ax, n_modes, a, profiles)
     if midline_ax is not None:
-        _midline(midline_ax, m_values, a, midlines, len(m_values) + len(profiles))
+        _midline(midline_ax, n_modes, a, midlines, len(n_modes) + len(profiles))
         place_legend(midline_ax)
     place_legend(ax)
     return ax

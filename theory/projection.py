@@ -1,12 +1,14 @@
-"""The theory's projection function f(x), fast and accurate (PHYSICS.md section 5).
+"""The theory's projection function f(x), fast and accurate.
 
-For ``m`` modes in a square system of width ``W``, with ``x`` measured from the
-mid-line and mode ``p`` decaying over ``W / (p a)``::
+The theory is in docs/physics.md, section "The projection function". For
+``n_modes`` free modes in a square system of width ``W``, with ``x`` measured from
+the mid-line and mode ``p`` decaying over ``W / (p a)``::
 
-    f(x) = (1/m) sum_{p = -(m-1)/2}^{(m-1)/2} [p a / (W sinh(p a))] exp(2 p a x / W),
+    f(x) = (1/n_modes) sum_p [p a / (W sinh(p a))] exp(2 p a x / W),
+    p = -(n_modes - 1)/2, ..., (n_modes - 1)/2,
 
 the ``p = 0`` term read as its limit ``1/W``; ``p`` runs over half-integers when
-``m`` is even. The exact expression lives in :mod:`theory.symbolic`; this module
+``n_modes`` is even. The exact expression lives in :mod:`theory.symbolic`; this module
 evaluates it on arrays.
 
 Algorithm
@@ -16,9 +18,12 @@ With ``t = 2x/W`` the terms ``p`` and ``-p`` (``q = |p| > 0``) are
 (``u`` in [0, 2]), which never overflow. Write
 ``1 / (1 - e^{-2qa}) = 1 + r(q)``, ``r(q) = 1 / (e^{2qa} - 1)``, so that::
 
-    m W f = [m odd] + 2a sum_{u = 1 -+ t} [ T(a u) + C(u) ],
-    T(c)  = sum_{q = q0}^{Q} q e^{-q c}          (closed form, all m terms)
+    n_modes W f = [n_modes odd] + 2a sum_{u = 1 -+ t} [ T(a u) + C(u) ],
+    T(c)  = sum_{q = q0}^{Q} q e^{-q c}          (closed form, all n_modes terms)
     C(u)  = sum_{q} q r(q) e^{-q a u}            (a smooth correction)
+
+over the ``n = floor(n_modes / 2)`` values ``q = q0, q0 + 1, ..., Q`` (``q0 = 1`` for
+odd ``n_modes``, ``1/2`` for even).
 
 * ``T`` is an arithmetic-geometric series, summed in closed form:
   ``T = e^{-q0 c} G0 (q0 + mean)`` with ``G0 = (1 - e^{-nc}) / (1 - e^{-c})``
@@ -33,18 +38,18 @@ With ``t = 2x/W`` the terms ``p`` and ``-p`` (``q = |p| > 0``) are
 * ``u = (W -+ 2x)/W`` is formed from ``W - 2x`` (exact near the edges by
   Sterbenz's lemma), never as ``1 - 2x/W``: near ``x = W/2`` every one of the
   ``Q`` terms matters and an absolute error ``d`` in ``u`` would cost a relative
-  ``Q a d`` (3e4 ulps at m = 1e5).
+  ``Q a d`` (3e4 ulps at n_modes = 1e5).
 * ``C`` keeps only ``q < 21/a`` (``r(q) < 2^-60`` beyond, a relative truncation
   of ``T``'s own terms below 1e-18). It depends on ``u`` through at most ~20/a
   decay rates weighted by ``r(q) ~ e^{-2qa}``; its Chebyshev coefficients on
   ``u = 1 + y`` decay at least like ``e^{-2k}``, and the two sides together need
   only its even part, a series in ``T_j(2 t^2 - 1)`` of at most ~12 terms,
-  cut at the first coefficient below ``2^-55`` of ``m W f(0) / (2a)`` (``m W f``
-  is smallest at the mid-line), a quarter of an ulp of ``f``. The
-  coefficients are computed once per (m, a) from a direct sum at Chebyshev
+  cut at the first coefficient below ``2^-55`` of ``n_modes W f(0) / (2a)``
+  (``n_modes W f`` is smallest at the mid-line), a quarter of an ulp of ``f``. The
+  coefficients are computed once per (n_modes, a) from a direct sum at Chebyshev
   nodes and cached.
 
-The cost per point is therefore independent of ``m`` (and bounded in ``a``):
+The cost per point is therefore independent of ``n_modes`` (and bounded in ``a``):
 about 20 array passes for ``T`` and one Clenshaw recurrence for ``C``. The
 reference this is checked against is :func:`theory.symbolic.projection_function_mp`
 (mpmath, 50 digits, at the exact binary values of ``x``, ``W`` and ``a``).
@@ -62,7 +67,7 @@ from scipy.fft import dct
 
 __all__ = [
     "A_PAPER",
-    "M_PAPER",
+    "N_MODES_PAPER",
     "midline_local_exponent",
     "midline_secant_exponent",
     "projection_function",
@@ -72,7 +77,7 @@ __all__ = [
 
 A_PAPER = 0.6
 """The paper's empirical decay constant: mode p decays over W / (0.6 p)."""
-M_PAPER = (9, 17, 33, 91)
+N_MODES_PAPER = (9, 17, 33, 91)
 """The mode counts of the paper's figure 8 (left)."""
 
 # r(q) = 1/(e^{2qa} - 1) < 2^-60 once 2 q a > 60 ln 2 = 41.6
@@ -98,23 +103,23 @@ _PHI_COEF = np.array([float(_bernoulli(26)[2 * k] / math.factorial(2 * k)) for k
 
 @dataclass(frozen=True)
 class _Evaluator:
-    """Everything about (m, a) that does not depend on x."""
+    """Everything about (n_modes, a) that does not depend on x."""
 
-    m: int
+    n_modes: int
     a: float
     n: int  # number of q = |p| > 0
-    q0: float  # smallest q: 1 (m odd) or 1/2 (m even)
-    p0: float  # the p = 0 term of m W f: 1 if m is odd, else 0
+    q0: float  # smallest q: 1 (n_modes odd) or 1/2 (n_modes even)
+    p0: float  # the p = 0 term of n_modes W f: 1 if n_modes is odd, else 0
     even_coef: np.ndarray  # C(1 - t) + C(1 + t) = sum_j even_coef[j] T_j(2 t^2 - 1)
 
 
 @lru_cache(maxsize=256)
-def _evaluator(m: int, a: float) -> _Evaluator:
-    n = (m - 1) // 2 if m % 2 else m // 2
-    q0 = 1.0 if m % 2 else 0.5
-    p0 = 1.0 if m % 2 else 0.0
+def _evaluator(n_modes: int, a: float) -> _Evaluator:
+    n = (n_modes - 1) // 2 if n_modes % 2 else n_modes // 2
+    q0 = 1.0 if n_modes % 2 else 0.5
+    p0 = 1.0 if n_modes % 2 else 0.0
     if n == 0:
-        return _Evaluator(m, a, 0, q0, p0, np.zeros(1))
+        return _Evaluator(n_modes, a, 0, q0, p0, np.zeros(1))
     k = min(n, math.ceil(_R_CUTOFF / a) + 2)
     q = q0 + np.arange(k)
     b = q / np.expm1(2.0 * a * q)  # q r(q), shape (k,)
@@ -127,11 +132,11 @@ def _evaluator(m: int, a: float) -> _Evaluator:
     mid = p0 + 2.0 * a * 2.0 * (_t_sum(np.array([a]), n, q0)[0] + _c_mid(a, q, b))
     # the coefficients fall geometrically to the rounding noise of the node sums
     # (~1e-17 of the largest); cut at the first one below 2^-55 of the scale of
-    # m W f / (2a), whose smallest value is at the mid-line: what is dropped is
+    # n_modes W f / (2a), whose smallest value is at the mid-line: what is dropped is
     # then below a quarter of an ulp of f anywhere
     small = np.flatnonzero(np.abs(even) < 2.0**-55 * max(mid / (2.0 * a), abs(even[0])))
     even = even[: max(int(small[0]), 1)] if small.size else even
-    return _Evaluator(m, a, n, q0, p0, even)
+    return _Evaluator(n_modes, a, n, q0, p0, even)
 
 
 def _c_mid(a: float, q: np.ndarray, b: np.ndarray) -> float:
@@ -184,8 +189,8 @@ def _clenshaw(coef: np.ndarray, w: np.ndarray) -> np.ndarray:
     return coef[0] + w * b1 - b2
 
 
-def _mwf(ev: _Evaluator, x: np.ndarray, W: float) -> np.ndarray:
-    """``m W f(x)`` for a 1-d chunk of ``x``."""
+def _scaled_f(ev: _Evaluator, x: np.ndarray, W: float) -> np.ndarray:
+    """``n_modes W f(x)`` for a 1-d chunk of ``x``."""
     out = np.full_like(x, ev.p0)
     if ev.n == 0:
         return out
@@ -201,18 +206,18 @@ def _mwf(ev: _Evaluator, x: np.ndarray, W: float) -> np.ndarray:
     return out
 
 
-def _check(m: int, a: float, W: float) -> tuple[int, float, float]:
-    if int(m) != m or m < 1:
-        raise ValueError(f"m must be a positive integer, got {m!r}")
+def _check(n_modes: int, a: float, W: float) -> tuple[int, float, float]:
+    if int(n_modes) != n_modes or n_modes < 1:
+        raise ValueError(f"n_modes must be a positive integer, got {n_modes!r}")
     if not (0.0 < a <= 10.0):
         raise ValueError(f"a must lie in (0, 10], got {a!r}")
     if not (W > 0.0 and math.isfinite(W)):
         raise ValueError(f"W must be positive and finite, got {W!r}")
-    return int(m), float(a), float(W)
+    return int(n_modes), float(a), float(W)
 
 
 def projection_function(
-    x: np.ndarray | float, *, m: int, W: float = 1.0, a: float = A_PAPER
+    x: np.ndarray | float, *, n_modes: int, W: float = 1.0, a: float = A_PAPER
 ) -> np.ndarray:
     """The theory's projection function ``f(x)`` (1/length).
 
@@ -221,8 +226,8 @@ def projection_function(
     x : array_like, any shape
         Distance from the mid-line, ``|x| <= W/2`` (a relative excess of 1e-12 is
         clipped to the face; more raises).
-    m : int
-        Number of free modes (1 <= m; accurate for all m up to 1e5 and beyond).
+    n_modes : int
+        Number of free modes, ``n_modes >= 1`` (accurate up to 1e5 and beyond).
     W : float, optional
         Width of the square system. Default 1.
     a : float, optional
@@ -239,31 +244,32 @@ def projection_function(
     Raises
     ------
     ValueError
-        For ``m``, ``a`` or ``W`` out of range, or ``|x| > W/2``.
+        For ``n_modes``, ``a`` or ``W`` out of range, or ``|x| > W/2``.
     """
-    m, a, W = _check(m, a, W)
+    n_modes, a, W = _check(n_modes, a, W)
     x = np.asarray(x, dtype=float)
     if np.any(np.abs(x) > 0.5 * W * (1.0 + 1e-12)):
         raise ValueError(f"|x| must be <= W/2 = {0.5 * W:g}; max |x| = {np.nanmax(abs(x)):g}")
-    ev = _evaluator(m, a)
+    ev = _evaluator(n_modes, a)
     flat = x.ravel()
     out = np.empty_like(flat)
     for i in range(0, flat.size, _CHUNK):
-        out[i : i + _CHUNK] = _mwf(ev, flat[i : i + _CHUNK], W)
-    return (out / (m * W)).reshape(x.shape)
+        out[i : i + _CHUNK] = _scaled_f(ev, flat[i : i + _CHUNK], W)
+    return (out / (n_modes * W)).reshape(x.shape)
 
 
-def projection_midline(*, m: int, a: float = A_PAPER) -> float:
+def projection_midline(*, n_modes: int, a: float = A_PAPER) -> float:
     """``f(0) W``: the mid-line value of the projection function (dimensionless).
 
-    0.6906 at m = 10, a = 0.6 (PHYSICS.md section 5). For large m, ``m f(0) W`` falls
-    short of :func:`projection_midline_limit` by the missing terms,
-    ``~ 2 (m+1) a e^{-(m+1) a/2} / (1 - e^{-a})`` (2.5e-10 at m = 91).
+    0.6906 at n_modes = 10, a = 0.6 (docs/physics.md, section "The projection
+    function"). For large n_modes, ``n_modes f(0) W`` falls short of
+    :func:`projection_midline_limit` by the missing terms,
+    ``~ 2 (n_modes+1) a e^{-(n_modes+1) a/2} / (1 - e^{-a})`` (2.5e-10 at n_modes = 91).
 
     Parameters
     ----------
-    m : int
-        Number of free modes, ``m >= 1``.
+    n_modes : int
+        Number of free modes, ``n_modes >= 1``.
     a : float, optional
         Decay constant, ``0 < a <= 10``: mode ``p`` decays over ``W / (p a)``. Default
         :data:`A_PAPER`.
@@ -276,20 +282,20 @@ def projection_midline(*, m: int, a: float = A_PAPER) -> float:
     Raises
     ------
     ValueError
-        For ``m`` or ``a`` out of range.
+        For ``n_modes`` or ``a`` out of range.
     """
-    m, a, _ = _check(m, a, 1.0)
-    return float(_mwf(_evaluator(m, a), np.zeros(1), 1.0)[0]) / m
+    n_modes, a, _ = _check(n_modes, a, 1.0)
+    return float(_scaled_f(_evaluator(n_modes, a), np.zeros(1), 1.0)[0]) / n_modes
 
 
 def projection_midline_limit(*, a: float = A_PAPER, parity: str = "odd") -> float:
-    """``lim_{m -> oo} m f(0) W``, the lattice sum ``sum_p p a / sinh(p a)``.
+    """``lim_{n_modes -> oo} n_modes f(0) W``, the lattice sum ``sum_p p a / sinh(p a)``.
 
-    Over all integers ``p`` (``parity="odd"``, odd m) or all half-integers
+    Over all integers ``p`` (``parity="odd"``, odd n_modes) or all half-integers
     (``"even"``). By Poisson summation, with the Fourier transform
     ``int s/sinh(s) e^{-i w s} ds = (pi^2/2) sech^2(pi w / 2)``::
 
-        lim m f(0) W = (pi^2 / (2a)) [1 + 2 sum_{k>=1} (+-1)^k sech^2(pi^2 k / a)],
+        lim n_modes f(0) W = (pi^2 / (2a)) [1 + 2 sum_{k>=1} (+-1)^k sech^2(pi^2 k / a)],
 
     the sign ``(-1)^k`` for half-integers. The continuum value ``pi^2/(2a)``
     (derived in :func:`theory.symbolic.midline_continuum_limit`) is exact up to
@@ -301,13 +307,13 @@ def projection_midline_limit(*, a: float = A_PAPER, parity: str = "odd") -> floa
         Decay constant, ``0 < a <= 10``: mode ``p`` decays over ``W / (p a)``. Default
         :data:`A_PAPER`.
     parity : {"odd", "even"}, optional
-        Parity of ``m``: ``p`` over the integers (odd) or half-integers (even).
+        Parity of ``n_modes``: ``p`` over the integers (odd) or half-integers (even).
         Default "odd".
 
     Returns
     -------
     float
-        ``lim m f(0) W`` (dimensionless).
+        ``lim n_modes f(0) W`` (dimensionless).
 
     Raises
     ------
@@ -342,21 +348,22 @@ def _g_integral(y: float) -> float:
     return val
 
 
-def midline_local_exponent(m: float, *, a: float = A_PAPER) -> float:
-    """``d ln f(0) / d ln N`` with ``N = m^2``, for real ``m`` (the continuum extension).
+def midline_local_exponent(n_modes: float, *, a: float = A_PAPER) -> float:
+    """``d ln f(0) / d ln N``, ``N = n_modes^2``, for real ``n_modes`` (the continuum extension).
 
-    ``(m g(m a/2) / F(m) - 1) / 2`` with ``g(s) = s/sinh(s)`` and
-    ``F(m) = (2/a) int_0^{m a/2} g`` (derived in
-    :func:`theory.symbolic.local_exponent_expr`): about 0 for ``m a << 1``, -0.25 at
-    m = 9, -0.40 at m = 15 (N = 225), -0.498 at m = 33, and -> -1/2. ``F(m)`` is the
-    midpoint-rule reading of the sum over ``p``; it matches ``m f(0) W`` to 0.2 % at
-    m = 9 and 5e-13 at m = 91, and this exponent matches the centred difference of
-    the exact sums over ``m +- 1`` to about 1e-4.
+    ``(n_modes g(n_modes a/2) / F(n_modes) - 1) / 2`` with ``g(s) = s/sinh(s)`` and
+    ``F(n_modes) = (2/a) int_0^{n_modes a/2} g`` (derived in
+    :func:`theory.symbolic.local_exponent_expr`): about 0 for ``n_modes a << 1``, -0.25
+    at n_modes = 9, -0.40 at n_modes = 15 (N = 225), -0.498 at n_modes = 33, and -> -1/2.
+    ``F(n_modes)`` is the midpoint-rule reading of the sum over ``p``; it matches
+    ``n_modes f(0) W`` to 0.2 % at n_modes = 9 and 5e-13 at n_modes = 91, and this
+    exponent matches the centred difference of the exact sums over ``n_modes +- 1`` to
+    about 1e-4.
 
     Parameters
     ----------
-    m : float
-        Number of free modes, ``m > 0``, read as a continuous variable.
+    n_modes : float
+        Number of free modes, ``n_modes > 0``, read as a continuous variable.
     a : float, optional
         Decay constant, ``0 < a <= 10``: mode ``p`` decays over ``W / (p a)``. Default
         :data:`A_PAPER`.
@@ -364,32 +371,33 @@ def midline_local_exponent(m: float, *, a: float = A_PAPER) -> float:
     Returns
     -------
     float
-        The local exponent, between -1/2 and 0, falling with ``m``.
+        The local exponent, between -1/2 and 0, falling with ``n_modes``.
 
     Raises
     ------
     ValueError
-        For ``m <= 0`` or ``a`` out of range.
+        For ``n_modes <= 0`` or ``a`` out of range.
     """
-    if not (m > 0):
-        raise ValueError(f"m must be positive, got {m!r}")
+    if not (n_modes > 0):
+        raise ValueError(f"n_modes must be positive, got {n_modes!r}")
     _check(1, a, 1.0)
-    y = 0.5 * m * a
-    # m g(y) with g(y) = 2 y e^{-y} / (1 - e^{-2y}), then / F(m)
-    mg = m * (2.0 * y * math.exp(-y) / -math.expm1(-2.0 * y))
-    return 0.5 * (mg / (2.0 / a * _g_integral(y)) - 1.0)
+    y = 0.5 * n_modes * a
+    # n_modes g(y) with g(y) = 2 y e^{-y} / (1 - e^{-2y}), then / F(n_modes)
+    ng = n_modes * (2.0 * y * math.exp(-y) / -math.expm1(-2.0 * y))
+    return 0.5 * (ng / (2.0 / a * _g_integral(y)) - 1.0)
 
 
-def midline_secant_exponent(m_lo: int, m_hi: int, *, a: float = A_PAPER) -> float:
-    """The mean exponent ``ln(f0(m_hi)/f0(m_lo)) / ln(N_hi/N_lo)`` of the exact sums.
+def midline_secant_exponent(n_modes_lo: int, n_modes_hi: int, *, a: float = A_PAPER) -> float:
+    """The mean exponent ``ln(f0(n_modes_hi) / f0(n_modes_lo)) / ln(N_hi / N_lo)``, exactly.
 
-    At a = 0.6: -0.414 over N = 81 .. 1089 (m = 9 .. 33) and -0.452 over the paper's
-    N = 81 .. 8281 (m = 9 .. 91).
+    At a = 0.6: -0.414 over N = 81 .. 1089 (n_modes = 9 .. 33) and -0.452 over the paper's
+    N = 81 .. 8281 (n_modes = 9 .. 91).
 
     Parameters
     ----------
-    m_lo, m_hi : int
-        The two numbers of free modes, ``0 < m_lo < m_hi`` (``N = m^2``).
+    n_modes_lo, n_modes_hi : int
+        The two numbers of free modes, ``0 < n_modes_lo < n_modes_hi``
+        (``N = n_modes^2``).
     a : float, optional
         Decay constant, ``0 < a <= 10``: mode ``p`` decays over ``W / (p a)``. Default
         :data:`A_PAPER`.
@@ -397,14 +405,16 @@ def midline_secant_exponent(m_lo: int, m_hi: int, *, a: float = A_PAPER) -> floa
     Returns
     -------
     float
-        The secant exponent of ``f(0)`` against ``N`` between ``m_lo`` and ``m_hi``.
+        The secant exponent of ``f(0)`` against ``N`` between ``n_modes_lo`` and
+        ``n_modes_hi``.
 
     Raises
     ------
     ValueError
-        For ``m_lo``, ``m_hi`` or ``a`` out of range.
+        For ``n_modes_lo``, ``n_modes_hi`` or ``a`` out of range.
     """
-    if not (0 < m_lo < m_hi):
-        raise ValueError(f"need 0 < m_lo < m_hi, got {m_lo!r}, {m_hi!r}")
-    f_lo, f_hi = projection_midline(m=m_lo, a=a), projection_midline(m=m_hi, a=a)
-    return math.log(f_hi / f_lo) / (2.0 * math.log(m_hi / m_lo))
+    if not (0 < n_modes_lo < n_modes_hi):
+        raise ValueError(f"need 0 < n_modes_lo < n_modes_hi, got {n_modes_lo!r}, {n_modes_hi!r}")
+    f_lo = projection_midline(n_modes=n_modes_lo, a=a)
+    f_hi = projection_midline(n_modes=n_modes_hi, a=a)
+    return math.log(f_hi / f_lo) / (2.0 * math.log(n_modes_hi / n_modes_lo))

@@ -4,24 +4,28 @@ Everything here is exact or arbitrary-precision and never in a hot path; the
 fast evaluators are in :mod:`theory.projection`.
 
 The results derived, with the symbols ``x`` (from the mid-line), ``W``, ``a``,
-``m`` (number of modes) and ``N = m^2``:
+``n_modes`` (the number of free modes) and ``N = n_modes^2``:
 
 * The term of mode ``p``, ``p a / (W sinh(p a)) exp(2 p a x / W)``, integrates to
   exactly 1 over ``[-W/2, W/2]`` for every ``p != 0`` (and ``p = 0``, whose term is
   the limit ``1/W``), so ``int f = 1`` (:func:`term_integral`,
   :func:`projection_integral`).
-* ``m f(0) W = sum_p g(p a)`` with ``g(s) = s / sinh(s)``. As ``m -> oo`` it tends
-  to the lattice sum over all (half-)integers, which is the continuum value
-  ``(1/a) int g = pi^2/(2a)`` (:func:`midline_continuum_limit`, derived from
-  ``1/sinh s = 2 sum_k e^{-(2k+1)s}`` and ``sum 1/(2k+1)^2 = pi^2/8``) up to the
-  Poisson-summation corrections of :func:`midline_lattice_limit`, which are
+* ``n_modes f(0) W = sum_p g(p a)`` with ``g(s) = s / sinh(s)``. As
+  ``n_modes -> oo`` it tends to the lattice sum over all (half-)integers, which is
+  the continuum value ``(1/a) int g = pi^2/(2a)`` (:func:`midline_continuum_limit`,
+  derived from ``1/sinh s = 2 sum_k e^{-(2k+1)s}`` and ``sum 1/(2k+1)^2 = pi^2/8``)
+  up to the Poisson-summation corrections of :func:`midline_lattice_limit`, which are
   ``2 sech^2(pi^2/a)`` relative (4e-14 at a = 0.6).
-* Reading the sum over the ``m`` cells ``[p - 1/2, p + 1/2]`` as an integral
-  (the midpoint rule) extends ``m f(0) W`` to real ``m``:
-  ``F(m) = (2/a) int_0^{m a/2} g(s) ds``; then the local exponent is
-  ``d ln f(0) / d ln N = (m F'(m)/F(m) - 1)/2 = (m g(m a/2)/F(m) - 1)/2``
-  (:func:`local_exponent_expr`), which tends to ``-1/2`` as ``m -> oo``
-  (:func:`local_exponent_limit`) and is near 0 for ``m a << 1``.
+* Reading the sum over the ``n_modes`` cells ``[p - 1/2, p + 1/2]`` as an integral
+  (the midpoint rule) extends ``n_modes f(0) W`` to real ``n_modes``:
+  ``F(n_modes) = (2/a) int_0^{n_modes a/2} g(s) ds``; then, with ``F' = dF/dn_modes``,
+  the local exponent is ::
+
+      d ln f(0) / d ln N = (n_modes F'(n_modes) / F(n_modes) - 1) / 2
+                         = (n_modes g(n_modes a/2) / F(n_modes) - 1) / 2
+
+  (:func:`local_exponent_expr`), which tends to ``-1/2`` as ``n_modes -> oo``
+  (:func:`local_exponent_limit`) and is near 0 for ``n_modes a << 1``.
 """
 
 from __future__ import annotations
@@ -38,9 +42,9 @@ __all__ = [
     "continuum_midline_expr",
     "local_exponent_expr",
     "local_exponent_limit",
-    "m",
     "midline_continuum_limit",
     "midline_lattice_limit",
+    "n_modes",
     "p_values",
     "projection_expr",
     "projection_function_mp",
@@ -53,14 +57,15 @@ __all__ = [
 x = sp.Symbol("x", real=True)
 W = sp.Symbol("W", positive=True)
 a = sp.Symbol("a", positive=True)
-m = sp.Symbol("m", positive=True)
+# the number of free modes, read as a real variable in the continuum extension
+n_modes = sp.Symbol("n_modes", positive=True)
 _s = sp.Symbol("s", positive=True)
 _k = sp.Symbol("k", integer=True, nonnegative=True)
 
 
-def p_values(m_modes: int) -> list[sp.Rational]:
-    """The labels ``p = -(m-1)/2, ..., (m-1)/2`` (half-integers when ``m`` is even)."""
-    return [sp.Rational(2 * j - (m_modes - 1), 2) for j in range(m_modes)]
+def p_values(n_modes: int) -> list[sp.Rational]:
+    """The labels ``p = -(n_modes - 1)/2 .. (n_modes - 1)/2`` (half-integers for even n_modes)."""
+    return [sp.Rational(2 * j - (n_modes - 1), 2) for j in range(n_modes)]
 
 
 def projection_term(p: sp.Expr | int) -> sp.Expr:
@@ -71,9 +76,9 @@ def projection_term(p: sp.Expr | int) -> sp.Expr:
     return p * a / (W * sp.sinh(p * a)) * sp.exp(2 * p * a * x / W)
 
 
-def projection_expr(m_modes: int) -> sp.Expr:
-    """``f(x)`` for ``m_modes`` modes, as an explicit sum of exact terms."""
-    return sp.Add(*(projection_term(p) for p in p_values(m_modes))) / m_modes
+def projection_expr(n_modes: int) -> sp.Expr:
+    """``f(x)`` for ``n_modes`` modes, as an explicit sum of exact terms."""
+    return sp.Add(*(projection_term(p) for p in p_values(n_modes))) / n_modes
 
 
 def term_integral(sign: int = 1) -> sp.Expr:
@@ -86,19 +91,19 @@ def term_integral(sign: int = 1) -> sp.Expr:
     return sp.simplify(sp.integrate(term, (x, -W / 2, W / 2)).rewrite(sp.exp))
 
 
-def projection_integral(m_modes: int) -> sp.Expr:
+def projection_integral(n_modes: int) -> sp.Expr:
     """The exact integral of :func:`projection_expr` over ``[-W/2, W/2]`` (it is 1)."""
     total = sum(
-        (sp.integrate(projection_term(p), (x, -W / 2, W / 2)) for p in p_values(m_modes)),
+        (sp.integrate(projection_term(p), (x, -W / 2, W / 2)) for p in p_values(n_modes)),
         sp.Integer(0),
     )
-    return sp.simplify((total / m_modes).rewrite(sp.exp))
+    return sp.simplify((total / n_modes).rewrite(sp.exp))
 
 
 def midline_continuum_limit() -> sp.Expr:
-    """``lim m f(0) W`` in the continuum: ``(1/a) int_{-oo}^{oo} s/sinh(s) ds``, derived.
+    """``lim n_modes f(0) W`` in the continuum, ``(1/a) int_{-oo}^{oo} s/sinh(s) ds``, derived.
 
-    ``m f(0) W = sum_p g(p a)`` is a Riemann sum of step ``a`` for ``(1/a) int g``.
+    ``n_modes f(0) W = sum_p g(p a)`` is a Riemann sum of step ``a`` for ``(1/a) int g``.
     With ``1/sinh s = 2 sum_k e^{-(2k+1) s}`` (``s > 0``) and ``g`` even::
 
         int g = 2 int_0^oo s/sinh(s) ds = 4 sum_k int_0^oo s e^{-(2k+1)s} ds
@@ -112,7 +117,7 @@ def midline_continuum_limit() -> sp.Expr:
 
 
 def midline_lattice_limit(parity: str = "odd", terms: int = 3) -> sp.Expr:
-    """The exact ``m -> oo`` limit of ``m f(0) W`` by Poisson summation (first terms).
+    """The exact ``n_modes -> oo`` limit of ``n_modes f(0) W`` by Poisson summation (first terms).
 
     ``sum_p g(p a) = (1/a) sum_k (+-1)^k ghat(2 pi k / a)`` with
     ``ghat(w) = (pi^2/2) sech^2(pi w/2)`` (the sign for half-integer ``p``)::
@@ -127,29 +132,30 @@ def midline_lattice_limit(parity: str = "odd", terms: int = 3) -> sp.Expr:
 
 
 def continuum_midline_expr() -> sp.Expr:
-    """``F(m) = (2/a) int_0^{m a/2} s/sinh(s) ds``: ``m f(0) W`` extended to real ``m``."""
-    return 2 / a * sp.Integral(_s / sp.sinh(_s), (_s, 0, m * a / 2))
+    """``n_modes f(0) W`` for real ``n_modes``: ``F = (2/a) int_0^{n_modes a/2} s/sinh(s) ds``."""
+    return 2 / a * sp.Integral(_s / sp.sinh(_s), (_s, 0, n_modes * a / 2))
 
 
 def local_exponent_expr() -> sp.Expr:
-    """``d ln f(0) / d ln N`` with ``N = m^2`` and ``f(0) = F(m) / (m W)``.
+    """``d ln f(0) / d ln N`` with ``N = n_modes^2`` and ``f(0) = F(n_modes) / (n_modes W)``.
 
-    ``ln f(0) = ln F - ln m - ln W`` and ``d/d ln N = (m/2) d/dm``, so
-    ``nu = (m F'(m)/F(m) - 1)/2``; sympy differentiates the integral (Leibniz).
+    ``ln f(0) = ln F - ln n_modes - ln W`` and ``d/d ln N = (n_modes/2) d/dn_modes``, so
+    ``nu = (n_modes F'(n_modes)/F(n_modes) - 1)/2``; sympy differentiates the integral
+    (Leibniz).
     """
     F = continuum_midline_expr()
-    return (m * sp.diff(F, m) / F - 1) / 2
+    return (n_modes * sp.diff(F, n_modes) / F - 1) / 2
 
 
 def local_exponent_limit() -> sp.Expr:
-    """``lim_{m -> oo}`` of :func:`local_exponent_expr`: ``-1/2``, derived.
+    """``lim_{n_modes -> oo}`` of :func:`local_exponent_expr`: ``-1/2``, derived.
 
-    ``m F'(m) = m g(m a/2) = m^2 a / (2 sinh(m a/2)) -> 0`` (sympy's limit) while
-    ``F(m) -> pi^2/(2a) > 0`` (:func:`midline_continuum_limit`), so the ratio
-    vanishes and ``nu -> -1/2``.
+    ``n_modes F'(n_modes) = n_modes g(n_modes a/2) = n_modes^2 a / (2 sinh(n_modes a/2))``
+    tends to 0 (sympy's limit) while ``F(n_modes) -> pi^2/(2a) > 0``
+    (:func:`midline_continuum_limit`), so the ratio vanishes and ``nu -> -1/2``.
     """
     F = continuum_midline_expr()
-    numerator = sp.limit(sp.simplify(m * sp.diff(F, m)), m, sp.oo)
+    numerator = sp.limit(sp.simplify(n_modes * sp.diff(F, n_modes)), n_modes, sp.oo)
     denominator = midline_continuum_limit()
     return sp.simplify((numerator / denominator - 1) / 2)
 
@@ -197,7 +203,7 @@ def _side_closed(u, n: int, q0, av, dps: int) -> mpmath.mpf:
 def projection_function_mp(
     xs: Iterable[float],
     *,
-    m: int,
+    n_modes: int,
     W: float = 1.0,
     a: float = 0.6,
     dps: int = 50,
@@ -209,23 +215,23 @@ def projection_function_mp(
     ----------
     xs : iterable of float
         Distances from the mid-line, ``|x| <= W/2``.
-    m, W, a : as in :func:`theory.projection.projection_function`
+    n_modes, W, a : as in :func:`theory.projection.projection_function`
     dps : int
         Decimal digits of the result.
     method : {"auto", "direct", "closed"}
-        ``"direct"`` sums all ``m`` terms (``O(m)`` per point, the plain reference);
-        ``"closed"`` sums ``q e^{-qc}`` in closed form at raised precision plus the
-        short correction (``O(1/a)`` per point, for large ``m``); ``"auto"`` takes
-        ``"direct"`` for ``m <= 6000``.
+        ``"direct"`` sums all ``n_modes`` terms (``O(n_modes)`` per point, the plain
+        reference); ``"closed"`` sums ``q e^{-qc}`` in closed form at raised precision
+        plus the short correction (``O(1/a)`` per point, for large ``n_modes``); ``"auto"`` takes
+        ``"direct"`` for ``n_modes <= 6000``.
 
     Returns
     -------
     list of mpmath.mpf, one per ``x``
     """
-    n = (m - 1) // 2 if m % 2 else m // 2
-    q0 = mpmath.mpf(1) if m % 2 else mpmath.mpf(1) / 2
+    n = (n_modes - 1) // 2 if n_modes % 2 else n_modes // 2
+    q0 = mpmath.mpf(1) if n_modes % 2 else mpmath.mpf(1) / 2
     if method == "auto":
-        method = "direct" if m <= 6000 else "closed"
+        method = "direct" if n_modes <= 6000 else "closed"
     if method not in ("direct", "closed"):
         raise ValueError(f"method must be 'auto', 'direct' or 'closed', got {method!r}")
     out = []
@@ -235,11 +241,11 @@ def projection_function_mp(
             r = [1 / -mpmath.expm1(-2 * (q0 + j) * av) for j in range(n)]
         for xv in xs:
             xm = mpmath.mpf(float(xv))
-            total = mpmath.mpf(m % 2)
+            total = mpmath.mpf(n_modes % 2)
             for u in ((Wv - 2 * xm) / Wv, (Wv + 2 * xm) / Wv):
                 if method == "direct":
                     total += 2 * av * _side_direct(u, n, q0, av, r)
                 else:
                     total += 2 * av * _side_closed(u, n, q0, av, dps)
-            out.append(+(total / (m * Wv)))
+            out.append(+(total / (n_modes * Wv)))
     return out

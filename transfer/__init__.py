@@ -3,7 +3,7 @@
 The direct method, each step callable on its own::
 
     cut_packing          -- delete the contacts crossing x = X; CutSystem
-    zero_modes           -- orthonormal free modes (sparse LU + QR, or dense SVD)
+    free_modes           -- orthonormal free modes (sparse LU + QR, or dense SVD)
     pessimistic_basis    -- the paper's basis, labels p, side intensities
     fit_decay, fit_line  -- finite modes, kappa_p, chi and kappa_0
     side_decay_rates     -- kappa_p from the side intensities alone
@@ -14,6 +14,7 @@ The direct method, each step callable on its own::
 The registries every layer above reads (:mod:`transfer.estimators`)::
 
     ANALYSES, Analysis             -- the analyses, what each needs, the spectra's methods
+    SPECTRUM_METHODS, QUOTIENTS    -- the spectra's methods and quotients, in a study's order
     CHI_ESTIMATORS, Estimator      -- the chi estimators: names, display names, functions
     chi_estimates, chi_fit, P_FIT  -- chi by every estimator; the basis fit; its window
 
@@ -25,7 +26,9 @@ The strip argument::
     lyapunov_spectrum, qr_positive -- Benettin's QR method on its own
 
 Every spectrum is reported as decay rates kappa (1/length, descending) with the
-paper's sign: kappa > 0 for modes that decay from left to right.
+paper's sign: kappa > 0 for modes that decay from left to right. (The paper calls them
+Lyapunov-like exponents; the strip product computes them as Benettin's method computes
+Lyapunov exponents, with the depth for time.)
 """
 
 from packings._support.lazy import attach
@@ -42,9 +45,11 @@ __getattr__, __dir__, __all__ = attach(
         "CutError": "cut",
         "CutSystem": "cut",
         "DecayFit": "fits",
-        "DecaySpectrum": "exponents",
+        "DecaySpectrum": "decay",
         "END_LAYER": "spectrum",
         "FINITE_FLOOR": "fits",
+        "FreeModeError": "free_modes",
+        "FreeModes": "free_modes",
         "LineFit": "fits",
         "ModeAnalysis": "analysis",
         "PessimisticBasis": "basis",
@@ -54,24 +59,23 @@ __getattr__, __dir__, __all__ = attach(
         "StripSlicing": "strips",
         "StripSpectrum": "strips",
         "TransmissionSpectrum": "spectrum",
-        "ZeroModeError": "zero_modes",
-        "ZeroModes": "zero_modes",
         "analyze_modes": "analysis",
         "chi_estimates": "estimators",
         "chi_fit": "estimators",
-        "compare_decay_rates": "exponents",
+        "compare_decay_rates": "decay",
         "cut_network": "cut",
         "cut_packing": "cut",
-        "decay_rates": "exponents",
-        "decay_spectra": "exponents",
-        "direct_decay_rates": "exponents",
+        "decay_rates": "decay",
+        "decay_spectra": "decay",
+        "direct_decay_rates": "decay",
         "fit_decay": "fits",
         "fit_line": "fits",
         "fit_rank_slope": "fits",
+        "free_modes": "free_modes",
         "longest_contact": "strips",
         "lyapunov_spectrum": "lyapunov",
         "modes_dataset": "analysis",
-        "pair_decay_rates": "exponents",
+        "pair_decay_rates": "decay",
         "pessimistic_basis": "basis",
         "projection": "projection",
         "projection_profile": "projection",
@@ -81,13 +85,12 @@ __getattr__, __dir__, __all__ = attach(
         "side_decay_rates": "basis",
         "side_intensity": "basis",
         "slice_strips": "strips",
-        "spectrum_dataset": "exponents",
-        "strip_decay_rates": "exponents",
+        "spectrum_dataset": "decay",
+        "strip_decay_rates": "decay",
         "strip_relation": "strips",
         "strip_spectrum": "strips",
-        "translations": "zero_modes",
+        "translations": "free_modes",
         "transmission_spectrum": "spectrum",
-        "require_rigid": "zero_modes",
-        "zero_modes": "zero_modes",
+        "require_rigid": "free_modes",
     },
 )

@@ -1,9 +1,9 @@
-"""The direct method end to end: cut, zero modes, basis, fits, spectra, projection.
+"""The direct method end to end: cut, free modes, basis, fits, spectra, projection.
 
 :func:`analyze_modes` runs the analyses of :data:`~transfer.estimators.ANALYSES` that
-are asked for, each costly step once (the projection needs only orthonormal zero
+are asked for, each costly step once (the projection needs only orthonormal free
 modes; the pessimistic basis and its fits are skipped with ``basis=False``; the strips
-need no zero modes at all), and :func:`modes_dataset` writes the ``modes.nc`` dataset.
+need no free modes at all), and :func:`modes_dataset` writes the ``modes.nc`` dataset.
 chi by every estimator is :func:`~transfer.estimators.chi_estimates` of the result.
 """
 
@@ -21,20 +21,21 @@ from packings.provenance import provenance
 
 from .basis import PessimisticBasis, pessimistic_basis, side_decay_rates
 from .cut import CutSystem, cut_packing
+from .decay import DecaySpectrum, compare_decay_rates, decay_spectra
 from .estimators import (
     CHI_ESTIMATORS,
     P_FIT,
+    QUOTIENTS,
     SPECTRUM_METHODS,
     chi_estimates,
     chi_fit,
     spectrum_analysis,
 )
-from .exponents import DecaySpectrum, compare_decay_rates, decay_spectra
 from .fits import DecayFit, LineFit, fit_decay
+from .free_modes import FreeModes, free_modes
 from .projection import ProjectionProfile, projection_profile
 from .projection import projection as _projection
-from .spectrum import END_LAYER, QUOTIENTS, TransmissionSpectrum, transmission_spectrum
-from .zero_modes import ZeroModes, zero_modes
+from .spectrum import END_LAYER, TransmissionSpectrum, transmission_spectrum
 
 __all__ = [
     "CHI_ESTIMATORS",
@@ -54,13 +55,14 @@ class ModeAnalysis:
     Attributes
     ----------
     cut : CutSystem
-    zero : ZeroModes or None
+    free : FreeModes or None
         The free modes; None only when no analysis asked for needs them (the strips alone).
     basis : PessimisticBasis or None
     decay : DecayFit or None
         The basis's decay fits.
     chi : LineFit or None
-        The basis fit over ``|p| <= p_max``.
+        The basis fit ``kappa_p = chi p + kappa_0`` over ``|p| <= p_max``: slope chi,
+        intercept kappa_0.
     spectrum : TransmissionSpectrum or None
         The direct method's transmission spectrum with every rate (``modes.nc``'s).
     projection : ndarray, shape (M,), or None
@@ -78,7 +80,7 @@ class ModeAnalysis:
     """
 
     cut: CutSystem
-    zero: ZeroModes | None
+    free: FreeModes | None
     basis: PessimisticBasis | None
     decay: DecayFit | None
     chi: LineFit | None
@@ -154,7 +156,7 @@ def analyze_modes(
     packing: Packing | Network,
     *,
     cut_x: float | None = None,
-    method: str = "sparse",
+    solver: str = "sparse",
     basis: bool = True,
     spectrum: bool = True,
     projection: bool = True,
@@ -174,8 +176,9 @@ def analyze_modes(
         imported network).
     cut_x : float, optional
         Cut line (default 0).
-    method : {"sparse", "dense"}
-        Zero-mode path.
+    solver : {"sparse", "dense"}
+        How the free modes are found: one sparse LU or a dense SVD
+        (:func:`transfer.free_modes`).
     basis : bool
         Build the pessimistic basis and fit its decay rates (analysis ``basis``).
     spectrum : bool
@@ -211,17 +214,18 @@ def analyze_modes(
     spectra = _checked_spectra(spectra)
     cut = cut_packing(packing, cut_x=cut_x)
     direct = any(m == "direct" for m, _ in spectra)
-    zero = zero_modes(cut, method=method) if basis or spectrum or projection or direct else None
+    needed = basis or spectrum or projection or direct
+    free = free_modes(cut, solver=solver) if needed else None
     pb = decay = chi = None
     if basis:
-        pb = pessimistic_basis(cut, zero)
+        pb = pessimistic_basis(cut, free)
         which = None if fit_all else np.abs(pb.p) <= p_max
         decay = fit_decay(cut.x[cut.particles], pb.modes, min_zero=2 * cut.n_cut, which=which)
         chi = chi_fit(pb.p, decay, p_max=p_max)
-    spec = transmission_spectrum(cut, zero, end_layer=end_layer) if spectrum else None
+    spec = transmission_spectrum(cut, free, end_layer=end_layer) if spectrum else None
     f = prof = None
     if projection:
-        f = _projection(zero.Z)
+        f = _projection(free.Z)
         prof = projection_profile(cut, f, bin_width=bin_width)
     decay_specs = {}
     if spectra:
@@ -231,12 +235,12 @@ def analyze_modes(
             quotients=tuple(dict.fromkeys(q for _, q in spectra)),
             end_layer=end_layer,
             shared_layer=shared_layer,
-            zero=zero,
+            free=free,
         )
         decay_specs = {key: s for key, s in computed.items() if key in spectra}
     return ModeAnalysis(
         cut,
-        zero,
+        free,
         pb,
         decay,
         chi,
@@ -335,12 +339,12 @@ def modes_dataset(result: ModeAnalysis, *, call: str | None = None):
 
     if result.profile is None:
         raise ValueError("modes.nc holds the projection: run analyze_modes(projection=True)")
-    cut, zero = result.cut, result.zero
-    n = zero.n_modes
+    cut, free = result.cut, result.free
+    n = free.n_modes
     f_all = np.zeros(cut.network.n_nodes)
     f_all[cut.particles] = result.projection
     data = {
-        "zero_mode": (("mode", "particle", "dim"), _per_particle(cut, zero.Z)),
+        "free_mode": (("mode", "particle", "dim"), _per_particle(cut, free.Z)),
         "projection": (("particle",), f_all),
         "projection_profile": (("x_bin",), result.profile.f),
     }
@@ -366,7 +370,9 @@ def modes_dataset(result: ModeAnalysis, *, call: str | None = None):
     for name, (dims, values, attrs) in _times_width(result).items():
         ds[name] = xr.Variable(dims, values, attrs)
     units = {"units": "1 / largest radius"}
-    ds["zero_mode"].attrs = {"long_name": "orthonormal free modes, orthogonal to translations"}
+    ds["free_mode"].attrs = {
+        "long_name": "orthonormal free modes (zero-energy, orthogonal to the translations)"
+    }
     ds["projection"].attrs = {"long_name": "f_i = (1/n) sum_k |dr_i^k|^2; sums to 1"}
     ds["projection_profile"].attrs = {
         "long_name": "f(x): f_i summed per bin over the bin width",
@@ -409,16 +415,16 @@ def modes_dataset(result: ModeAnalysis, *, call: str | None = None):
         "cut_x": cut.cut_x,
         "n_cut": cut.n_cut,
         "n_free_modes": n,
-        "n_self_stress": zero.n_self_stress,
-        "zero_mode_method": zero.method,
-        "zero_mode_gap": zero.gap,
-        "zero_mode_cond": zero.cond,
+        "n_self_stress": free.n_self_stress,
+        "free_mode_solver": free.solver,
+        "free_mode_gap": free.gap,
+        "free_mode_cond": free.cond,
         "width": cut.width,
         "depth": cut.depth,
         "chi": chi.slope if chi else nan,
         "chi_stderr": chi.slope_stderr if chi else nan,
-        "kappa0": chi.intercept if chi else nan,
-        "kappa0_stderr": chi.intercept_stderr if chi else nan,
+        "kappa_0": chi.intercept if chi else nan,
+        "kappa_0_stderr": chi.intercept_stderr if chi else nan,
         "p_fit_range": result.p_max if chi else -1,
         "f_mid": result.profile.f_mid,
         "packing_seed": int(cut.network.attrs.get("seed", -1)),

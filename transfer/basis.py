@@ -1,4 +1,6 @@
-"""The paper's "pessimistic" basis of the free modes (PHYSICS.md section 3).
+"""The paper's "pessimistic" basis of the free modes.
+
+In equations: docs/physics.md, section "The pessimistic basis and its decay rates".
 
 Intensity of a mode on a side: the sum of squared displacements of the ``2 n_cut``
 backbone particles farthest to that side. Mode 1L is the unit mode with the
@@ -9,7 +11,7 @@ The last mode found is p = 0; left-concentrated modes (found by minimising the
 right side) get p = 1, 2, ... in the inverse order of construction,
 right-concentrated ones p = -1, -2, ...
 
-Everything runs in the coefficient space of an orthonormal zero-mode basis Z:
+Everything runs in the coefficient space of an orthonormal free-mode basis Z:
 with ``H_s = Z_s^T Z_s`` (``Z_s`` the rows of side s), the remaining space is
 ``Z B`` with B orthonormal (n x r), the next mode is ``Z B a`` for the lowest
 eigenvector a of ``B^T H_s B``, and the other eigenvectors are exactly the
@@ -25,7 +27,7 @@ import numpy as np
 from packings.compatibility import dof_indices
 
 from .cut import CutSystem
-from .zero_modes import ZeroModes
+from .free_modes import FreeModes
 
 __all__ = ["PessimisticBasis", "pessimistic_basis", "side_decay_rates", "side_intensity"]
 
@@ -102,14 +104,14 @@ def _least_on(B: np.ndarray, H: np.ndarray, H_other: np.ndarray) -> np.ndarray:
 
 
 def pessimistic_basis(
-    cut: CutSystem, zero: ZeroModes, *, n_side: int | None = None
+    cut: CutSystem, free: FreeModes, *, n_side: int | None = None
 ) -> PessimisticBasis:
     """Build the pessimistic basis from orthonormal free modes.
 
     Parameters
     ----------
     cut : CutSystem
-    zero : ZeroModes
+    free : FreeModes
         Orthonormal free modes (any basis of the space; the result does not depend on it).
     n_side : int, optional
         Particles per side in the intensity (default ``2 n_cut``, the paper's 2m).
@@ -119,7 +121,7 @@ def pessimistic_basis(
     PessimisticBasis
     """
     n_side = n_side or 2 * cut.n_cut
-    Z = zero.Z
+    Z = free.Z
     n = Z.shape[1]
     left, right = cut.side_particles(n_side)
     H = {

@@ -5,9 +5,10 @@ study spec's ``[analyses]`` table), what each needs and, for the spectra, its me
 :data:`CHI_ESTIMATORS` names every estimator of chi: its name (the value of a study's
 ``estimator`` coordinate), its display name (figures, mathtext allowed), a one-line
 description (tables, the store's attributes), the analysis it needs, and the function
-that computes it from a :class:`~transfer.ModeAnalysis`. :func:`chi_estimates`, the
-study's tasks and store, ``chi_table.md`` and the figures all read these tables, so an
-estimator is added by one function and one entry::
+that computes it from a :class:`~transfer.ModeAnalysis` (what it reads of one:
+:class:`AnalysisResults`). :func:`chi_estimates`, the study's tasks and store,
+``chi_table.md`` and the figures all read these tables, so an estimator is added by one
+function and one entry::
 
     def _fit_window3(res: ModeAnalysis) -> LineFit | None:
         return chi_fit(res.basis.p, res.decay, p_max=3)
@@ -23,13 +24,17 @@ The order of the entries is the order of a study's ``estimator`` coordinate; the
 analyses' order, direct then strips, is that of its ``spectrum`` coordinate
 (:data:`SPECTRUM_METHODS`). Both orders are those of the stores written so far: append,
 never reorder.
+
+The constants several modules of :mod:`transfer` share live here too (:data:`QUOTIENTS`,
+:data:`SPECTRUM_METHODS`), and this module imports no module of the analyses, so that
+every one of them can read the registry.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -37,8 +42,9 @@ from packings.regression import P_FIT
 
 from .fits import DecayFit, LineFit, fit_line, fit_rank_slope, scaled_p_max
 
-if TYPE_CHECKING:  # the analysis imports this module
-    from .analysis import ModeAnalysis
+if TYPE_CHECKING:  # annotations only (neither module imports this one: no circle)
+    from .basis import PessimisticBasis
+    from .free_modes import FreeModes
 
 __all__ = [
     "ANALYSES",
@@ -47,6 +53,7 @@ __all__ = [
     "QUOTIENTS",
     "SPECTRUM_METHODS",
     "Analysis",
+    "AnalysisResults",
     "Estimator",
     "chi_estimates",
     "chi_fit",
@@ -65,8 +72,8 @@ class Analysis:
     needs : tuple of str
         The analyses it needs (keys of :data:`ANALYSES`).
     method : str or None
-        A spectrum's method (``"direct"`` or ``"strips"``,
-        :data:`transfer.exponents.METHODS`); None for the others.
+        A spectrum's method (``"direct"`` or ``"strips"``, one of
+        :data:`SPECTRUM_METHODS`); None for the others.
     label : str
         A spectrum's display name (figures); empty for the others.
     """
@@ -122,6 +129,37 @@ def spectrum_analysis(method: str) -> str:
     raise ValueError(f"unknown spectrum method {method!r}; choose from {SPECTRUM_METHODS}")
 
 
+class AnalysisResults(Protocol):
+    """What an estimator reads of an analysis; :class:`~transfer.ModeAnalysis` is one.
+
+    The registry names the part of the results it needs rather than the class that
+    holds them, so that it imports nothing of the analysis that reads it.
+    """
+
+    @property
+    def basis(self) -> PessimisticBasis | None:
+        """The pessimistic basis (None when skipped)."""
+
+    @property
+    def decay(self) -> DecayFit | None:
+        """The basis's decay fits (None when skipped)."""
+
+    @property
+    def free(self) -> FreeModes | None:
+        """The cut system's free modes (None when no analysis needed them)."""
+
+    @property
+    def kappa_side(self) -> np.ndarray | None:
+        """The basis's decay rates from the side intensities (None without the basis)."""
+
+    @property
+    def analyses(self) -> frozenset[str]:
+        """The analyses whose results are held (keys of :data:`ANALYSES`)."""
+
+    def decay_rates(self, method: str, quotient: str = "translations") -> np.ndarray | None:
+        """The trusted decay rates of one spectrum, or None if it was not computed."""
+
+
 @dataclass(frozen=True)
 class Estimator:
     """One estimator of chi: how it is shown, what it needs, and the function computing it.
@@ -137,7 +175,7 @@ class Estimator:
     needs : str
         The analysis whose results it reads (a key of :data:`ANALYSES`).
     compute : callable
-        ``compute(res: ModeAnalysis) -> LineFit | None``: the line ``kappa = chi p +
+        ``compute(res: AnalysisResults) -> LineFit | None``: the line ``kappa = chi p +
         kappa_0`` (None with too few modes in its window). It is called only when
         :meth:`available` says its input was computed.
     quotient : str or None
@@ -148,7 +186,7 @@ class Estimator:
     label: str
     description: str
     needs: str
-    compute: Callable[[ModeAnalysis], LineFit | None]
+    compute: Callable[[AnalysisResults], LineFit | None]
     quotient: str | None = None
 
     def __post_init__(self):
@@ -161,12 +199,12 @@ class Estimator:
             what = "names the quotient of its spectrum" if on_spectrum else "takes no quotient"
             raise ValueError(f"an estimator on {self.needs!r} {what}")
 
-    def available(self, res: ModeAnalysis) -> bool:
+    def available(self, res: AnalysisResults) -> bool:
         """Whether ``res`` holds what this estimator reads.
 
         Parameters
         ----------
-        res : ModeAnalysis
+        res : AnalysisResults
 
         Returns
         -------
@@ -207,22 +245,22 @@ def chi_fit(
     return fit_line(p[ok], kappa[ok])
 
 
-def _basis_fit(res: ModeAnalysis) -> LineFit | None:
+def _basis_fit(res: AnalysisResults) -> LineFit | None:
     return chi_fit(res.basis.p, res.decay, p_max=P_FIT)
 
 
-def _basis_fit_scaled(res: ModeAnalysis) -> LineFit | None:
-    return chi_fit(res.basis.p, res.decay, p_max=scaled_p_max(res.zero.n_modes))
+def _basis_fit_scaled(res: AnalysisResults) -> LineFit | None:
+    return chi_fit(res.basis.p, res.decay, p_max=scaled_p_max(res.free.n_modes))
 
 
-def _side_fit(res: ModeAnalysis) -> LineFit | None:
+def _side_fit(res: AnalysisResults) -> LineFit | None:
     return chi_fit(res.basis.p, res.decay, p_max=P_FIT, kappa=res.kappa_side)
 
 
 def _spectrum_estimator(method: str, quotient: str, label: str, description: str) -> Estimator:
     """The slope at zero of a sorted spectrum, its rates rank-labelled, ``|p| <= P_FIT``."""
 
-    def compute(res: ModeAnalysis) -> LineFit | None:
+    def compute(res: AnalysisResults) -> LineFit | None:
         return fit_rank_slope(res.decay_rates(method, quotient), p_max=P_FIT)
 
     return Estimator(
@@ -277,14 +315,14 @@ CHI_ESTIMATORS = {
 }
 
 
-def chi_estimates(res: ModeAnalysis) -> dict[str, LineFit | None]:
+def chi_estimates(res: AnalysisResults) -> dict[str, LineFit | None]:
     """chi by every estimator of :data:`CHI_ESTIMATORS` whose input ``res`` holds.
 
     Parameters
     ----------
-    res : ModeAnalysis
+    res : AnalysisResults
         The basis estimators need ``res.basis``; the spectrum estimators the
-        spectrum of their method and quotient (:meth:`ModeAnalysis.decay_rates`).
+        spectrum of their method and quotient (:meth:`~transfer.ModeAnalysis.decay_rates`).
 
     Returns
     -------

@@ -6,7 +6,9 @@ and ``log R_k,ii`` accumulates. No product and no inverse is ever formed, so
 the dynamic range of the product does not matter; the frame is
 re-orthonormalised at every factor, long before any ratio of column norms nears
 machine precision. The same kernel, :func:`qr_positive`, carries the strip
-frames of :mod:`transfer.strips`.
+frames of :mod:`transfer.strips`: there the product runs along the depth instead of
+time, and its exponents are the decay rates of the cut system (the paper's
+"Lyapunov-like exponents").
 """
 
 from __future__ import annotations

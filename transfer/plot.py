@@ -57,8 +57,8 @@ def _cut_contact_mode(res: ModeAnalysis) -> tuple[np.ndarray, int]:
     """The free mode that stretches one cut contact by one and no other (figure 4)."""
     cut = res.cut
     Ccut = cut.compatibility(which="all")[cut.cut]
-    coeff, *_ = np.linalg.lstsq(Ccut @ res.zero.Z, np.eye(cut.n_cut)[:, 0], rcond=None)
-    return res.zero.Z @ coeff, int(cut.cut[0])
+    coeff, *_ = np.linalg.lstsq(Ccut @ res.free.Z, np.eye(cut.n_cut)[:, 0], rcond=None)
+    return res.free.Z @ coeff, int(cut.cut[0])
 
 
 def _positions(res: ModeAnalysis) -> np.ndarray:

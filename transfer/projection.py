@@ -1,4 +1,5 @@
-"""The measured projection function (PHYSICS.md section 5).
+"""The measured projection function (docs/physics.md, section
+"The projection function").
 
 ``f_i = (1/n) sum_k |dr_i^k|^2`` over an orthonormal basis of the n free modes:
 the diagonal of the projector onto the free-mode space, so it does not depend

@@ -1,6 +1,6 @@
 """The transmission spectrum of the cut system, basis-free (direct method).
 
-All zero modes, the two uniform translations included, are restricted to the
+The free modes and the two uniform translations are restricted to the
 left end layer (x < X + b) and the right end layer (x >= X + D - b): the *end
 relation* ``R = {(u_L, u_R)}``. From it the two directions in which both layers
 move by the same uniform displacement are removed: they are the rigid
@@ -48,7 +48,7 @@ Precision
 Each small member of a pair is taken from its own SVD (absolute error ~eps),
 the large one from ``sqrt(1 - small^2)``, so that rates are accurate until the
 small member nears the error of the modes themselves, ``eps * cond`` (see
-:class:`~transfer.zero_modes.ZeroModes`). That is the precision floor: rates with
+:class:`~transfer.free_modes.FreeModes`). That is the precision floor: rates with
 ``|kappa| > ln(1 / (sqrt(n) eps cond)) / d`` are noise or finite modes. The
 same tolerance decides the ranks behind ``n_vanishing_*``.
 """
@@ -65,11 +65,10 @@ from packings.compatibility import dof_indices
 from ._linalg import orth
 from .cut import CutSystem
 from .estimators import QUOTIENTS  # the registry's: what a spectrum is taken modulo
-from .zero_modes import ZeroModes, translations
+from .free_modes import FreeModes, translations
 
 __all__ = [
     "END_LAYER",
-    "QUOTIENTS",
     "TransmissionSpectrum",
     "cs_pairs",
     "cs_rates",
@@ -197,7 +196,7 @@ def _null_coefficients(M: np.ndarray, tol: float) -> np.ndarray:
 
 def transmission_spectrum(
     cut: CutSystem,
-    zero: ZeroModes,
+    free: FreeModes,
     *,
     end_layer: float = END_LAYER,
     quotient: str = "translations",
@@ -207,7 +206,8 @@ def transmission_spectrum(
     Parameters
     ----------
     cut : CutSystem
-    zero : ZeroModes
+    free : FreeModes
+        The cut system's free modes (:func:`transfer.free_modes`).
     end_layer : float
         End-layer thickness b (default 3, thicker than the longest contact, 2).
     quotient : {"translations", "finite"}
@@ -220,13 +220,13 @@ def transmission_spectrum(
     """
     if quotient not in QUOTIENTS:
         raise ValueError(f"unknown quotient {quotient!r}; choose from {QUOTIENTS}")
-    Zall = np.hstack([zero.Z, translations(cut.n_backbone)])
+    Zall = np.hstack([free.Z, translations(cut.n_backbone)])
     rl, rr = layer_rows(cut, end_layer)
     YL, YR = Zall[rl], Zall[rr]
     Y = np.vstack([YL, YR])
-    n = zero.n_modes
+    n = free.n_modes
     distance = cut.depth - end_layer
-    floor = float(np.log(1.0 / (np.sqrt(max(n, 1)) * _EPS * zero.cond)) / distance)
+    floor = float(np.log(1.0 / (np.sqrt(max(n, 1)) * _EPS * free.cond)) / distance)
     # a layer amplitude below exp(-floor d) of the mode's is rounding: that is the
     # tolerance of every rank decision here (Zall has orthonormal columns)
     tol = float(np.exp(-floor * distance))

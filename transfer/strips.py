@@ -1,20 +1,22 @@
-"""The strip argument: exact, stable decay spectra from overlapping strips (PHYSICS.md section 4).
+"""The strip argument: exact, stable decay spectra from overlapping strips.
+
+The argument in equations: docs/physics.md, section "The strip argument".
 
 Slicing
     The cut system (depth D) is sliced into K strips ``S_k = [s_k, e_k)`` whose
     consecutive overlaps ``I_k = S_{k-1} ∩ S_k`` (the shared layers) are thicker
-    than the longest contact, so every contact lies inside some strip and strip
-    zero modes that agree on the shared layers glue to a zero mode of the whole.
+    than the longest contact, so every contact lies inside some strip and the strips'
+    zero modes that agree on the shared layers glue to one of the whole.
     The end layers ``I_0 = L = [0, b)`` and ``I_K = R = [D - b, D)`` are where
     displacements are imposed and measured; they are defined on their own, as in
     :func:`transfer.spectrum.transmission_spectrum`.
 
 Exact composition (no pseudo-inverse products)
     Each strip's zero modes, restricted to its two layers, form a linear
-    relation ``{(a, b)}``. The values of the *global* zero modes on layer I_k
-    are ``W_k = A_k^left ∩ A_k^right``: the values of the zero modes of the
-    left part ``[0, e_{k-1})`` and of the right part ``[s_k, D)``, which share
-    I_k and together hold every contact. ``A^left`` is built by a sweep from L
+    relation ``{(a, b)}``. The values of the *global* ones (the free modes and the
+    translations) on layer I_k are ``W_k = A_k^left ∩ A_k^right``: the values of the
+    zero modes of the left part ``[0, e_{k-1})`` and of the right part ``[s_k, D)``,
+    which share I_k and together hold every contact. ``A^left`` is built by a sweep from L
     (continue the admissible subspace through each strip's relation) and
     ``A^right`` by a sweep from R; both carry orthonormal bases of subspaces
     only, never magnitudes, so they suffer no dynamic range. The strip's pairs
@@ -41,10 +43,11 @@ Finite modes, recognised and deflated
     * interior: born columns that die never reach either face and are dropped.
     All three are counted.
 
-End relation and exponents
+End relation and decay rates
     At R the columns give the end relation ``{(u_L, u_R)}`` in graded form.
-    Exactly as the direct method (PHYSICS.md section 3) the two directions in
-    which both layers move uniformly are removed and the generalized singular
+    Exactly as the direct method (docs/physics.md, section "The transmission
+    spectrum (basis-free)") the two directions in which both layers move
+    uniformly are removed and the generalized singular
     values of what remains are taken. When the columns' scales (regular and
     dying alike) span more than 1e8, or when double precision cannot resolve
     every dimension of the relation, this small problem (about n x n) is solved
@@ -78,13 +81,13 @@ from packings.compatibility import dof_indices
 
 from ._linalg import orth
 from .cut import CutSystem
+from .estimators import QUOTIENTS
+from .free_modes import FreeModeError, require_rigid
 from .lyapunov import qr_positive
-from .spectrum import END_LAYER, QUOTIENTS, cs_rates, uniform_pair_basis
-from .zero_modes import ZeroModeError, require_rigid
+from .spectrum import END_LAYER, cs_rates, uniform_pair_basis
 
 __all__ = [
     "DOUBLE_DIGITS",
-    "END_LAYER",
     "FLOOR_ROUNDING",
     "RANK_TOL",
     "ZERO_FACE_MEAN",
@@ -509,7 +512,8 @@ def _strip_relation(geo: _Geometry, slicing: StripSlicing, k: int, cache: dict |
 
 @dataclass
 class StripSpectrum:
-    """Lyapunov-like decay spectrum of the cut system from the strip product.
+    """Decay spectrum of the cut system from the strip product (the paper's "Lyapunov-like
+    exponents": decay rates along the depth, as Lyapunov exponents are growth rates in time).
 
     Attributes
     ----------
@@ -613,7 +617,8 @@ class StripSpectrum:
 
 
 def _admissible(geo, slicing, relations):
-    """Values of the global zero modes on every layer, W_k (orthonormal bases)."""
+    """Values of the global zero modes (free modes and translations) on every layer, W_k
+    (orthonormal bases)."""
     K = slicing.n_strips
     left = [geo.modes(geo.particles(*slicing.layers[0]))]
     for k in range(K):
@@ -758,7 +763,7 @@ def strip_spectrum(
     ------
     StripError
         For a slicing that cannot be exact.
-    ZeroModeError
+    FreeModeError
         If the network is floppy before the cut (a strip relation then carries
         more modes than the cut system can have).
     """
@@ -799,9 +804,10 @@ def _strip_spectrum(
     W = _admissible(geo, slicing, relations)
     n_max = cut.n_cut + 2  # free modes + translations of a rigid network after a cut
     if W[0].shape[1] > n_max or W[-1].shape[1] > n_max:
-        raise ZeroModeError(
-            f"the end layers carry {max(W[0].shape[1], W[-1].shape[1])} zero modes, more than "
-            f"m + 2 = {n_max}: the network is floppy before the cut"
+        raise FreeModeError(
+            f"the end layers carry {max(W[0].shape[1], W[-1].shape[1])} zero modes, more "
+            f"than the n_cut + 2 = {n_max} free modes and translations of a rigid network: "
+            "the network is floppy before the cut"
         )
     W = [_uniform_first(w, required=layers) for w in W]
     # the sweep's coordinates: W_k itself, or (quotient "layers") its part
@@ -850,10 +856,10 @@ def _strip_spectrum(
         frame = Q
         n_born_cols = nb
     if n_interior and not layers:
-        # a mode zero on two layers, thicker than any bond, is a zero mode of the
+        # a mode zero on two layers, thicker than any bond, is a floppy mode of the
         # uncut network too: floppiness the counts above could not see
-        raise ZeroModeError(
-            f"the uncut network is floppy: {n_interior} zero modes live between two "
+        raise FreeModeError(
+            f"the uncut network is floppy: {n_interior} free modes live between two "
             "layers and touch neither face"
         )
     problem = _EndProblem.from_sweep(

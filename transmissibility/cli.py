@@ -1,7 +1,10 @@
 """The ``transmissibility`` command line: parse, call the library, print one line.
 
-Every command that draws figures renders them with matplotlib's Agg backend
-(chosen here, never in the library) and writes every file atomically.
+Each command parses its arguments, checks its output paths, calls the layers or
+:mod:`transmissibility.runs` (what each command computes and writes, callable
+from Python) and prints what it wrote. Every command that draws figures renders
+them with matplotlib's Agg backend (chosen here, never in the library) and writes
+every file atomically.
 """
 
 from __future__ import annotations
@@ -30,11 +33,16 @@ def _summary(p) -> str:
     )
 
 
+def _created(dirs: list[Path]) -> str:
+    """The note a command's line ends with when it created a directory output."""
+    return f"; created directory {dirs[-1]}" if dirs else ""
+
+
 def _cmd_generate(args) -> int:
     from packings import generate_packing, write_packing
 
     packing = generate_packing(
-        n=args.n,
+        n=args.n_particles,
         aspect=args.aspect,
         rng=args.seed,
         protocol=args.protocol,
@@ -63,64 +71,60 @@ def _cmd_inspect(args) -> int:
     return 0
 
 
-def _modes_summary(ds) -> str:
-    """One line of a ``modes.nc`` dataset: counts and its stored chi W, kappa_0 W, f(0) W."""
-    names = ("chi_W", "chi_W_stderr", "kappa_0_W", "kappa_0_W_stderr", "f_mid_W")
-    v = {name: float(ds[name]) for name in names}
-    return (
-        f"m={ds.attrs['n_cut']} free modes={ds.attrs['n_free_modes']} "
-        f"chi W={v['chi_W']:.3f}+-{v['chi_W_stderr']:.3f} "
-        f"kappa_0 W={v['kappa_0_W']:.3f}+-{v['kappa_0_W_stderr']:.3f} "
-        f"f(0) W={v['f_mid_W']:.3f}"
-    )
-
-
-def save_mode_figures(res, out_dir) -> list[Path]:
-    """Figures 4, 5 and 6 of the direct analysis ``res`` into ``out_dir``."""
-    from transfer.plot import plot_basis_modes, plot_cut_mode, plot_decay_rates
-
-    from .figures import save_figure
-
-    out = Path(out_dir)
-    paths = [save_figure(plot_cut_mode(res), out / "fig4_cut_mode.png")]
-    if res.basis is not None:
-        paths.append(save_figure(plot_basis_modes(res), out / "fig5_basis_modes.png"))
-        paths.append(save_figure(plot_decay_rates(res), out / "fig6_decay_rates.png"))
-    return paths
-
-
-def run_modes(packing, *, out: Path, cut_x, method: str, plot_dir, call: str):
-    """The direct method, modes.nc and its figures; returns (summary line, analysis)."""
-    from packings import write_dataset
-    from transfer import analyze_modes, modes_dataset
-
-    res = analyze_modes(packing, cut_x=cut_x, method=method)
-    ds = modes_dataset(res, call=call)
-    write_dataset(ds, out)
-    if plot_dir is not None:
-        save_mode_figures(res, plot_dir)
-    return _modes_summary(ds), res
-
-
-def _created(dirs: list[Path]) -> str:
-    """The note a command's line ends with when it created a directory output."""
-    return f"; created directory {dirs[-1]}" if dirs else ""
-
-
 def _cmd_modes(args) -> int:
     from packings import read_packing_or_network
     from packings.io.files import make_output_directory, require_output_directory
 
+    from .runs import run_modes, save_mode_figures
+
     out = require_output_directory(args.out)
     packing = read_packing_or_network(args.file)
-    summary, res = run_modes(
-        packing, out=out, cut_x=args.cut_x, method=args.method, plot_dir=None, call=_call()
-    )
+    summary, res = run_modes(packing, out=out, cut_x=args.cut_x, method=args.method, call=_call())
     created = []
-    if args.figures is not None:
-        created = make_output_directory(args.figures)
-        save_mode_figures(res, args.figures)
+    if args.out_dir is not None:
+        created = make_output_directory(args.out_dir)
+        save_mode_figures(res, out_dir=args.out_dir)
     print(f"wrote {args.out}: {summary}{_created(created)}")
+    return 0
+
+
+def _cmd_spectrum(args) -> int:
+    from packings import read_packing_or_network
+    from packings.io.files import make_output_directory, require_output_directory
+    from transfer import cut_packing
+
+    from .runs import run_spectrum, save_spectrum_figures
+
+    out = require_output_directory(args.out)
+    cut = cut_packing(read_packing_or_network(args.file), cut_x=args.cut_x)
+    run = run_spectrum(
+        cut,
+        out=out,
+        method=args.method,
+        end_layer=args.end_layer,
+        shared_layer=args.shared_layer,
+        strip_width=args.strip_width,
+        quotient=args.quotient,
+        call=_call(),
+    )
+    print("\n".join(run.lines()))
+    for warning in run.warnings():
+        print(f"warning: {warning}", file=sys.stderr)
+    created = []
+    if args.out_dir is not None:
+        created = make_output_directory(args.out_dir)
+        save_spectrum_figures(run.cut, run.spectra, out_dir=args.out_dir)
+    print(f"wrote {args.out}{_created(created)}")
+    return 0
+
+
+def _cmd_theory(args) -> int:
+    from .runs import run_theory
+
+    text = run_theory(
+        n_modes=args.n_modes, a=args.a, out_dir=args.out_dir, reference_csv=args.reference
+    )
+    print(text)
     return 0
 
 
@@ -165,137 +169,17 @@ def _cmd_lattice(args) -> int:
 
 
 def _cmd_diagnose(args) -> int:
-    from packings import (
-        diagnose_packing,
-        plot_compression_scaling,
-        plot_frequency_density,
-        plot_single_bond_ipr,
-        read_packing,
-    )
+    from packings import diagnose_packing, read_packing
+    from packings.io.files import make_output_directory
 
-    from .figures import save_figure
+    from .runs import save_diagnosis_figures
 
     d = diagnose_packing(read_packing(args.file))
-    if args.figures is not None:
-        out = Path(args.figures)  # the names the --figures help gives
-        save_figure(plot_frequency_density(d.frequencies), out / "frequency_density.png")
-        save_figure(plot_single_bond_ipr(d.ipr), out / "single_bond_ipr.png")
-        save_figure(plot_compression_scaling(d.compression), out / "compression_scaling.png")
-    print(f"{args.file}: {d.summary()}")
-    return 0
-
-
-def save_spectrum_figures(cut, results: dict, out_dir, *, modes=None) -> list[Path]:
-    """``fig_spectrum.png`` and ``spectrum_table.csv`` of the spectra ``results``."""
-    from packings import write_text
-    from transfer import analyze_modes
-    from transfer.plot import plot_spectrum, spectrum_table
-
-    from .figures import save_figure
-
-    out = Path(out_dir)
-    if modes is None:
-        modes = analyze_modes(cut.source, cut_x=cut.cut_x, spectrum=False)
-    fig = save_figure(plot_spectrum(cut, results, modes=modes), out / "fig_spectrum.png")
-    table = write_text(out / "spectrum_table.csv", spectrum_table(cut, results, modes=modes))
-    return [fig, table]
-
-
-def _layers_line(spec) -> str:
-    """The layers a spectrum used, and which were defaults and from what."""
-    a = spec.attrs
-    used = f"end layer {a['end_layer']:.4g}"
-    if "strip_width" in a:
-        used += (
-            f", shared layer {a['shared_layer']:.4g}, strip width {a['strip_width']:.4g} "
-            f"({a['n_strips']} strips)"
-        )
-    return f"{spec.method} layers: {used}" + (
-        f" ({a['layer_defaults']})" if a["layer_defaults"] else ""
-    )
-
-
-def _cmd_spectrum(args) -> int:
-    from packings import read_packing_or_network, write_dataset
-    from packings.io.files import make_output_directory, require_output_directory
-    from transfer import cut_packing, direct_decay_rates, spectrum_dataset, strip_decay_rates
-
-    require_output_directory(args.out)
-    packing = read_packing_or_network(args.file)
-    cut = cut_packing(packing, cut_x=args.cut_x)
-    W = cut.width
-    results = {}
-    if args.method in ("strips", "both"):
-        results["strips"] = strip_decay_rates(
-            cut,
-            end_layer=args.end_layer,
-            strip_width=args.strip_width,
-            shared_layer=args.shared_layer,
-            quotient=args.quotient,
-        )
-    if args.method in ("direct", "both"):
-        results["direct"] = direct_decay_rates(
-            cut, end_layer=args.end_layer, quotient=args.quotient
-        )
-    main_spec = results.get("strips") or results["direct"]
-    ds = spectrum_dataset(main_spec, cut, call=_call(), direct=results.get("direct"))
-    write_dataset(ds, args.out)
-    for name, spec in results.items():
-        vals = " ".join(f"{v * W:.3f}" for v in spec.kappa)
-        print(
-            f"{name}: {spec.n_transmitting} transmitting + {spec.n_finite} finite of "
-            f"{spec.n_free_modes} free modes; kappa W = {vals}"
-        )
-        print(_layers_line(spec))
-        if spec.warning:
-            print(f"warning: {spec.warning}", file=sys.stderr)
-    if "pairing" in ds.attrs and ds.attrs["pairing"].startswith("failed"):
-        print(f"warning: strips and direct not paired: {ds.attrs['pairing']}", file=sys.stderr)
     created = []
-    if args.figures is not None:
-        created = make_output_directory(args.figures)
-        save_spectrum_figures(cut, results, args.figures)
-    print(f"wrote {args.out}{_created(created)}")
-    return 0
-
-
-def run_theory(*, m_values, a: float, out_dir, reference_csv=()) -> str:
-    """``fig_theory.png`` and ``theory_table.csv`` into ``out_dir``; returns the printable text."""
-    from packings import write_text
-    from theory import (
-        MidlineData,
-        ProfileData,
-        format_theory_table,
-        load_reference_csv,
-        plot_theory,
-        theory_table,
-        theory_table_csv,
-    )
-
-    from .figures import save_figure
-
-    if not m_values:
-        raise ValueError("need at least one m")
-    out = Path(out_dir)
-    refs = [load_reference_csv(p) for p in reference_csv]
-    profiles = [r for r in refs if isinstance(r, ProfileData)]
-    midlines = [r for r in refs if isinstance(r, MidlineData)]
-    rows = theory_table(m_values, a=a)
-    ax = plot_theory(m_values=m_values, a=a, profiles=profiles, midlines=midlines)
-    fig = save_figure(ax, out / "fig_theory.png")
-    table = write_text(out / "theory_table.csv", theory_table_csv(rows, a=a))
-    text = [format_theory_table(rows, a=a)]
-    for r in refs:
-        kind = "profile" if isinstance(r, ProfileData) else "f(0) W against N"
-        text.append(f"reference: {r.label} ({kind}; source: {r.source})")
-    text.append(f"wrote {fig} and {table}")
-    return "\n".join(text)
-
-
-def _cmd_theory(args) -> int:
-    print(
-        run_theory(m_values=args.m, a=args.a, out_dir=args.out_dir, reference_csv=args.reference)
-    )
+    if args.out_dir is not None:
+        created = make_output_directory(args.out_dir)
+        save_diagnosis_figures(d, out_dir=args.out_dir)
+    print(f"{args.file}: {d.summary()}{_created(created)}")
     return 0
 
 
@@ -303,139 +187,173 @@ def _cmd_demo(args) -> int:
     from .demo import run_demo
 
     return run_demo(
-        out=Path(args.out_dir), n=args.n, seed=args.seed, call=_call(), study=not args.no_study
+        out_dir=args.out_dir,
+        n=args.n_particles,
+        seed=args.seed,
+        call=_call(),
+        study=not args.no_study,
     )
 
 
-def _cmd_study(args) -> int:
-    from . import study
+def _cmd_study_run(args) -> int:
+    from .study import load_spec, run_study
 
-    if args.study_command == "run":
-        spec = study.load_spec(args.spec)
-        summary = study.run_study(
-            spec,
-            args.out,
-            cache=args.cache,
-            scheduler=args.scheduler,
-            workers=args.workers,
-            retry_failed=args.retry_failed,
-            call=_call(),
-        )
-        print(summary.line())
-    elif args.study_command == "status":
-        print(study.study_status(args.store))
-    else:
-        partial = study.partial_note(study.open_study(args.store, load=False)["status"].values)
-        if partial:
-            print(f"{args.store}: {partial}; the figures show the realisations done")
-        for path in study.save_study_figures(args.store, args.out_dir):
-            print(f"wrote {path}")
+    summary = run_study(
+        load_spec(args.spec),
+        args.out,
+        cache=args.cache,
+        scheduler=args.scheduler,
+        workers=args.workers,
+        retry_failed=args.retry_failed,
+        call=_call(),
+    )
+    print(summary.line())
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _cmd_study_status(args) -> int:
+    from .study import study_status
+
+    print(study_status(args.store))
+    return 0
+
+
+def _cmd_study_plot(args) -> int:
+    from .study import open_study, partial_note, save_study_figures
+
+    partial = partial_note(open_study(args.store, load=False)["status"].values)
+    if partial:
+        print(f"{args.store}: {partial}; the figures show the realisations done")
+    for path in save_study_figures(args.store, args.out_dir):
+        print(f"wrote {path}")
+    return 0
+
+
+# ---------------------------------------------------------------------------
+# the parser: one function per command. Every help states its option's default
+# (tests/test_cli.py checks it); argparse fills in %(default)s.
+
+
+def _command(sub, name: str, summary: str, func) -> argparse.ArgumentParser:
+    """A subcommand: ``summary`` is both its line in the list and its description.
+    Options are spelled out in full (no abbreviations), as the docs spell them."""
+    parser = sub.add_parser(name, help=summary, description=summary, allow_abbrev=False)
+    parser.set_defaults(func=func)
+    return parser
+
+
+def _add_out_file(parser, what: str, *, checked: bool = True) -> None:
+    """``--out FILE``: the one file a command writes (``checked``: the command refuses
+    a missing directory before any work)."""
+    where = "; its directory must exist" if checked else ""
+    parser.add_argument(
+        "--out", required=True, metavar="FILE", help=f"the {what} file to write (netCDF-4{where})"
+    )
+
+
+def _add_cut_x(parser) -> None:
+    parser.add_argument(
+        "--cut-x",
+        type=float,
+        default=None,
+        metavar="X",
+        help="the cut line x, in [0, Lx) (the file's length unit; default 0)",
+    )
+
+
+def _add_generate(sub) -> None:
     from packings.conventions import CONVENTIONS, DEFAULT_LP_SOLVER, LP_SOLVERS, PROTOCOLS
 
-    from . import __version__
-
-    parser = argparse.ArgumentParser(
-        prog="transmissibility",
-        description="Signal transmissibility in marginally jammed disk packings.",
-        epilog=f"Set {DEBUG_ENV}=1 (or pass --debug) to see the traceback behind an error.",
-    )
-    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
-    parser.add_argument("--debug", action="store_true", help="show the full traceback of an error")
-    sub = parser.add_subparsers(dest="command", required=True)
-
-    g = sub.add_parser("generate", help="generate a marginally jammed packing")
+    g = _command(sub, "generate", "generate a marginally jammed packing", _cmd_generate)
     g.add_argument(
-        "--n-particles", "--n", dest="n", type=int, required=True, help="number of disks N"
+        "--n-particles", "--n", type=int, required=True, metavar="N", help="number of disks N"
     )
     g.add_argument(
         "--aspect",
         type=float,
         default=1.0,
-        help="box aspect Lx / Ly, depth over width (default 1)",
+        help="box aspect Lx / Ly, depth over width (default %(default)g)",
     )
-    g.add_argument("--seed", type=int, default=0, help="random seed, recorded in the file")
     g.add_argument(
-        "--protocol", choices=PROTOCOLS, default="slp", help="jamming protocol (default slp)"
+        "--seed",
+        type=int,
+        default=0,
+        help="random seed, recorded in the file (default %(default)s)",
+    )
+    g.add_argument(
+        "--protocol",
+        choices=PROTOCOLS,
+        default="slp",
+        help="jamming protocol (default %(default)s)",
     )
     g.add_argument(
         "--convention",
         choices=CONVENTIONS,
         default="jammed",
-        help="jammed: Nc = 2M - 1; paper: Nc = 2M - 2, weakest contact opened (default jammed)",
+        help="jammed: Nc = 2M - 1; paper: Nc = 2M - 2, weakest contact opened "
+        "(default %(default)s)",
     )
     g.add_argument(
         "--strict", action="store_true", help="retry with the next seed on a wrong count"
     )
+    solvers = ", ".join(f"{v} for {k}" for k, v in DEFAULT_LP_SOLVER.items())
     g.add_argument(
         "--solver",
         choices=LP_SOLVERS,
         default=None,
-        help="HiGHS solver of the growth LPs (default: "
-        + ", ".join(f"{v} for {k}" for k, v in DEFAULT_LP_SOLVER.items())
-        + ")",
+        help=f"HiGHS solver of the growth LPs (default: {solvers})",
     )
-    g.add_argument("--out", required=True, help="the packing file to write (netCDF-4)")
-    g.set_defaults(func=_cmd_generate)
+    _add_out_file(g, "packing", checked=False)
 
-    i = sub.add_parser("inspect", help="summarise a packing file")
+
+def _add_inspect(sub) -> None:
+    i = _command(sub, "inspect", "summarise a packing file", _cmd_inspect)
     i.add_argument("file", help="a packing file")
     i.add_argument("--json", action="store_true", help="print JSON instead of aligned text")
     i.add_argument(
         "--conditioning",
         action="store_true",
-        help="also the rank of C, its states of self-stress and free (zero-energy) modes, and the condition "
-        "number (dense SVDs: seconds at N = 1024)",
+        help="also the rank of C, its states of self-stress and zero modes (translations "
+        "included), and the condition number (dense SVDs: seconds at N = 1024)",
     )
-    i.set_defaults(func=_cmd_inspect)
 
-    md = sub.add_parser("modes", help="free modes of the cut packing (direct method)")
+
+def _add_modes(sub) -> None:
+    from .runs import MODE_FIGURES
+
+    md = _command(sub, "modes", "free modes of the cut packing (direct method)", _cmd_modes)
     md.add_argument("file", help="a packing file or a network file")
-    md.add_argument(
-        "--out", required=True, help="the modes file to write (netCDF-4; its directory must exist)"
-    )
-    md.add_argument(
-        "--cut-x",
-        type=float,
-        default=None,
-        help="the cut line x, in [0, Lx) (the file's length unit; default 0)",
-    )
+    _add_out_file(md, "modes")
+    _add_cut_x(md)
     md.add_argument(
         "--method",
         choices=("sparse", "dense"),
         default="sparse",
-        help="free modes by one sparse LU (default) or a dense SVD",
+        help="free modes by one sparse LU or a dense SVD (default %(default)s)",
     )
     md.add_argument(
-        "--figures",
+        "--out-dir",
         metavar="DIR",
         default=None,
-        help="directory for the paper's figures 4 to 6 (created if missing)",
+        help=f"also write the paper's figures 4 to 6 ({', '.join(MODE_FIGURES)}) into DIR "
+        "(created if missing; default: no figures)",
     )
-    md.set_defaults(func=_cmd_modes)
 
-    sp = sub.add_parser("spectrum", help="decay exponents by the strip product or directly")
+
+def _add_spectrum(sub) -> None:
+    from .runs import SPECTRUM_FILES
+
+    sp = _command(sub, "spectrum", "decay rates by the strip product or directly", _cmd_spectrum)
     sp.add_argument("file", help="a packing file or a network file")
     sp.add_argument(
         "--method",
         choices=("strips", "direct", "both"),
         default="strips",
-        help="the strip product (default), the whole-system modes, or both side by side",
+        help="the strip product, the whole-system modes, or both side by side "
+        "(default %(default)s)",
     )
-    sp.add_argument(
-        "--out",
-        required=True,
-        help="the spectrum file to write (netCDF-4; its directory must exist)",
-    )
-    sp.add_argument(
-        "--cut-x",
-        type=float,
-        default=None,
-        help="the cut line x, in [0, Lx) (the file's length unit; default 0)",
-    )
+    _add_out_file(sp, "spectrum")
+    _add_cut_x(sp)
     sp.add_argument(
         "--end-layer",
         type=float,
@@ -463,51 +381,69 @@ def build_parser() -> argparse.ArgumentParser:
         "--quotient",
         choices=("translations", "finite", "layers"),
         default="translations",
-        help="remove the translations of the whole from the end relation (default), "
-        "also every mode that vanishes on a face, or (strips only) take each end layer "
-        "modulo its own uniform motion (well conditioned for zero-mean modes: lattices)",
+        help="translations: remove the translations of the whole from the end relation; "
+        "finite: also every mode that vanishes on a face; layers (strips only): take each "
+        "end layer modulo its own uniform motion (well conditioned for zero-mean modes: "
+        "lattices) (default %(default)s)",
     )
     sp.add_argument(
-        "--figures",
+        "--out-dir",
         metavar="DIR",
         default=None,
-        help="directory for the spectrum figure and table (created if missing)",
+        help=f"also write the spectrum figure and table ({', '.join(SPECTRUM_FILES)}) into "
+        "DIR (created if missing; default: none)",
     )
-    sp.set_defaults(func=_cmd_spectrum)
 
-    th = sub.add_parser("theory", help="the projection-function theory: figure and table")
+
+# the paper's numbers of free modes and decay constant (theory.projection's N_MODES_PAPER
+# and A_PAPER; not imported, which would cost every command a second; a test checks)
+_N_MODES_PAPER = (9, 17, 33, 91)
+_A_PAPER = 0.6
+
+
+def _add_theory(sub) -> None:
+    from .runs import THEORY_FILES
+
+    th = _command(sub, "theory", "the projection-function theory: figure and table", _cmd_theory)
     th.add_argument(
-        "--modes",
-        "--m",
-        dest="m",
+        "--n-modes",
         type=int,
         nargs="+",
-        default=[9, 17, 33, 91],
-        help="numbers of free modes m of the curves (default: the paper's 9 17 33 91)",
+        default=list(_N_MODES_PAPER),
+        metavar="M",
+        help="numbers of free modes m of the curves and the table's rows "
+        f"(default: the paper's {' '.join(map(str, _N_MODES_PAPER))})",
     )
     th.add_argument(
         "--decay-constant",
         "--a",
         dest="a",
         type=float,
-        default=0.6,
-        help="a: mode p decays over W / (p a) (default: the paper's 0.6)",
+        default=_A_PAPER,
+        help="a: mode p decays over W / (p a) (default: the paper's %(default)g)",
     )
     th.add_argument(
-        "--out-dir", default=".", help="directory for fig_theory.png and theory_table.csv"
+        "--out-dir",
+        metavar="DIR",
+        default=".",
+        help=f"directory for {' and '.join(THEORY_FILES)} (created if missing; "
+        "default: the current directory)",
     )
     th.add_argument(
-        "--reference", nargs="*", default=[], help="reference CSV files to overlay (see README)"
+        "--reference",
+        nargs="*",
+        default=[],
+        metavar="CSV",
+        help="reference CSV files to overlay (format: docs/files.md; default: none)",
     )
-    th.set_defaults(func=_cmd_theory)
 
-    im = sub.add_parser("import", help="a packing made by another code, as a packing file")
+
+def _add_import(sub) -> None:
+    from packings.conventions import CONVENTIONS
+
+    im = _command(sub, "import", "a packing made by another code, as a packing file", _cmd_import)
     im.add_argument("file", help="CSV/text, .npy/.npz, extended XYZ, GSD or LAMMPS data/dump file")
-    im.add_argument(
-        "--out",
-        required=True,
-        help="the packing file to write (netCDF-4; its directory must exist)",
-    )
+    _add_out_file(im, "packing")
     im.add_argument(
         "--format",
         choices=("csv", "npy", "npz", "xyz", "gsd", "lammps-data", "lammps-dump"),
@@ -520,7 +456,8 @@ def build_parser() -> argparse.ArgumentParser:
         nargs="+",
         default=None,
         metavar="L",
-        help="periodic box Lx [Ly] in the file's units, for files that hold none",
+        help="periodic box Lx [Ly] in the file's units, for files that hold none "
+        "(default: the file's box)",
     )
     im.add_argument(
         "--gap-tol",
@@ -533,9 +470,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--overlap-tol",
         type=float,
         default=1e-8,
-        help="largest overlap accepted (largest radii; default 1e-8)",
+        help="largest overlap accepted (largest radii; default %(default)g)",
     )
-    im.add_argument("--frame", type=int, default=-1, help="trajectory frame (default: the last)")
+    im.add_argument(
+        "--frame", type=int, default=-1, help="trajectory frame (default %(default)s: the last)"
+    )
     im.add_argument(
         "--convention",
         choices=CONVENTIONS,
@@ -549,9 +488,10 @@ def build_parser() -> argparse.ArgumentParser:
         "LAMMPS, HOOMD-blue or jax-md leave it) to a nearby exact jamming point; "
         "keeps the order, box and radius ratios, and reports the displacements",
     )
-    im.set_defaults(func=_cmd_import)
 
-    la = sub.add_parser("lattice", help="a deformed kagome lattice, as a network file")
+
+def _add_lattice(sub) -> None:
+    la = _command(sub, "lattice", "a deformed kagome lattice, as a network file", _cmd_lattice)
     la.add_argument(
         "--kagome",
         type=float,
@@ -566,43 +506,107 @@ def build_parser() -> argparse.ArgumentParser:
         "--disorder",
         type=float,
         default=0.0,
-        help="standard deviation of random node displacements (cells; default 0)",
+        help="standard deviation of random node displacements (cells; default %(default)g)",
     )
-    la.add_argument("--seed", type=int, default=0, help="random seed of the displacements")
-    la.add_argument("--out", required=True, help="the network file to write (netCDF-4)")
-    la.set_defaults(func=_cmd_lattice)
+    la.add_argument(
+        "--seed",
+        type=int,
+        default=0,
+        help="random seed of the displacements (default %(default)s)",
+    )
+    _add_out_file(la, "network", checked=False)
 
-    dg = sub.add_parser("diagnose", help="the uncut packing's checks against the literature")
+
+def _add_diagnose(sub) -> None:
+    from .runs import DIAGNOSIS_FIGURES
+
+    dg = _command(
+        sub, "diagnose", "the uncut packing's checks against the literature", _cmd_diagnose
+    )
     dg.add_argument("file", help="a packing file")
     dg.add_argument(
-        "--figures",
+        "--out-dir",
         metavar="DIR",
         default=None,
-        help="write frequency_density.png, single_bond_ipr.png and compression_scaling.png "
-        "into DIR (the paper's figures 2 and 3)",
+        help=f"also write {', '.join(DIAGNOSIS_FIGURES)} (the paper's figures 2 and 3) "
+        "into DIR (created if missing; default: no figures)",
     )
-    dg.set_defaults(func=_cmd_diagnose)
 
-    d = sub.add_parser("demo", help="the end-to-end demo: packing, file and figure")
+
+def _add_demo(sub) -> None:
+    d = _command(sub, "demo", "the end-to-end demo: packing, files and figures", _cmd_demo)
     d.add_argument(
-        "--out-dir", default="results", help="directory for everything (default results)"
+        "--out-dir",
+        metavar="DIR",
+        default="results",
+        help="directory for everything (created if missing; default %(default)s)",
     )
     d.add_argument(
-        "--n-particles", "--n", dest="n", type=int, default=256, help="disks (default 256)"
+        "--n-particles",
+        "--n",
+        type=int,
+        default=256,
+        metavar="N",
+        help="number of disks N (default %(default)s)",
     )
-    d.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    d.add_argument("--seed", type=int, default=0, help="random seed (default %(default)s)")
     d.add_argument(
         "--no-study", action="store_true", help="skip the small ensemble study at the end"
     )
-    d.set_defaults(func=_cmd_demo)
 
-    st = sub.add_parser("study", help="ensemble studies over widths, depths and realisations")
+
+def _shipped_specs() -> list[str]:
+    """The names of the study specs the package ships (its study/specs/*.toml), read
+    off the package's files: importing transmissibility.study to ask it would cost
+    every command half a second, and dask."""
+    from importlib import resources
+
+    specs = resources.files(__package__).joinpath("study").joinpath("specs")
+    return sorted(
+        f.name.removesuffix(".toml") for f in specs.iterdir() if f.name.endswith(".toml")
+    )
+
+
+def _add_study(sub) -> None:
+    st = sub.add_parser(
+        "study",
+        help="ensemble studies over widths, depths and realisations",
+        description="ensemble studies over widths, depths and realisations",
+        allow_abbrev=False,
+    )
     ss = st.add_subparsers(dest="study_command", required=True)
-    r = ss.add_parser("run", help="run (or resume) a study into a zarr store")
-    r.add_argument("spec", help="a spec TOML file, or the name of a shipped spec (paper, ...)")
-    r.add_argument("--out", required=True, help="the study's zarr store (a directory)")
+    _add_study_run(ss)
+    s = _command(
+        ss, "status", "what a study store holds: done, failed, missing", _cmd_study_status
+    )
+    s.add_argument("store", help="a study's zarr store")
+    pl = _command(
+        ss, "plot", "figures 6, 7, 8 (inset) and the mode counts of a study", _cmd_study_plot
+    )
+    pl.add_argument("store", help="a study's zarr store (or its exported netCDF file)")
+    pl.add_argument(
+        "--out-dir",
+        metavar="DIR",
+        required=True,
+        help="directory for the figures and chi_table.md (created if missing)",
+    )
+
+
+def _add_study_run(ss) -> None:
+    r = _command(ss, "run", "run (or resume) a study into a zarr store", _cmd_study_run)
+    r.add_argument(
+        "spec",
+        help="a spec TOML file, or the name of a shipped spec: " + ", ".join(_shipped_specs()),
+    )
+    r.add_argument(
+        "--out",
+        required=True,
+        metavar="STORE",
+        help="the study's zarr store (a directory; a run resumes the store it finds)",
+    )
     r.add_argument(
         "--cache",
+        metavar="DIR",
         default=None,
         help="directory of cached packing files (default: the store's path + '.cache', "
         "e.g. paper.zarr.cache beside paper.zarr; share one between studies to generate "
@@ -613,7 +617,8 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="address of a running dask scheduler (tcp:// or tls://HOST:PORT; TLS "
         "credentials from dask's configuration, distributed.comm.tls.*: see "
-        "docs/studies.md); whoever runs that scheduler can run code in this process",
+        "docs/studies.md); whoever runs that scheduler can run code in this process "
+        "(default: a local cluster)",
     )
     r.add_argument(
         "--workers",
@@ -626,14 +631,37 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="compute the failed realisations again (by default they keep their error)",
     )
-    r.set_defaults(func=_cmd_study)
-    s2 = ss.add_parser("status", help="what a study store holds: done, failed, missing")
-    s2.add_argument("store", help="a study's zarr store")
-    s2.set_defaults(func=_cmd_study)
-    pl = ss.add_parser("plot", help="figures 6, 7, 8 (inset) and the mode counts of a study")
-    pl.add_argument("store", help="a study's zarr store (or its exported netCDF file)")
-    pl.add_argument("--out-dir", required=True, help="directory for the figures and chi_table.md")
-    pl.set_defaults(func=_cmd_study)
+
+
+_COMMANDS = (
+    _add_generate,
+    _add_inspect,
+    _add_modes,
+    _add_spectrum,
+    _add_theory,
+    _add_import,
+    _add_lattice,
+    _add_diagnose,
+    _add_demo,
+    _add_study,
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of every command (``--help`` of each lists its options and defaults)."""
+    from . import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="transmissibility",
+        description="Signal transmissibility in marginally jammed disk packings.",
+        epilog=f"Set {DEBUG_ENV}=1 (or pass --debug) to see the traceback behind an error.",
+        allow_abbrev=False,
+    )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show the full traceback of an error")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for add in _COMMANDS:
+        add(sub)
     return parser
 
 
@@ -661,7 +689,7 @@ def _expected_errors() -> tuple[type[BaseException], ...]:
     )
 
 
-# commands that always draw figures (the others only with --figures)
+# commands that always draw figures (the others only with --out-dir)
 _DRAWING = ("theory", "demo", "study")
 # commands that run on dask; the others never import it (see console)
 _DASK = ("demo", "study")
@@ -714,7 +742,7 @@ def main(argv: list[str] | None = None) -> int:
         name = " ".join(["transmissibility", args.command, getattr(args, "study_command", "")])
         debug = args.debug or os.environ.get(DEBUG_ENV, "") not in ("", "0")
         try:
-            if args.command in _DRAWING or getattr(args, "figures", None) is not None:
+            if args.command in _DRAWING or getattr(args, "out_dir", None) is not None:
                 # figures are files here, never windows: the CLI alone chooses the backend
                 import matplotlib
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 __all__ = ["run_demo"]
@@ -19,7 +20,7 @@ def _demo_theory(res, out: Path) -> str:
     cut = res.cut
     prof = res.profile
     fit = fit_projection(
-        prof.x, prof.f, m=res.zero.n_modes, W=cut.width, depth=cut.depth, edges=prof.edges
+        prof.x, prof.f, n_modes=res.free.n_modes, W=cut.width, depth=cut.depth, edges=prof.edges
     )
     measured = profile_data(prof.x, prof.f, W=cut.width, label="this packing")
     save_figure(plot_theory(profiles=[measured]), out / "fig_theory.png")
@@ -34,7 +35,7 @@ def _demo_lattice(out: Path, call: str) -> str:
     import numpy as np
 
     from packings import TWISTED, kagome_lattice, write_network
-    from theory import edge_mode_rates
+    from theory import free_mode_rates
     from transfer import cut_packing, strip_spectrum
 
     width, rows = 8, 40
@@ -50,7 +51,7 @@ def _demo_lattice(out: Path, call: str) -> str:
         quotient="layers",
         periodic_depth=True,
     )
-    exact = np.sort(edge_mode_rates(TWISTED, width).kappa.ravel())[::-1]
+    exact = np.sort(free_mode_rates(TWISTED, width).kappa.ravel())[::-1]
     exact = exact[np.abs(exact) > 1e-6]  # q = 0: the translations
     local = float(np.max(np.abs(spec.periodic_kappa - exact) / np.abs(exact)))
     finite = float(np.max(np.abs(spec.kappa - exact)))
@@ -61,16 +62,24 @@ def _demo_lattice(out: Path, call: str) -> str:
     )
 
 
-def run_demo(*, out: Path, n: int = 256, seed: int = 0, call: str = "", study: bool = True) -> int:
-    """Generate a packing, analyse it every way, write files and figures into ``out``.
+def run_demo(
+    *,
+    out_dir: str | os.PathLike,
+    n: int = 256,
+    seed: int = 0,
+    call: str = "",
+    study: bool = True,
+) -> int:
+    """Generate a packing, analyse it every way, write files and figures into ``out_dir``.
 
     Parameters
     ----------
-    out : Path
+    out_dir : path-like
         Output directory (created).
     n : int
         Disks in the demo packing.
     seed : int
+        Random seed of the packing.
     call : str
         The command line, for the provenance.
     study : bool
@@ -82,37 +91,29 @@ def run_demo(*, out: Path, n: int = 256, seed: int = 0, call: str = "", study: b
         0 (errors raise).
     """
     from packings import generate_packing, inspect_packing, plot_packing, write_packing, write_text
-    from packings.io.files import write_dataset
-    from transfer import direct_decay_rates, spectrum_dataset, strip_decay_rates
 
-    from .cli import run_modes, save_spectrum_figures
     from .figures import save_figure
+    from .runs import run_modes, run_spectrum, save_spectrum_figures
 
-    out = Path(out)
+    out = Path(out_dir)
     packing = generate_packing(
         n=n, aspect=1.0, rng=seed, protocol="slp", convention="jammed", call=call
     )
     write_packing(packing, out / "packing.nc")
     save_figure(plot_packing(packing), out / "packing.png")
-    modes, res = run_modes(
-        packing, out=out / "modes.nc", cut_x=None, method="sparse", plot_dir=out, call=call
-    )
+    modes, res = run_modes(packing, out=out / "modes.nc", out_dir=out, call=call)
     # the strips and the figures reuse the direct analysis of the same cut
-    cut = res.cut
-    spectra = {"strips": strip_decay_rates(cut), "direct": direct_decay_rates(cut, zero=res.zero)}
-    write_dataset(
-        spectrum_dataset(spectra["strips"], cut, call=call, direct=spectra["direct"]),
-        out / "spectrum.nc",
-    )
-    save_spectrum_figures(cut, spectra, out, modes=res)
+    spectrum = run_spectrum(res.cut, out=out / "spectrum.nc", method="both", modes=res, call=call)
+    save_spectrum_figures(spectrum.cut, spectrum.spectra, out_dir=out, modes=res)
     theory = _demo_theory(res, out)
-    write_text(out / "summary.json", json.dumps(inspect_packing(packing), indent=2, default=str))
-    W = cut.width
+    # the rank and conditioning of C too: dense SVDs, under a second at the demo's N
+    info = inspect_packing(packing, conditioning=True, progress=False)
+    write_text(out / "summary.json", json.dumps(info, indent=2, default=str))
+    W = spectrum.cut.width
     print(f"packing: N={packing.n_particles} M={packing.n_backbone} Nc={packing.n_contacts}")
     print(f"modes: {modes}")
-    print(
-        "strip decay rates kappa W: " + " ".join(f"{v * W:.3f}" for v in spectra["strips"].kappa)
-    )
+    strips = spectrum.spectra["strips"].kappa
+    print("strip decay rates kappa W: " + " ".join(f"{v * W:.3f}" for v in strips))
     print(f"theory: {theory}")
     print(f"lattice: {_demo_lattice(out, call)}")
     if study:

@@ -18,9 +18,9 @@ __all__ = ["attach"]
 class _LazyPackage(types.ModuleType):
     """A package module whose exported names are never shadowed by its submodules.
 
-    Importing ``transfer.zero_modes`` makes Python set the attribute
-    ``zero_modes`` of ``transfer`` to the submodule; where a public function has
-    the submodule's name, the function must stay what ``transfer.zero_modes``
+    Importing ``transfer.free_modes`` makes Python set the attribute
+    ``free_modes`` of ``transfer`` to the submodule; where a public function has
+    the submodule's name, the function must stay what ``transfer.free_modes``
     means (the submodule is still in ``sys.modules``).
     """
 

@@ -9,8 +9,8 @@ application package) shares the one implementation.
 Output paths, as a command treats them: a single output file (``--out FILE``)
 needs its directory to exist, as ``xarray``'s ``to_netcdf`` and ``numpy.save``
 do, so that a typo in a path is refused before any work instead of creating a
-tree (:func:`require_output_directory`); a directory output (``--figures DIR``,
-``--out-dir DIR``) is created with its parents, and the directories created are
+tree (:func:`require_output_directory`); a directory output
+(``--out-dir DIR``) is created with its parents, and the directories created are
 returned for the command to announce (:func:`make_output_directory`).
 
 Reading: :func:`read_file_dataset` says what a file that cannot be read is
@@ -297,7 +297,7 @@ def file_kind(ds) -> str | None:
     """
     if ds.attrs.get("schema") == "transmissibility network" or "bond_i" in ds:
         return "network"
-    if "zero_mode" in ds:
+    if "free_mode" in ds or "zero_mode" in ds:  # "zero_mode": earlier modes files
         return "modes"
     if "kappa" in ds and ds["kappa"].dims == ("rank",):
         return "spectrum"

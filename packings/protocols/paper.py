@@ -1,4 +1,6 @@
-"""The paper's jamming procedure (Pinson & Witten, section 2.1; PHYSICS.md section 1).
+"""The paper's jamming procedure (Pinson & Witten, section 2.1).
+
+In equations: docs/physics.md, section "Packings".
 
 From a harmonic gradient-descent start, overlaps are removed by feasibility LPs
 and contact-preserving smallest-step projections:

@@ -14,6 +14,11 @@ sharing one packing cache, and prints Markdown tables:
 * the mode counts against depth, and f(0) W against N with the fitted a.
 
     python tests/benchmarks/bench_answer.py [--out DIR] [--export notebooks/data/paper_study.nc]
+        [--page docs/answer.md] [--overview docs/images/overview.png]
+
+With ``--page`` the tables fill the page's ``<!-- answer:NAME -->`` blocks, with the
+code's protocol fingerprint; ``make shipped`` runs it with every option, which rebuilds
+every number, table, figure and dataset the repository ships.
 
 The paper store comes from bench_study.py when it has run (same DIR).
 """
@@ -21,6 +26,10 @@ The paper store comes from bench_study.py when it has run (same DIR).
 from __future__ import annotations
 
 import argparse
+import contextlib
+import datetime
+import io
+import re
 from pathlib import Path
 
 import numpy as np
@@ -153,45 +162,114 @@ def counts(ds, name: str) -> None:
             print(f"| {w:g} | {d:g} | " + " | ".join(cells) + f" |  <!-- {method} -->")
 
 
+def _sections(ds: dict) -> dict[str, str]:
+    """Every table, as Markdown, by the name of the page block it fills."""
+    blocks = {}
+
+    def block(name, fn, *args):
+        text = io.StringIO()
+        with contextlib.redirect_stdout(text):
+            fn(*args)
+        blocks[name] = text.getvalue().strip("\n")
+        print(text.getvalue())
+
+    if "paper" in ds:
+        block("paper", lambda: print(estimator_table(ds["paper"])))
+        block("paper-depth-width", depth_and_width, ds["paper"])
+        block("paper-a", _midline_a, ds["paper"])
+        block("paper-counts", counts, ds["paper"], "paper shapes")
+    if "paper_convention" in ds:
+        block("paper-convention", lambda: print(estimator_table(ds["paper_convention"])))
+        if "paper" in ds:
+            block(
+                "paper-convention-paired",
+                paired,
+                ds["paper"],
+                ds["paper_convention"],
+                "Paper convention minus jammed",
+            )
+    for name in ("protocol_slp", "protocol_paper"):
+        if name in ds:
+            block(name.replace("_", "-"), lambda n=name: print(estimator_table(ds[n])))
+    if "deep" in ds:
+        block("deep", lambda: print(estimator_table(ds["deep"])))
+        block("deep-counts", counts, ds["deep"], "eight widths deep")
+    if "widths_local" in ds:
+        block("widths", lambda: print(estimator_table(ds["widths_local"])))
+        block("widths-depth-width", depth_and_width, ds["widths_local"])
+        block("widths-counts", counts, ds["widths_local"], "widths 20 to 56")
+        block("widths-a", _midline_a, ds["widths_local"])
+    return blocks
+
+
+def _midline_a(ds) -> None:
+    a, err, n = fit_midline_a(ds)
+    print(f"f(0) W: the projection theory's a fitted to {n} realisations: {a:.3f} ± {err:.3f}")
+
+
+def _provenance_block(ds: dict) -> str:
+    """What made the page's numbers: the code, its protocol fingerprint, the date."""
+    attrs = next(iter(ds.values())).attrs
+    fingerprints = {str(d.attrs.get("protocol_fingerprint", "")) for d in ds.values()}
+    return (
+        f"Tables generated {datetime.date.today().isoformat()} by "
+        f"`tests/benchmarks/bench_answer.py` (`make shipped`) from studies made by "
+        f"transmissibility {attrs.get('version_transmissibility')}, protocol fingerprint "
+        f"`{' '.join(sorted(fingerprints))}` (numpy {attrs.get('version_numpy')}, scipy "
+        f"{attrs.get('version_scipy')}, highspy {attrs.get('version_highspy')}, numba "
+        f"{attrs.get('version_numba')}, Python {attrs.get('version_python')})."
+    )
+
+
+def fill_page(page: Path, blocks: dict[str, str]) -> None:
+    """Replace each ``<!-- answer:NAME -->`` ... ``<!-- /answer:NAME -->`` block of
+    ``page`` with the table of that name; a block the page names and the run did not
+    make, or a table no block names, is an error (the page would show stale numbers)."""
+    from packings import write_text
+
+    text = page.read_text(encoding="utf-8")
+    named = set(re.findall(r"<!-- answer:([\w-]+) -->", text))
+    if named - set(blocks) or set(blocks) - named:
+        raise SystemExit(
+            f"{page}: blocks without tables {sorted(named - set(blocks))}, "
+            f"tables without blocks {sorted(set(blocks) - named)} (run every study: no --only)"
+        )
+    for name, body in blocks.items():
+        pattern = re.compile(
+            rf"(<!-- answer:{re.escape(name)} -->\n).*?(\n<!-- /answer:{re.escape(name)} -->)",
+            re.S,
+        )
+        text, n = pattern.subn(lambda m, b=body: m.group(1) + b + m.group(2), text)
+        if n != 1:
+            raise SystemExit(f"{page}: block {name!r} is not closed once")
+    write_text(page, text)
+    print(f"\nfilled {len(blocks)} blocks of {page}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=CACHE)
     parser.add_argument("--export", type=Path, default=None)
+    parser.add_argument("--page", type=Path, default=None, help="fill this page's blocks")
+    parser.add_argument("--overview", type=Path, default=None, help="draw the README figure")
     parser.add_argument("--only", nargs="*", default=list(STUDIES))
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     ds = {name: _run(name, args.out) for name in STUDIES if name in args.only}
-    if "paper" in ds:
-        print("\n## chi W at the paper's four shapes, by estimator\n")
-        print(estimator_table(ds["paper"]))
-        depth_and_width(ds["paper"])
-        a, err, n = fit_midline_a(ds["paper"])
-        print(
-            f"\nf(0) W: the projection theory's a fitted to {n} realisations: {a:.3f} ± {err:.3f}"
-        )
-        counts(ds["paper"], "paper shapes")
-        if args.export is not None:
-            print(f"\nexported {export_study(args.out / 'paper.zarr', args.export)}")
-    if "paper_convention" in ds:
-        print("\n## The paper convention (Nc = 2M - 2)\n")
-        print(estimator_table(ds["paper_convention"]))
-        if "paper" in ds:
-            paired(ds["paper"], ds["paper_convention"], "Paper convention minus jammed")
-    for name in ("protocol_slp", "protocol_paper"):
-        if name in ds:
-            print(f"\n## {name}\n")
-            print(estimator_table(ds[name]))
-    if "deep" in ds:
-        print("\n## Eight widths deep\n")
-        print(estimator_table(ds["deep"]))
-        counts(ds["deep"], "eight widths deep")
-    if "widths_local" in ds:
-        print("\n## Widths 20 to 56\n")
-        print(estimator_table(ds["widths_local"]))
-        depth_and_width(ds["widths_local"])
-        counts(ds["widths_local"], "widths 20 to 56")
-        a, err, n = fit_midline_a(ds["widths_local"])
-        print(f"\nf(0) W: a fitted to {n} realisations: {a:.3f} ± {err:.3f}")
+    blocks = _sections(ds)
+    if "paper" in ds and args.export is not None:
+        print(f"\nexported {export_study(args.out / 'paper.zarr', args.export)}")
+    if args.page is not None:
+        blocks["provenance"] = _provenance_block(ds)
+        fill_page(args.page, blocks)
+    if args.overview is not None:
+        import matplotlib
+
+        matplotlib.use("Agg")  # a script that writes files
+        from transmissibility.study.overview import save_overview
+
+        paper = args.export if args.export is not None else args.out / "paper.zarr"
+        print(f"drew {save_overview(paper, args.overview, cache=args.out / 'packings.cache')}")
 
 
 if __name__ == "__main__":

@@ -5,8 +5,8 @@ between two rows and sliced into strips one row apart (shared and end layers
 one row thick), each strip the same up to translation (``periodic_depth``).
 Printed per depth: the wall time of the strip product, peak memory, the largest
 relative error of the per-strip transfer rates against the Bloch rates of
-:func:`theory.bloch.edge_mode_rates` (interior strips, every q), and the
-finite-depth exponents' largest error times the depth (the 1/depth correction
+:func:`theory.bloch.free_mode_rates` (interior strips, every q), and the
+finite-depth decay rates' largest error times the depth (the 1/depth correction
 of the end layers). The direct method runs beside it while its dense SVD fits.
 
     python tests/benchmarks/bench_lattice.py [--width 64] [--rows 64 128 256 512]
@@ -23,7 +23,7 @@ _CHILD = r"""
 import json, resource, sys, time
 import numpy as np
 from packings.networks.lattices import TWISTED, ROW_SPACING, kagome_lattice
-from theory.bloch import edge_mode_rates
+from theory.bloch import free_mode_rates
 from transfer import cut_packing, strip_spectrum
 W, R, direct = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3] == "1"
 h = ROW_SPACING
@@ -33,7 +33,7 @@ cut = cut_packing(net)
 sp = strip_spectrum(cut, strip_width=2 * h, shared_layer=h, end_layer=h,
                     quotient="layers", periodic_depth=True)
 seconds = time.perf_counter() - t0
-ref = np.sort(edge_mode_rates(TWISTED, W).kappa.ravel())[::-1]
+ref = np.sort(free_mode_rates(TWISTED, W).kappa.ravel())[::-1]
 pk = sp.periodic_kappa
 # q = 0 holds the translations (rate 0), which the "layers" quotient removes
 nz = np.abs(ref) > 1e-6

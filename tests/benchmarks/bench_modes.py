@@ -1,11 +1,11 @@
-"""Benchmark: the direct method (zero modes + pessimistic basis + fits + projection).
+"""Benchmark: the direct method (free modes + pessimistic basis + fits + projection).
 
 Square boxes, N = 1024, 4096 and 16384; each packing is generated once (jammed,
 seed 0; slp up to N = 4096, the soft protocol above) and cached in
-``tests/benchmarks/.cache/``. Each size runs in
-a fresh process so that its peak resident memory is its own; the sparse path
-is timed three times (best and first call, which pays for lazy imports). The dense SVD path
-runs where it fits (``DENSE_LIMIT`` degrees of freedom). Prints a Markdown table.
+``tests/benchmarks/.cache/``. Each size runs in a fresh process so that its peak resident
+memory is its own; the sparse solver is timed three times (best and first call, which pays
+for lazy imports). The dense SVD solver runs where it fits (``DENSE_LIMIT`` degrees of
+freedom). Prints a Markdown table.
 
     python tests/benchmarks/bench_modes.py [--sizes 1024 4096 16384] [--dense-sizes 1024]
         [--packing FILE ...]
@@ -40,18 +40,18 @@ _CHILD = r"""
 import json, resource, sys, time
 from packings import read_packing
 from transfer import analyze_modes
-path, method = sys.argv[1], sys.argv[2]
+path, solver = sys.argv[1], sys.argv[2]
 p = read_packing(path)
 times = []
-for _ in range(3 if method == "sparse" else 1):
+for _ in range(3 if solver == "sparse" else 1):
     t0 = time.perf_counter()
-    res = analyze_modes(p, method=method, spectrum=False)
+    res = analyze_modes(p, solver=solver, spectrum=False)
     times.append(time.perf_counter() - t0)
 W = res.cut.width
 print(json.dumps(dict(
     n=p.n_particles, seconds=min(times), first=times[0],
     peak_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-    m=res.cut.n_cut, n_modes=res.zero.n_modes, n_finite=int(res.decay.finite.sum()),
+    n_cut=res.cut.n_cut, n_modes=res.free.n_modes, n_finite=int(res.decay.finite.sum()),
     chiW=res.chi.slope * W if res.chi else float("nan"), fW=res.profile.f_mid * W)))
 """
 
@@ -65,9 +65,9 @@ def packing_file(n: int) -> Path:
     return path
 
 
-def run(path: Path, method: str) -> dict:
+def run(path: Path, solver: str) -> dict:
     res = subprocess.run(
-        [sys.executable, "-c", _CHILD, str(path), method],
+        [sys.executable, "-c", _CHILD, str(path), solver],
         capture_output=True,
         text=True,
         check=False,
@@ -84,21 +84,21 @@ def main() -> None:
     ap.add_argument("--packing", type=Path, nargs="*", default=[])
     args = ap.parse_args()
     print(
-        "| N | method | best s | first-call s | peak MB | m | free modes | finite "
+        "| N | solver | best s | first-call s | peak MB | n_cut | free modes | finite "
         "| chi W | f(0) W | file |"
     )
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     jobs = [(n, packing_file(n)) for n in args.sizes] + [(None, f) for f in args.packing]
     for n, path in jobs:
-        methods = ["sparse"] + (["dense"] if n in args.dense_sizes else [])
-        for method in methods:
-            r = run(path, method)
+        solvers = ["sparse"] + (["dense"] if n in args.dense_sizes else [])
+        for solver in solvers:
+            r = run(path, solver)
             if "error" in r:
-                print(f"| {n} | {method} | error: {r['error']} ||||||| {path.name} |", flush=True)
+                print(f"| {n} | {solver} | error: {r['error']} ||||||| {path.name} |", flush=True)
                 continue
             print(
-                f"| {r['n']} | {method} | {r['seconds']:.2f} | {r['first']:.2f} "
-                f"| {r['peak_mb']:.0f} | {r['m']} | {r['n_modes']} | {r['n_finite']} "
+                f"| {r['n']} | {solver} | {r['seconds']:.2f} | {r['first']:.2f} "
+                f"| {r['peak_mb']:.0f} | {r['n_cut']} | {r['n_modes']} | {r['n_finite']} "
                 f"| {r['chiW']:.3f} | {r['fW']:.3f} | {path.name} |",
                 flush=True,
             )

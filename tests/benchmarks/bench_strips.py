@@ -44,8 +44,9 @@ cut = cut_packing(read_packing(sys.argv[1]))
 t0 = time.perf_counter(); s = strip_decay_rates(cut); ts = time.perf_counter() - t0
 peak_s = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 t0 = time.perf_counter(); d = direct_decay_rates(cut); td = time.perf_counter() - t0
-print(json.dumps(dict(W=cut.width, D=cut.depth, m=cut.n_cut, strips_s=ts, strips_mb=peak_s,
-    n_exp=s.n_transmitting, n_strips=s.attrs["n_strips"], digits=s.attrs["end_problem_digits"],
+print(json.dumps(dict(W=cut.width, D=cut.depth, n_cut=cut.n_cut, strips_s=ts, strips_mb=peak_s,
+    n_transmitting=s.n_transmitting, n_strips=s.attrs["n_strips"],
+    digits=s.attrs["end_problem_digits"],
     finite=s.n_finite, free=s.n_free_modes, above_error=int(np.count_nonzero(np.abs(s.kappa) >
     np.nan_to_num(s.kappa_stderr, nan=np.inf))), direct_s=td, direct_good=d.n_transmitting,
     direct_n=d.n_free_modes)))
@@ -82,8 +83,8 @@ def depth_scaling(depths, width):
             continue
         r = json.loads(res.stdout.strip().splitlines()[-1])
         print(
-            f"| {dw} | {r['W']:.1f} | {r['m']} | {r['n_strips']} | {r['strips_s']:.1f} "
-            f"| {r['strips_mb']:.0f} | {r['n_exp']} | {r['above_error']} | {r['finite']} "
+            f"| {dw} | {r['W']:.1f} | {r['n_cut']} | {r['n_strips']} | {r['strips_s']:.1f} "
+            f"| {r['strips_mb']:.0f} | {r['n_transmitting']} | {r['above_error']} | {r['finite']} "
             f"| {r['digits']} | {r['direct_s']:.1f} | {r['direct_good']}/{r['direct_n']} |",
             flush=True,
         )

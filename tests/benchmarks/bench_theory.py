@@ -1,11 +1,11 @@
-"""Benchmark: the fast projection function f(x), time and accuracy against m.
+"""Benchmark: the fast projection function f(x), time and accuracy against n_modes.
 
-For each (m, a): the best of three timings of ``projection_function`` on 10^6
-points spread over [-W/2, W/2] (the issue's target: <= 1 s, for m = 91 and
-m = 10^5 alike), and the largest relative error, in ulps, against the mpmath
+For each (n_modes, a): the best of three timings of ``projection_function`` on 10^6
+points spread over [-W/2, W/2] (the toolkit's target: <= 1 s, for 91 and 10^5
+modes alike), and the largest relative error, in ulps, against the mpmath
 reference at 50 digits (``theory.symbolic.projection_function_mp``) at 200
 sample points, half uniform and half crowding the faces x = +-W/2 (distances
-2^-52 .. 0.05 of W/2), where every one of the m terms matters. A Markdown table.
+2^-52 .. 0.05 of W/2), where every one of the n_modes terms matters. A Markdown table.
 
     python tests/benchmarks/bench_theory.py [--points 1000000] [--samples 200]
 """
@@ -53,29 +53,36 @@ def main() -> None:
     x = np.linspace(-0.5 * W, 0.5 * W, args.points)
     rng = np.random.default_rng(0)
     rows = []
-    for m, a in CASES:
-        projection_function(x[:10], m=m, W=W, a=a)  # build and cache the evaluator
+    for n_modes, a in CASES:
+        projection_function(x[:10], n_modes=n_modes, W=W, a=a)  # build and cache the evaluator
         times = []
         for _ in range(3):
             t0 = time.perf_counter()
-            f = projection_function(x, m=m, W=W, a=a)
+            f = projection_function(x, n_modes=n_modes, W=W, a=a)
             times.append(time.perf_counter() - t0)
         finite = bool(np.all(np.isfinite(f)) and np.all(f > 0))
         xs = sample_points(args.samples, W, rng)
         t0 = time.perf_counter()
-        ref = np.array([float(v) for v in projection_function_mp(xs, m=m, W=W, a=a, dps=50)])
+        ref = np.array(
+            [float(v) for v in projection_function_mp(xs, n_modes=n_modes, W=W, a=a, dps=50)]
+        )
         t_ref = time.perf_counter() - t0
-        err = np.abs(projection_function(xs, m=m, W=W, a=a) - ref) / ref / ULP
+        err = np.abs(projection_function(xs, n_modes=n_modes, W=W, a=a) - ref) / ref / ULP
         worst = int(np.argmax(err))
-        rows.append((m, a, min(times), finite, err.max(), np.median(err), xs[worst], t_ref))
-        print(f"m={m} a={a}: {min(times):.3f} s, max err {err.max():.2f} ulp", file=sys.stderr)
+        rows.append((n_modes, a, min(times), finite, err.max(), np.median(err), xs[worst], t_ref))
+        print(
+            f"n_modes={n_modes} a={a}: {min(times):.3f} s, max err {err.max():.2f} ulp",
+            file=sys.stderr,
+        )
     print(f"\nf(x) at {args.points:,} points (best of 3); error vs mpmath (50 digits) at")
     print(f"{args.samples} points, half within 0.05 W/2 of the faces; 1 ulp = 2^-52\n")
-    print("| m | a | time (s) | finite, > 0 | max err (ulp) | median err (ulp) | worst x/W |")
+    print(
+        "| n_modes | a | time (s) | finite, > 0 | max err (ulp) | median err (ulp) | worst x/W |"
+    )
     print("|---:|---:|---:|:---:|---:|---:|---:|")
-    for m, a, t, ok, emax, emed, xw, _ in rows:
+    for n_modes, a, t, ok, emax, emed, xw, _ in rows:
         print(
-            f"| {m} | {a:g} | {t:.3f} | {'yes' if ok else 'NO'} | {emax:.2f} | {emed:.2f} "
+            f"| {n_modes} | {a:g} | {t:.3f} | {'yes' if ok else 'NO'} | {emax:.2f} | {emed:.2f} "
             f"| {xw / W:+.17g} |"
         )
 

@@ -1,10 +1,10 @@
 """Regenerate the high-precision references of the spectrum tests.
 
 The reference is the *direct* method (``transfer.spectrum``) in extended
-arithmetic, an algorithm independent of the strip product: all zero modes of the
+arithmetic, an algorithm independent of the strip product: all free modes of the
 cut system as columns of S^-1 for the cut contacts (S = C plus the two
 centre-of-mass rows; at the jamming point with one cut row dropped, the row
-``transfer.zero_modes`` drops), solved with python-flint's ball arithmetic
+``transfer.free_modes`` drops), solved with python-flint's ball arithmetic
 (``arb_mat``) at 400 bits; then, in mpmath at 100 digits, the end layers'
 restrictions, the partition of the free modes (ranks of the layer restrictions
 with and without the uniform motions, zero below 1e-80) and the decay rates with
@@ -30,8 +30,8 @@ import numpy as np
 from packings import generate_packing, read_packing, write_packing
 from packings.rigidity import _square, self_stress
 from transfer import END_LAYER, cut_packing
+from transfer.free_modes import translations
 from transfer.spectrum import layer_rows, uniform_pair_basis
-from transfer.zero_modes import translations
 
 HERE = Path(__file__).parent
 DIGITS = 100

@@ -264,6 +264,20 @@ class StudyInterrupted(KeyboardInterrupt):
         )
 
 
+def _require_same_protocol(out: Path, attrs: dict) -> None:
+    """Refuse to resume a store whose packings other protocol code made: its realisations
+    would mix two codes' packings (a store from before fingerprints is resumed)."""
+    from packings.provenance import protocol_fingerprint
+
+    made_by = attrs.get("protocol_fingerprint")
+    if made_by is not None and made_by != protocol_fingerprint():
+        raise ValueError(
+            f"{out} was started by other protocol code (fingerprint {made_by}, here "
+            f"{protocol_fingerprint()}): resuming would mix two codes' packings; write to "
+            "a new --out with a new --cache"
+        )
+
+
 def _prepare(spec: StudySpec, out: Path, call: str | None) -> None:
     if out.exists():
         ds = open_study(out, load=False)
@@ -273,6 +287,7 @@ def _prepare(spec: StudySpec, out: Path, call: str | None) -> None:
                 f"{spec.name!r}); write to a new --out (with one --cache for both, no "
                 "packing is generated twice)"
             )
+        _require_same_protocol(out, ds.attrs)
         consolidate_store(out)  # stores written by earlier versions
         return
     create_store(out, spec, _attrs(spec, call))

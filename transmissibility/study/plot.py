@@ -201,7 +201,7 @@ def _midline_model(m, aspect, a):
 
     # depth D = aspect W: the square formula with W -> D and a -> a D / W
     return np.array(
-        [projection_midline(m=int(mi), a=a * r) / r for mi, r in zip(m, aspect, strict=True)]
+        [projection_midline(n_modes=int(mi), a=a * r) / r for mi, r in zip(m, aspect, strict=True)]
     )
 
 
@@ -251,7 +251,7 @@ def _square_theory(ax, n_range: tuple[float, float]) -> None:
     from theory import A_PAPER, projection_midline
 
     m = np.arange(max(2, math.floor(math.sqrt(n_range[0]))), math.ceil(math.sqrt(n_range[1])) + 1)
-    f0 = [projection_midline(m=int(mi), a=A_PAPER) for mi in m]
+    f0 = [projection_midline(n_modes=int(mi), a=A_PAPER) for mi in m]
     ax.plot(
         m.astype(float) ** 2, f0, "-", color="0.45", lw=1.2, label="square, $a = 0.6$ (the paper)"
     )

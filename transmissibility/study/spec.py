@@ -343,6 +343,12 @@ def parse_spec(text: str, *, source: str = "spec") -> StudySpec:
                 )
             if spec.n_particles(w, d) < _MIN_N:
                 _fail(source, f"a {W:g} x {D:g} box holds fewer than {_MIN_N} disks")
+            if spec.cut_x is not None and not 0 <= spec.cut_x < D:
+                # the cut line is an x inside the box, as `modes --cut-x` requires
+                _fail(
+                    source,
+                    f"grid.cut_x = {spec.cut_x:g} is outside the {W:g} x {D:g} box: [0, {D:g})",
+                )
     return spec
 
 

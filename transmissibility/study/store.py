@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
+import uuid
 import warnings
 from contextlib import contextmanager
 from pathlib import Path
@@ -279,8 +281,20 @@ def create_store(path: str | Path, spec: StudySpec, attrs: dict) -> None:
     warning, during a run, after one, or after one was killed.
     """
     ds = _template(spec, attrs)
-    with _consolidating():
-        ds.to_zarr(str(path), mode="w", encoding=_encoding(ds), consolidated=True)
+    if "://" in str(path):  # object storage: no atomic rename; written in place
+        with _consolidating():
+            ds.to_zarr(str(path), mode="w", encoding=_encoding(ds), consolidated=True)
+        return
+    # written beside the store and renamed: an interrupt while it is written leaves no
+    # half-made store that a rerun would take for a study to resume
+    path = Path(path)
+    partial = path.with_name(f".{path.name}.creating-{uuid.uuid4().hex[:8]}")
+    try:
+        with _consolidating():
+            ds.to_zarr(str(partial), mode="w", encoding=_encoding(ds), consolidated=True)
+        partial.rename(path)
+    finally:
+        shutil.rmtree(partial, ignore_errors=True)
 
 
 def _is_consolidated(path: str) -> bool:

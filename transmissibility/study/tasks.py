@@ -35,8 +35,7 @@ __all__ = [
 # is the store's estimator coordinate.
 ESTIMATORS = CHI_ESTIMATORS
 # The store's spectrum coordinate, (direct, strips): the spectrum analyses in the
-# registry's order, as every store so far was written (transfer.exponents.METHODS lists
-# the same methods with the strips, its default, first). Its quotient coordinate is
+# registry's order, as every store so far was written. Its quotient coordinate is
 # transfer's QUOTIENTS, (translations, finite).
 METHODS = SPECTRUM_METHODS
 # The dimensionless variables a study stores: name -> (the rate it scales, long_name).
@@ -252,7 +251,7 @@ def _put_basis(values: dict, res) -> None:
     values["kappa_stderr"][at] = decay.kappa_stderr
     values["kappa_side"][at] = np.where(decay.finite, np.nan, res.kappa_side)
     values["mode_kind"][at] = decay.finite.astype(np.int8)
-    n = res.zero.n_modes
+    n = res.free.n_modes
     values["n_finite_basis"] = int(decay.finite.sum())
     values["n_exponential_basis"] = int(n - decay.finite.sum())
 
@@ -295,8 +294,8 @@ def _analyse(task: Task, packing, values: dict) -> None:
         **layers,
     )
     values["n_cut"] = res.cut.n_cut
-    if res.zero is not None:
-        values["n_free_modes"] = res.zero.n_modes
+    if res.free is not None:
+        values["n_free_modes"] = res.free.n_modes
     if res.basis is not None:
         _put_basis(values, res)
     if res.profile is not None:

@@ -1,10 +1,12 @@
 """Decay spectra of the cut system by either method, side by side, and ``spectrum.nc``.
 
-Both methods answer the same question (:mod:`transfer.spectrum`): the
-generalized singular values of the end layers' displacements over the zero-mode
-space, with the two rigid translations of the whole removed. Every spectrum is
-reported as decay rates ``kappa`` in 1/length, descending, with the paper's
-sign: ``kappa > 0`` for modes that decay from left to right (left-concentrated).
+Both methods answer the same question (:mod:`transfer.spectrum`): the generalized
+singular values of the end layers' displacements over the free modes (the zero-energy
+modes, the two rigid translations of the whole removed). Every spectrum is reported as
+decay rates ``kappa`` in 1/length, descending, with the paper's sign: ``kappa > 0`` for
+modes that decay from left to right (left-concentrated). The paper calls them
+"Lyapunov-like exponents": rates of decay along the depth, as Lyapunov exponents are
+rates of growth in time.
 Each also reports the partition of the free modes, ``n_free_modes =
 len(kappa) + n_finite``, and how many modes vanish on each face.
 """
@@ -18,12 +20,12 @@ import numpy as np
 from packings.provenance import provenance
 
 from .cut import CutSystem
-from .spectrum import QUOTIENTS, transmission_spectrum
+from .estimators import QUOTIENTS, SPECTRUM_METHODS
+from .free_modes import FreeModes, free_modes
+from .spectrum import transmission_spectrum
 from .strips import StripSpectrum, end_layer_of, layer_defaults, strip_spectrum
-from .zero_modes import ZeroModes, zero_modes
 
 __all__ = [
-    "METHODS",
     "DecaySpectrum",
     "compare_decay_rates",
     "decay_rates",
@@ -34,7 +36,6 @@ __all__ = [
     "strip_decay_rates",
 ]
 
-METHODS = ("strips", "direct")
 _EPS = np.finfo(float).eps
 
 
@@ -115,11 +116,11 @@ def direct_decay_rates(
     cut: CutSystem,
     *,
     end_layer: float | None = None,
-    method: str = "sparse",
+    solver: str = "sparse",
     quotient: str = "translations",
-    zero: ZeroModes | None = None,
+    free: FreeModes | None = None,
 ) -> DecaySpectrum:
-    """The transmission spectrum of the whole-system zero modes, as a DecaySpectrum.
+    """The transmission spectrum of the whole-system free modes, as a DecaySpectrum.
 
     Parameters
     ----------
@@ -128,11 +129,12 @@ def direct_decay_rates(
         End-layer thickness b, in ``(longest contact, depth / 2]``; default
         from the network (:func:`transfer.strips.layer_defaults`: 3 for a
         packing, one row of a lattice).
-    method : {"sparse", "dense"}
-        Zero-mode path (ignored when ``zero`` is given).
+    solver : {"sparse", "dense"}
+        How the free modes are found (:func:`transfer.free_modes`; ignored when ``free``
+        is given).
     quotient : {"translations", "finite"}
         See :func:`transfer.transmission_spectrum`.
-    zero : ZeroModes, optional
+    free : FreeModes, optional
         This cut's free modes, if already computed.
 
     Returns
@@ -146,11 +148,11 @@ def direct_decay_rates(
         For an end layer outside its range, before any work.
     """
     b = end_layer_of(cut, end_layer)
-    zero = zero if zero is not None else zero_modes(cut, method=method)
-    spec = transmission_spectrum(cut, zero, end_layer=b, quotient=quotient)
+    free = free if free is not None else free_modes(cut, solver=solver)
+    spec = transmission_spectrum(cut, free, end_layer=b, quotient=quotient)
     kappa = spec.kappa[spec.trusted]
     with np.errstate(over="ignore"):
-        rounding = _EPS * zero.cond * np.exp(np.abs(kappa) * spec.distance) / spec.distance
+        rounding = _EPS * free.cond * np.exp(np.abs(kappa) * spec.distance) / spec.distance
     return DecaySpectrum(
         method="direct",
         kappa=kappa,
@@ -166,7 +168,7 @@ def direct_decay_rates(
         attrs={
             "end_layer": spec.end_layer,
             "distance": spec.distance,
-            "zero_mode_cond": zero.cond,
+            "free_mode_cond": free.cond,
             "layer_defaults": (
                 f"end_layer from the {layer_defaults(cut).basis}" if end_layer is None else ""
             ),
@@ -248,16 +250,16 @@ def _from_strips(s: StripSpectrum) -> DecaySpectrum:
 def decay_spectra(
     cut: CutSystem,
     *,
-    methods: tuple[str, ...] = METHODS,
+    methods: tuple[str, ...] = SPECTRUM_METHODS,
     quotients: tuple[str, ...] = QUOTIENTS,
     end_layer: float | None = None,
     shared_layer: float | None = None,
-    zero: ZeroModes | None = None,
+    free: FreeModes | None = None,
 ) -> dict[tuple[str, str], DecaySpectrum]:
     """Every requested spectrum of one cut, each costly step done once.
 
     The strips sweep once for all quotients, the direct method computes the
-    zero modes once (or takes ``zero``).
+    free modes once (or takes ``free``).
 
     Parameters
     ----------
@@ -268,7 +270,7 @@ def decay_spectra(
         End-layer thickness b (default: from the network, as for either method).
     shared_layer : float, optional
         Shared-layer thickness t of the strips (default: from the network).
-    zero : ZeroModes, optional
+    free : FreeModes, optional
         This cut's free modes, if already computed (direct method).
 
     Returns
@@ -283,9 +285,9 @@ def decay_spectra(
         for q, s in spectra.items():
             out["strips", q] = _from_strips(s)
     if "direct" in methods:
-        zero = zero if zero is not None else zero_modes(cut)
+        free = free if free is not None else free_modes(cut)
         for q in quotients:
-            out["direct", q] = direct_decay_rates(cut, end_layer=end_layer, quotient=q, zero=zero)
+            out["direct", q] = direct_decay_rates(cut, end_layer=end_layer, quotient=q, free=free)
     return out
 
 
@@ -307,7 +309,7 @@ def decay_rates(cut: CutSystem, *, method: str = "strips", **kwargs) -> DecaySpe
         return strip_decay_rates(cut, **kwargs)
     if method == "direct":
         return direct_decay_rates(cut, **kwargs)
-    raise ValueError(f"unknown method {method!r}; choose from {METHODS}")
+    raise ValueError(f"unknown method {method!r}; choose from {SPECTRUM_METHODS}")
 
 
 def pair_decay_rates(strips: DecaySpectrum, direct: DecaySpectrum) -> np.ndarray:

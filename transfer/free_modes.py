@@ -1,4 +1,5 @@
-"""Free (zero-energy) modes of the cut system (PHYSICS.md section 2).
+"""Free (zero-energy) modes of the cut system (docs/physics.md, section
+"The cut and its free modes").
 
 Two paths that must agree (their subspace angles are tested):
 
@@ -6,7 +7,7 @@ Two paths that must agree (their subspace angles are tested):
     One sparse LU of a square, invertible compatibility matrix of the uncut
     network. Column ``a`` of its inverse stretches contact ``a`` by one, leaves
     every other contact and the centre of mass unchanged: for the cut contacts
-    these are zero modes of the cut system, orthogonal to the translations.
+    these are free modes of the cut system (zero-energy, orthogonal to the translations).
     In the paper convention (Nc = 2M - 2) the square matrix is C plus the two
     centre-of-mass rows and all n_cut cut contacts give a mode. In the jammed
     convention (Nc = 2M - 1) the one state of self-stress ``s`` makes C's rows
@@ -39,23 +40,23 @@ from .cut import CutSystem
 
 __all__ = [
     "DENSE_LIMIT",
-    "ZeroModeError",
-    "ZeroModes",
+    "FreeModeError",
+    "FreeModes",
+    "free_modes",
     "require_rigid",
     "translations",
-    "zero_modes",
 ]
 
 # Dense SVDs are used up to this many degrees of freedom (seconds, not minutes).
 DENSE_LIMIT = 5000
 
 
-class ZeroModeError(ValueError):
-    """The network's zero modes are not defined as asked (floppy before the cut, bad count)."""
+class FreeModeError(ValueError):
+    """The cut system's free modes are not defined as asked (floppy before the cut, bad count)."""
 
 
 @dataclass(frozen=True)
-class ZeroModes:
+class FreeModes:
     """Orthonormal free modes of a cut system.
 
     Attributes
@@ -63,8 +64,8 @@ class ZeroModes:
     Z : ndarray, shape (2M, n)
         Orthonormal columns, orthogonal to the two uniform translations; rows in
         the cut system's column order (``2 * k + dim`` for backbone particle k).
-    method : str
-        ``"sparse"`` or ``"dense"``.
+    solver : str
+        ``"sparse"`` or ``"dense"``: the linear algebra that found them.
     n_self_stress : int
         States of self-stress that survive the cut, ``N_S'``.
     expected : int
@@ -81,7 +82,7 @@ class ZeroModes:
     """
 
     Z: np.ndarray
-    method: str
+    solver: str
     n_self_stress: int
     expected: int
     gap: float
@@ -115,7 +116,7 @@ def _convention(nc: int, m2: int) -> str:
         return "paper"
     if nc == m2 - 1:
         return "jammed"
-    raise ZeroModeError(
+    raise FreeModeError(
         f"the uncut network has Nc = {nc} contacts on 2M = {m2} degrees of freedom: "
         "neither jammed (2M - 1) nor the paper convention (2M - 2)"
     )
@@ -140,21 +141,21 @@ def require_rigid(cut: CutSystem) -> str:
 
     Raises
     ------
-    ZeroModeError
+    FreeModeError
         For a floppy network, with a one-line message.
     """
     nb, m2 = cut.network.n_bonds, 2 * cut.n_backbone
     if nb < m2 - 2:
-        raise ZeroModeError(
+        raise FreeModeError(
             f"the uncut network is floppy: Nc = {nb} bonds on 2M = {m2} degrees of freedom "
-            f"leave at least {m2 - 2 - nb} zero modes besides the two translations"
+            f"leave at least {m2 - 2 - nb} free modes besides the two translations"
         )
     if nb in (m2 - 1, m2 - 2):
         C = cut.compatibility(which="all")
         try:
             spla.splu(sp.csc_matrix(_square(C, 0 if nb == m2 - 1 else None)))
         except RuntimeError:
-            raise ZeroModeError(
+            raise FreeModeError(
                 f"the uncut network is floppy: its square compatibility matrix (Nc = {nb}, "
                 f"2M = {m2}) is singular"
             ) from None
@@ -165,11 +166,11 @@ def require_rigid(cut: CutSystem) -> str:
         try:
             check_rigid(cut.network, dense_limit=DENSE_LIMIT)
         except NetworkError as exc:
-            raise ZeroModeError(str(exc)) from None
+            raise FreeModeError(str(exc)) from None
     return "general"
 
 
-def _sparse(cut: CutSystem) -> ZeroModes:
+def _sparse(cut: CutSystem) -> FreeModes:
     C = cut.compatibility(which="all").tocsr()
     nc, m2 = C.shape
     convention = _convention(nc, m2)
@@ -185,30 +186,30 @@ def _sparse(cut: CutSystem) -> ZeroModes:
     try:
         lu = spla.splu(sp.csc_matrix(S))
     except RuntimeError as exc:
-        raise ZeroModeError(
+        raise FreeModeError(
             "the uncut network has a floppy mode (its square compatibility matrix is "
-            "singular): zero modes after a cut are not defined"
+            "singular): free modes after a cut are not defined"
         ) from exc
     rhs = np.zeros((m2, len(cols)))
     rhs[cols, np.arange(len(cols))] = 1.0
     Y = lu.solve(rhs)
     if not np.all(np.isfinite(Y)):
-        raise ZeroModeError("the square compatibility matrix is numerically singular")
+        raise FreeModeError("the square compatibility matrix is numerically singular")
     Q, R = np.linalg.qr(Y)
     d = np.abs(np.diag(R))
     gap = float(d.min() / d.max()) if len(d) else np.inf
     expected = m2 - (nc - cut.n_cut) - 2
     cond = condition_1norm(S, lu)
-    return ZeroModes(Z=Q, method="sparse", n_self_stress=0, expected=expected, gap=gap, cond=cond)
+    return FreeModes(Z=Q, solver="sparse", n_self_stress=0, expected=expected, gap=gap, cond=cond)
 
 
-def _dense(cut: CutSystem) -> ZeroModes:
+def _dense(cut: CutSystem) -> FreeModes:
     C = cut.compatibility(which="kept").toarray()
     rows, m2 = C.shape
     if m2 > DENSE_LIMIT:
-        raise ZeroModeError(
+        raise FreeModeError(
             f"dense SVD of a {rows} x {m2} matrix exceeds DENSE_LIMIT = {DENSE_LIMIT}; "
-            "use method='sparse'"
+            "use solver='sparse'"
         )
     _, s, Vt = la.svd(C, full_matrices=True)
     rank, kept, dropped, floor = _numerical_rank(s, (rows, m2))
@@ -223,9 +224,9 @@ def _dense(cut: CutSystem) -> ZeroModes:
     n_free = int(np.count_nonzero(sv > 0.5))
     n_self_stress = rows - rank
     expected = m2 - rows + n_self_stress - 2
-    return ZeroModes(
+    return FreeModes(
         Z=U[:, :n_free],
-        method="dense",
+        solver="dense",
         n_self_stress=n_self_stress,
         expected=expected,
         gap=gap,
@@ -233,43 +234,43 @@ def _dense(cut: CutSystem) -> ZeroModes:
     )
 
 
-def zero_modes(cut: CutSystem, *, method: str = "sparse") -> ZeroModes:
+def free_modes(cut: CutSystem, *, solver: str = "sparse") -> FreeModes:
     """Orthonormal free modes of the cut system, translations excluded.
 
     Parameters
     ----------
     cut : CutSystem
-    method : {"sparse", "dense"}
-        See the module docstring.
+    solver : {"sparse", "dense"}
+        One sparse LU or a dense SVD (the module docstring).
 
     Returns
     -------
-    ZeroModes
+    FreeModes
 
     Raises
     ------
-    ZeroModeError
+    FreeModeError
         If the uncut network is floppy, or if the number of modes found differs
         from the count. A network with neither convention's count (a lattice)
-        takes the dense path whatever ``method`` says (up to ``DENSE_LIMIT``).
+        takes the dense path whatever ``solver`` says (up to ``DENSE_LIMIT``).
     """
-    if method not in ("sparse", "dense"):
-        raise ValueError(f"unknown method {method!r}; use 'sparse' or 'dense'")
+    if solver not in ("sparse", "dense"):
+        raise ValueError(f"unknown solver {solver!r}; use 'sparse' or 'dense'")
     nc, m2 = cut.network.n_bonds, 2 * cut.n_backbone
     if nc not in (m2 - 1, m2 - 2):
         # a general network (a lattice, a diluted network): no square matrix to
         # factor, so the count is checked and the dense path taken
         require_rigid(cut)
         if m2 > DENSE_LIMIT:
-            raise ZeroModeError(
+            raise FreeModeError(
                 f"the network has Nc = {nc} bonds on 2M = {m2} degrees of freedom (neither "
                 "jammed nor the paper convention): its free modes need a dense SVD, above "
                 f"DENSE_LIMIT = {DENSE_LIMIT}; use the strip product (transfer.strip_spectrum)"
             )
-        method = "dense"
-    modes = _sparse(cut) if method == "sparse" else _dense(cut)
+        solver = "dense"
+    modes = _sparse(cut) if solver == "sparse" else _dense(cut)
     if modes.n_modes != modes.expected:
-        raise ZeroModeError(
+        raise FreeModeError(
             f"{modes.n_modes} free modes found, {modes.expected} expected from the count "
             f"(n_cut = {cut.n_cut}, surviving self-stress {modes.n_self_stress}, "
             f"gap {modes.gap:.3g})"
