@@ -361,10 +361,12 @@ def test_the_cli_refuses_out_of_range_values_in_one_line(tmp_path, capsys):
 # output paths: a single file needs its directory, a directory output is created
 
 
-@pytest.mark.parametrize("command", ["modes", "spectrum", "import"])
+@pytest.mark.parametrize("command", ["modes", "spectrum", "import", "generate", "lattice"])
 def test_a_missing_output_directory_is_refused_before_any_work(tmp_path, capsys, command):
     src = tmp_path / "p.nc"
     write_packing(_base(), src)
+    # generate and lattice read no file: their first argument is an option
+    first = {"generate": ["--n-particles", "64"], "lattice": ["--width", "3", "--rows", "4"]}
     if command == "import":
         p = _base()
         src = tmp_path / "p.csv"
@@ -372,9 +374,8 @@ def test_a_missing_output_directory_is_refused_before_any_work(tmp_path, capsys,
         np.savetxt(src, np.column_stack([p.position, p.radius]), fmt="%.17g", header=header)
     out = tmp_path / "nodir" / "sub" / "x.nc"
     capsys.readouterr()
-    _one_line_error(
-        capsys, main([command, str(src), "--out", str(out)]), str(out.parent), "does not exist"
-    )
+    argv = [command, *first.get(command, [str(src)]), "--out", str(out)]
+    _one_line_error(capsys, main(argv), str(out.parent), "does not exist")
     assert not (tmp_path / "nodir").exists()
 
 

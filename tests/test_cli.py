@@ -60,7 +60,7 @@ def test_modes_command(tmp_path, capsys):
     out = tmp_path / "modes.nc"
     assert main(["modes", str(path), "--out", str(out), "--out-dir", str(tmp_path / "figs")]) == 0
     line = capsys.readouterr().out.strip()
-    assert line.count("\n") == 0 and "chi W=" in line and "m=" in line
+    assert line.count("\n") == 0 and "chi W=" in line and "n_cut=" in line
     ds = xr.open_dataset(out, engine="h5netcdf")
     assert ds.attrs["n_cut"] == ds.attrs["n_free_modes"] + 1  # jammed: m - 1 free modes
     ds.close()

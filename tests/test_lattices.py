@@ -219,3 +219,14 @@ def test_no_floor_warning_for_modes_that_pair_with_the_translations():
     assert "largest radius" in spec.attrs["layer_defaults"]
     lattice = strip_spectrum(cut_packing(kagome_lattice(TWISTED, width=4, rows=6)), **SLICING)
     assert lattice.face_mean < ZERO_FACE_MEAN
+
+
+def test_the_direct_method_takes_its_end_layer_from_the_network():
+    """A lattice's end layer is one row (its bonds are shorter than a row along x), not
+    the 3 largest radii of a packing, which a lattice without radii does not have."""
+    from transfer import layer_defaults
+
+    net = kagome_lattice(TWISTED, width=3, rows=8)
+    res = analyze_modes(net, basis=False, projection=False)
+    assert res.spectrum.end_layer == layer_defaults(cut_packing(net)).end_layer
+    assert res.spectrum.end_layer == pytest.approx(net.attrs["row_spacing"])

@@ -62,6 +62,7 @@ def test_the_readme_figure_was_drawn_from_the_shipped_study():
     with Image.open(OVERVIEW) as image:
         text = dict(image.text)
     attrs = _study_attrs()
+    assert text.get("protocol_fingerprint"), f"{OVERVIEW.name} records no fingerprint: {REBUILD}"
     assert text.get("protocol_fingerprint") == attrs.get("protocol_fingerprint"), (
         f"{OVERVIEW.name} was not drawn from {STUDY.name}: {REBUILD}"
     )
@@ -87,5 +88,5 @@ def test_every_page_block_was_generated():
     closed = re.findall(r"<!-- /answer:([\w-]+) -->", page)
     assert opened and sorted(opened) == sorted(closed)
     outside = re.sub(r"<!-- answer:([\w-]+) -->.*?<!-- /answer:\1 -->", "", page, flags=re.S)
-    tables = [line for line in outside.splitlines() if re.match(r"\|\s*[-\d.]+\s*\|", line)]
+    tables = [line for line in outside.splitlines() if re.match(r"\|\s*-?\d[\d.]*\s*\|", line)]
     assert not tables, f"numeric table rows outside generated blocks: {tables[:2]}"

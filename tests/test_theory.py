@@ -58,7 +58,7 @@ def _edge_points(W, rng, n_uniform=8):
 # --- the exact expressions ------------------------------------------------------------
 
 
-def test_sympy_and_numpy_agree_at_random_m_a_x():
+def test_sympy_and_numpy_agree_at_random_n_modes_a_x():
     rng = np.random.default_rng(5)
     worst = 0.0
     with mpmath.workdps(40):
@@ -126,7 +126,7 @@ def test_reference_methods_agree():
         assert max(abs(u - v) / u for u, v in zip(d, c, strict=True)) < 1e-45
 
 
-def test_reference_closed_form_at_m_1e5_against_the_plain_sum():
+def test_reference_closed_form_at_1e5_modes_against_the_plain_sum():
     xs = [0.5 - 2.0**-40, 0.1]
     d = sym.projection_function_mp(xs, n_modes=100_000, a=0.6, dps=30, method="direct")
     c = sym.projection_function_mp(xs, n_modes=100_000, a=0.6, dps=30, method="closed")

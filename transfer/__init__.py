@@ -21,6 +21,7 @@ The registries every layer above reads (:mod:`transfer.estimators`)::
 The strip argument::
 
     slice_strips, strip_relation, strip_spectrum -- strips, one strip's relation, the product
+    layer_defaults       -- the end layer, shared layer and strip width a network implies
     strip_decay_rates, direct_decay_rates, decay_rates -- both methods as DecaySpectrum
     pair_decay_rates, compare_decay_rates, spectrum_dataset -- side by side, spectrum.nc
     lyapunov_spectrum, qr_positive -- Benettin's QR method on its own
@@ -89,6 +90,8 @@ __getattr__, __dir__, __all__ = attach(
         "strip_decay_rates": "decay",
         "strip_relation": "strips",
         "strip_spectrum": "strips",
+        "layer_defaults": "strips",
+        "LayerDefaults": "strips",
         "translations": "free_modes",
         "transmission_spectrum": "spectrum",
         "require_rigid": "free_modes",

@@ -35,7 +35,8 @@ from .fits import DecayFit, LineFit, fit_decay
 from .free_modes import FreeModes, free_modes
 from .projection import ProjectionProfile, projection_profile
 from .projection import projection as _projection
-from .spectrum import END_LAYER, TransmissionSpectrum, transmission_spectrum
+from .spectrum import TransmissionSpectrum, transmission_spectrum
+from .strips import layer_defaults
 
 __all__ = [
     "CHI_ESTIMATORS",
@@ -161,7 +162,7 @@ def analyze_modes(
     spectrum: bool = True,
     projection: bool = True,
     spectra: Collection[tuple[str, str]] = (),
-    end_layer: float = END_LAYER,
+    end_layer: float | None = None,
     shared_layer: float | None = None,
     p_max: int = P_FIT,
     fit_all: bool = True,
@@ -190,8 +191,10 @@ def analyze_modes(
         (analysis ``direct_spectrum``) or ``"strips"`` (analysis ``strips``),
         quotient ``"translations"`` or ``"finite"``. Both methods of a quotient
         are compared (analysis ``comparison``).
-    end_layer : float
-        End-layer thickness of every spectrum.
+    end_layer : float, optional
+        End-layer thickness of every spectrum (default: from the network,
+        :func:`transfer.layer_defaults`: 3 largest radii for a packing, one row for a
+        lattice).
     shared_layer : float, optional
         Shared-layer thickness of the strips (default: from the network).
     p_max : int
@@ -213,6 +216,8 @@ def analyze_modes(
     """
     spectra = _checked_spectra(spectra)
     cut = cut_packing(packing, cut_x=cut_x)
+    if end_layer is None:
+        end_layer = layer_defaults(cut).end_layer
     direct = any(m == "direct" for m, _ in spectra)
     needed = basis or spectrum or projection or direct
     free = free_modes(cut, solver=solver) if needed else None

@@ -40,7 +40,9 @@ def _created(dirs: list[Path]) -> str:
 
 def _cmd_generate(args) -> int:
     from packings import generate_packing, write_packing
+    from packings.io.files import require_output_directory
 
+    require_output_directory(args.out)  # a typo in the path is refused before any work
     packing = generate_packing(
         n=args.n_particles,
         aspect=args.aspect,
@@ -79,7 +81,7 @@ def _cmd_modes(args) -> int:
 
     out = require_output_directory(args.out)
     packing = read_packing_or_network(args.file)
-    summary, res = run_modes(packing, out=out, cut_x=args.cut_x, method=args.method, call=_call())
+    summary, res = run_modes(packing, out=out, cut_x=args.cut_x, solver=args.solver, call=_call())
     created = []
     if args.out_dir is not None:
         created = make_output_directory(args.out_dir)
@@ -152,7 +154,9 @@ def _cmd_import(args) -> int:
 
 def _cmd_lattice(args) -> int:
     from packings import kagome_cell, kagome_lattice, network_counts, write_network
+    from packings.io.files import require_output_directory
 
+    require_output_directory(args.out)
     cell = kagome_cell(*args.kagome)
     net = kagome_lattice(
         cell, width=args.width, rows=args.rows, disorder=args.disorder, rng=args.seed
@@ -242,12 +246,14 @@ def _command(sub, name: str, summary: str, func) -> argparse.ArgumentParser:
     return parser
 
 
-def _add_out_file(parser, what: str, *, checked: bool = True) -> None:
-    """``--out FILE``: the one file a command writes (``checked``: the command refuses
-    a missing directory before any work)."""
-    where = "; its directory must exist" if checked else ""
+def _add_out_file(parser, what: str) -> None:
+    """``--out FILE``: the one file a command writes; the command refuses a missing
+    directory before any work, so that a typo in the path creates nothing."""
     parser.add_argument(
-        "--out", required=True, metavar="FILE", help=f"the {what} file to write (netCDF-4{where})"
+        "--out",
+        required=True,
+        metavar="FILE",
+        help=f"the {what} file to write (netCDF-4; its directory must exist)",
     )
 
 
@@ -303,7 +309,7 @@ def _add_generate(sub) -> None:
         default=None,
         help=f"HiGHS solver of the growth LPs (default: {solvers})",
     )
-    _add_out_file(g, "packing", checked=False)
+    _add_out_file(g, "packing")
 
 
 def _add_inspect(sub) -> None:
@@ -326,10 +332,10 @@ def _add_modes(sub) -> None:
     _add_out_file(md, "modes")
     _add_cut_x(md)
     md.add_argument(
-        "--method",
+        "--solver",
         choices=("sparse", "dense"),
         default="sparse",
-        help="free modes by one sparse LU or a dense SVD (default %(default)s)",
+        help="the free modes' linear algebra: one sparse LU or a dense SVD (default %(default)s)",
     )
     md.add_argument(
         "--out-dir",
@@ -514,7 +520,7 @@ def _add_lattice(sub) -> None:
         default=0,
         help="random seed of the displacements (default %(default)s)",
     )
-    _add_out_file(la, "network", checked=False)
+    _add_out_file(la, "network")
 
 
 def _add_diagnose(sub) -> None:

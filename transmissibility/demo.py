@@ -57,7 +57,7 @@ def _demo_lattice(out: Path, call: str) -> str:
     finite = float(np.max(np.abs(spec.kappa - exact)))
     return (
         f"twisted kagome {width} x {rows}: {spec.n_free_modes} free modes; per-strip rates "
-        f"equal the Bloch rates to {local:.1e} (relative), the finite-depth exponents to "
+        f"equal the Bloch rates to {local:.1e} (relative), the finite-depth decay rates to "
         f"{finite:.1e} (the end layers' 1/depth correction)"
     )
 

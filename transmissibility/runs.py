@@ -52,7 +52,7 @@ def _modes_summary(ds: xr.Dataset) -> str:
     names = ("chi_W", "chi_W_stderr", "kappa_0_W", "kappa_0_W_stderr", "f_mid_W")
     v = {name: float(ds[name]) for name in names}
     return (
-        f"m={ds.attrs['n_cut']} free modes={ds.attrs['n_free_modes']} "
+        f"n_cut={ds.attrs['n_cut']} free modes={ds.attrs['n_free_modes']} "
         f"chi W={v['chi_W']:.3f}+-{v['chi_W_stderr']:.3f} "
         f"kappa_0 W={v['kappa_0_W']:.3f}+-{v['kappa_0_W_stderr']:.3f} "
         f"f(0) W={v['f_mid_W']:.3f}"
@@ -94,7 +94,7 @@ def run_modes(
     *,
     out: str | os.PathLike,
     cut_x: float | None = None,
-    method: str = "sparse",
+    solver: str = "sparse",
     out_dir: str | os.PathLike | None = None,
     call: str | None = None,
 ) -> tuple[str, ModeAnalysis]:
@@ -107,8 +107,9 @@ def run_modes(
         The modes file to write (netCDF-4).
     cut_x : float, optional
         The cut line x, in ``[0, Lx)`` (default 0).
-    method : {"sparse", "dense"}
-        Free modes by one sparse LU or a dense SVD.
+    solver : {"sparse", "dense"}
+        The free modes' linear algebra: one sparse LU or a dense SVD
+        (:func:`transfer.free_modes`).
     out_dir : path-like, optional
         Also write :func:`save_mode_figures` into this directory.
     call : str, optional
@@ -117,14 +118,15 @@ def run_modes(
     Returns
     -------
     summary : str
-        One line: the cut's m, the free modes, the file's chi W, kappa_0 W and f(0) W.
+        One line: the cut contacts n_cut, the free modes, the file's chi W, kappa_0 W
+        and f(0) W.
     analysis : ModeAnalysis
         The analysis the file holds.
     """
     from packings import write_dataset
     from transfer import analyze_modes, modes_dataset
 
-    res = analyze_modes(packing, cut_x=cut_x, solver=method)
+    res = analyze_modes(packing, cut_x=cut_x, solver=solver)
     ds = modes_dataset(res, call=call)
     write_dataset(ds, out)
     if out_dir is not None:

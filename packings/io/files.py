@@ -25,15 +25,21 @@ import contextlib
 import os
 import uuid
 from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
+
+import numpy as np
 
 from .formats import format_of
 
 __all__ = [
+    "FileContents",
+    "FileVariable",
     "atomic_path",
     "describe_file",
     "file_kind",
     "make_output_directory",
+    "read_contents",
     "read_dataset",
     "read_file_dataset",
     "require_output_directory",
@@ -182,6 +188,94 @@ def write_dataset(ds, path: str | os.PathLike) -> Path:
     return Path(path)
 
 
+@dataclass(frozen=True)
+class FileVariable:
+    """One variable of a file as read: its dims, values and attributes."""
+
+    dims: tuple[str, ...]
+    values: np.ndarray
+    attrs: dict
+
+    @property
+    def dtype(self) -> np.dtype:
+        return self.values.dtype
+
+
+@dataclass(frozen=True)
+class FileContents:
+    """A netCDF-4 file's variables and attributes, in memory, read without xarray.
+
+    The part of ``xarray.Dataset``'s interface that the file readers use
+    (``name in contents``, ``contents[name].values`` and ``.dims``, ``.attrs``,
+    ``.sizes``): reading a packing this way skips importing xarray, pandas and
+    dask, most of the time `transmissibility inspect` would otherwise take.
+    """
+
+    variables: dict[str, FileVariable]
+    attrs: dict
+
+    def __contains__(self, name: str) -> bool:
+        return name in self.variables
+
+    def __getitem__(self, name: str) -> FileVariable:
+        return self.variables[name]
+
+    @property
+    def sizes(self) -> dict[str, int]:
+        sizes = {}
+        for var in self.variables.values():
+            sizes.update(zip(var.dims, var.values.shape, strict=True))
+        return sizes
+
+
+# HDF5 and netCDF bookkeeping attributes, not the file's own
+_BOOKKEEPING = frozenset({"DIMENSION_LIST", "REFERENCE_LIST", "CLASS", "NAME"})
+
+
+def _attrs_of(obj) -> dict:
+    out = {}
+    for key, value in obj.attrs.items():
+        if key.startswith("_") or key in _BOOKKEEPING:
+            continue
+        if isinstance(value, bytes):
+            value = value.decode()
+        elif isinstance(value, np.ndarray) and value.size == 1:
+            value = value.reshape(()).item() if value.dtype.kind != "O" else value.item()
+        out[key] = value
+    return out
+
+
+def read_contents(path: str | os.PathLike) -> FileContents:
+    """Read a netCDF-4 file's variables and attributes with h5netcdf (no xarray).
+
+    Parameters
+    ----------
+    path : path-like
+
+    Returns
+    -------
+    FileContents
+
+    Raises
+    ------
+    OSError
+        If the file cannot be opened as HDF5 (not a netCDF-4 file).
+    """
+    import h5netcdf
+
+    variables = {}
+    with h5netcdf.File(path, "r") as f:
+        for name, var in f.variables.items():
+            values = var[...]
+            if values.dtype.kind == "O":
+                values = np.array(
+                    [v.decode() if isinstance(v, bytes) else v for v in values.ravel()],
+                    dtype=object,
+                ).reshape(values.shape)
+            variables[name] = FileVariable(tuple(var.dimensions), values, _attrs_of(var))
+        return FileContents(variables, _attrs_of(f))
+
+
 def read_dataset(path: str | os.PathLike):
     """Read a netCDF-4 file into an ``xarray.Dataset`` (in memory) with h5netcdf.
 
@@ -204,38 +298,17 @@ def read_dataset(path: str | os.PathLike):
     variable; attributes as stored. The counterpart of :func:`write_dataset`,
     and like it free of the dask machinery ``xarray.open_dataset`` loads.
     """
-    import h5netcdf
-    import numpy as np
     import xarray as xr
 
-    def attrs_of(obj):
-        out = {}
-        for key, value in obj.attrs.items():
-            if key.startswith("_") or key in ("DIMENSION_LIST", "REFERENCE_LIST", "CLASS", "NAME"):
-                continue  # HDF5 and netCDF bookkeeping
-            if isinstance(value, bytes):
-                value = value.decode()
-            elif isinstance(value, np.ndarray) and value.size == 1:
-                value = value.reshape(()).item() if value.dtype.kind != "O" else value.item()
-            out[key] = value
-        return out
-
-    with h5netcdf.File(path, "r") as f:
-        coords, data = {}, {}
-        for name, var in f.variables.items():
-            values = var[...]
-            if values.dtype.kind == "O":
-                values = np.array(
-                    [v.decode() if isinstance(v, bytes) else v for v in values.ravel()],
-                    dtype=object,
-                ).reshape(values.shape)
-            entry = (var.dimensions, values, attrs_of(var))
-            (coords if var.dimensions == (name,) else data)[name] = entry
-        return xr.Dataset(data, coords=coords, attrs=attrs_of(f))
+    contents = read_contents(path)
+    coords, data = {}, {}
+    for name, var in contents.variables.items():
+        (coords if var.dims == (name,) else data)[name] = (var.dims, var.values, var.attrs)
+    return xr.Dataset(data, coords=coords, attrs=contents.attrs)
 
 
 def read_file_dataset(path: str | os.PathLike, error: type[Exception]):
-    """:func:`read_dataset`, with one-line ``error``s for a missing or non-netCDF file.
+    """:func:`read_contents`, with one-line ``error``s for a missing or non-netCDF file.
 
     Parameters
     ----------
@@ -246,7 +319,8 @@ def read_file_dataset(path: str | os.PathLike, error: type[Exception]):
 
     Returns
     -------
-    xarray.Dataset
+    FileContents
+        What a reader needs of the file, without importing xarray.
     """
     path = Path(path)
     if not path.exists():
@@ -254,7 +328,7 @@ def read_file_dataset(path: str | os.PathLike, error: type[Exception]):
     if path.is_dir():
         raise error(f"{path}: a directory, not a netCDF-4 file")
     try:
-        return read_dataset(path)
+        return read_contents(path)
     except Exception as exc:
         raise error(f"{path}: {_unreadable(path, exc)}") from exc
 

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -34,7 +34,7 @@ from ..conventions import CONVENTIONS
 from ..geometry import minimum_image, near_pairs
 from ..packing import CONTACT_GAP_LIMIT, Packing, PackingFileError, _validate
 from ..provenance import provenance
-from ._frame import _EPS64, PackingImportError, _fail
+from ._frame import _EPS64, PackingImportError, _fail, _Raw
 from .formats import _ALIASES, _SUFFIX, FORMATS
 from .gsd_files import _read_gsd
 from .lammps import _read_lammps_data, _read_lammps_dump
@@ -349,6 +349,98 @@ def import_packing(
     """
     path = Path(path)
     fmt = _resolve_format(path, format)
+    _check_arguments(convention, gap_tol, overlap_tol, jam)
+    if not path.is_file():
+        _fail(path, "no such file")
+    raw = _READERS[fmt](path, frame)
+    position, radius, box_length, unit, precision = _in_units(path, raw, box)
+    jammed = None
+    if jam:
+        jammed = _jam(path, position, radius, box_length, precision)
+        # the file's box and order; its radii times the scale; exact doubles now
+        position, box_length = _wrap(jammed.position, jammed.box), jammed.box
+        unit *= jammed.radius_scale
+        precision = 32.0 * _EPS64 * max(float(box_length.max()), 1.0)
+
+    geo = near_pairs(position, radius, box_length, _OPEN_REACH)
+    overlap_max = float(max(0.0, -geo.gap.min())) if len(geo.gap) else 0.0
+    if jammed is not None:
+        overlap_max = jammed.overlap_max
+    _refuse_overlaps(path, geo, overlap_tol, precision, raw.ids)
+    if jammed is not None:
+        # the jamming point's force-bearing contacts, not a split of its gaps
+        found = _counted(geo, len(radius), _jammed_split(geo, jammed, len(radius), precision))
+    else:
+        found = _contacts_of_gaps(path, geo, radius, gap_tol, convention, precision)
+    position, box_length, refined, displacement = _closed(
+        path, geo, found, position, radius, box_length, precision, overlap_tol, raw.ids
+    )
+    if call is None:
+        call = _call_string(
+            path,
+            format=format,
+            box=None if box is None else np.asarray(box, dtype=float).ravel().tolist(),
+            gap_tol=gap_tol,
+            frame=frame,
+            convention=convention,
+            jam=jam or None,
+        )
+    split = found.split
+    attrs = {
+        "protocol": "imported",
+        "convention": found.count,
+        "seed": -1,
+        "source": str(path),
+        "format": fmt,
+        "frame": int(raw.frame),
+        "length_unit": unit,
+        "contact_gap_tolerance": float(split.tolerance),
+        "largest_contact_gap": float(split.contact_gap_max),
+        "smallest_open_gap": float(split.open_gap_min),
+        "gap_separation": float(split.separation),
+        "largest_overlap": overlap_max,
+        "gap_precision": float(precision),
+        "refined": int(refined),
+        "refined_displacement": displacement,
+        "opened_contact_gap": 0.0,
+        **(_jam_attrs(jammed) if jammed is not None else {}),
+        **provenance(call),
+    }
+    packing = Packing(
+        position=position,
+        radius=radius,
+        box_length=np.asarray(box_length, dtype=float),
+        rattler=found.rattler,
+        contact_i=found.ci[found.kept].astype(np.int64),
+        contact_j=found.cj[found.kept].astype(np.int64),
+        attrs=attrs,
+    )
+    packing = _in_convention(path, packing, found.count, convention)
+    try:
+        _validate(packing.to_dataset(), str(path))
+    except PackingImportError:
+        raise
+    except PackingFileError as exc:
+        raise PackingImportError(str(exc)) from exc
+    return ImportResult(
+        packing=packing,
+        format=fmt,
+        contact_gap_max=float(split.contact_gap_max),
+        open_gap_min=float(split.open_gap_min),
+        separation=float(split.separation),
+        overlap_max=overlap_max,
+        n_contacts=packing.n_contacts,
+        n_rattlers=int(packing.rattler.sum()),
+        gap_tol=float(split.tolerance),
+        gap_precision=float(precision),
+        refined=refined,
+        displacement_max=displacement,
+        jam=jammed,
+    )
+
+
+def _check_arguments(convention, gap_tol, overlap_tol, jam) -> None:
+    """Refuse bad arguments before the file is read."""
     if convention is not None and convention not in CONVENTIONS:
         raise ValueError(
             f"unknown convention= (--convention) {convention!r}; choose from {CONVENTIONS}"
@@ -362,14 +454,14 @@ def import_packing(
             "gap_tol (--gap-tol) does not apply with jam=True (--jam): the contacts are "
             "those of the jamming point"
         )
-    if not path.is_file():
-        _fail(path, "no such file")
-    raw = _READERS[fmt](path, frame)
+
+
+def _in_units(path, raw: _Raw, box):
+    """The frame in the toolkit's unit (the largest radius), wrapped, and how well its
+    numbers determine a gap: ``(position, radius, box_length, unit, precision)``."""
     res_pos, res_r, res_box = raw.resolution
     box_file_units, res_box = _resolve_box(path, raw.box, box, res_box)
     _check_values(path, raw.position, raw.radius, box_file_units, raw.ids)
-
-    # the toolkit's unit: the largest radius
     unit = float(raw.radius.max())
     radius = raw.radius / unit
     box_length = box_file_units / unit
@@ -379,22 +471,12 @@ def import_packing(
     # double roundoff of gaps computed at coordinates up to L (refine.py's floor)
     precision = (3.0 * res_pos + 2.0 * res_r + res_box) / unit
     precision += 32.0 * _EPS64 * max(float(box_length.max()), 1.0)
-    n = len(radius)
-    ids = raw.ids
-    jammed = None
-    if jam:
-        jammed = _jam(path, position, radius, box_length, precision)
-        # the file's box and order; its radii times the scale; exact doubles now
-        position, box_length = _wrap(jammed.position, jammed.box), jammed.box
-        unit *= jammed.radius_scale
-        precision = 32.0 * _EPS64 * max(float(box_length.max()), 1.0)
+    return position, radius, box_length, unit, precision
 
-    geo = near_pairs(position, radius, box_length, _OPEN_REACH)
-    overlap_max = float(max(0.0, -geo.gap.min())) if len(geo.gap) else 0.0
-    if jammed is not None:
-        overlap_max = jammed.overlap_max
-    limit = max(overlap_tol, precision)
-    if len(geo.gap) and -geo.gap.min() > limit:
+
+def _refuse_overlaps(path, geo, overlap_tol: float, precision: float, ids) -> None:
+    """An overlap beyond both the tolerance and the file's precision is no hard-disk packing."""
+    if len(geo.gap) and -geo.gap.min() > max(overlap_tol, precision):
         k = int(np.argmin(geo.gap))
         beyond = f"overlap_tol {overlap_tol:g} (--overlap-tol)"
         if precision > overlap_tol:
@@ -404,67 +486,82 @@ def import_packing(
             f"{_pair(geo.i[k], geo.j[k], ids)} overlap by {-geo.gap[k]:.3g} "
             f"(beyond {beyond}, in largest radii): not a packing of hard disks",
         )
-    cutoff = _CUTOFF_DIAMETERS * 2.0 * float(np.mean(radius))
 
-    def count_of(split):
-        ci, cj = geo.i[split.contact], geo.j[split.contact]
-        rattler, kept = backbone(n, ci, cj)
-        return ci, cj, rattler, kept, maxwell_count(int(kept.sum()), int((~rattler).sum()))
 
-    if jammed is not None:
-        # the jamming point's force-bearing contacts, not a split of its gaps
-        split = _jammed_split(geo, jammed, n, precision)
-        ci, cj, rattler, kept, count = count_of(split)
-    elif gap_tol is not None:
+@dataclass(frozen=True)
+class _Contacts:
+    """A split of the near pairs, its contacts, backbone and Maxwell count."""
+
+    split: _Split
+    ci: np.ndarray
+    cj: np.ndarray
+    rattler: np.ndarray
+    kept: np.ndarray
+    count: str
+
+
+def _counted(geo, n: int, split: _Split) -> _Contacts:
+    ci, cj = geo.i[split.contact], geo.j[split.contact]
+    rattler, kept = backbone(n, ci, cj)
+    count = maxwell_count(int(kept.sum()), int((~rattler).sum()))
+    return _Contacts(split, ci, cj, rattler, kept, count)
+
+
+def _contacts_of_gaps(path, geo, radius, gap_tol, convention, precision) -> _Contacts:
+    """The contacts by ``gap_tol``, or at the widest clean split of the gaps (the widest
+    with the wanted convention's count, if one is asked for)."""
+    n = len(radius)
+    if gap_tol is not None:
         # an overlapping pair is a contact candidate, whatever its overlap
         split = _split_of(geo.gap, geo.gap <= gap_tol, precision)
-        split = _Split(
-            split.contact,
-            split.contact_gap_max,
-            split.open_gap_min,
-            split.separation,
-            float(gap_tol),
-        )
+        split = replace(split, tolerance=float(gap_tol))
         if not split.contact.any():
             _fail(path, f"no pair has |gap| <= gap_tol {gap_tol:g} (--gap-tol): no contacts")
-        ci, cj, rattler, kept, count = count_of(split)
-    else:
-        if not np.any(geo.gap < cutoff):
-            _fail(path, f"no pair is within {cutoff:.3g} of touching: not a jammed packing")
-        splits = _splits(geo.gap, cutoff, precision)
-        split = next(splits)
-        if split.separation < MIN_SEPARATION:
-            _fail(
-                path,
-                "contacts are not separated from open pairs: at the widest split the "
-                f"largest contact gap is {split.contact_gap_max:.3g} and the smallest open gap "
-                f"{split.open_gap_min:.3g} (ratio {split.separation:.3g}, at least "
-                f"{MIN_SEPARATION:g} needed; the file's gap precision is {precision:.2g}); "
-                "pass gap_tol (--gap-tol) to choose the contacts",
-            )
-        ci, cj, rattler, kept, count = count_of(split)
-        if convention is not None and count != convention:
-            for other in splits:
-                if other.separation < MIN_SEPARATION:
-                    break
-                found = count_of(other)
-                if found[-1] == convention:
-                    split, (ci, cj, rattler, kept, count) = other, found
-                    break
+        return _counted(geo, n, split)
+    cutoff = _CUTOFF_DIAMETERS * 2.0 * float(np.mean(radius))
+    if not np.any(geo.gap < cutoff):
+        _fail(path, f"no pair is within {cutoff:.3g} of touching: not a jammed packing")
+    splits = _splits(geo.gap, cutoff, precision)
+    split = next(splits)
+    if split.separation < MIN_SEPARATION:
+        _fail(
+            path,
+            "contacts are not separated from open pairs: at the widest split the "
+            f"largest contact gap is {split.contact_gap_max:.3g} and the smallest open gap "
+            f"{split.open_gap_min:.3g} (ratio {split.separation:.3g}, at least "
+            f"{MIN_SEPARATION:g} needed; the file's gap precision is {precision:.2g}); "
+            "pass gap_tol (--gap-tol) to choose the contacts",
+        )
+    found = _counted(geo, n, split)
+    if convention is not None and found.count != convention:
+        for other in splits:
+            if other.separation < MIN_SEPARATION:
+                break
+            candidate = _counted(geo, n, other)
+            if candidate.count == convention:
+                return candidate
+    return found
 
+
+def _closed(
+    path, geo, found: _Contacts, position, radius, box_length, precision, overlap_tol, ids
+):
+    """The contacts closed to the packing file's limit: as they are, or refined onto their
+    exact jamming point when the file knows them only to a coarser precision.
+
+    Returns ``(position, box_length, refined, displacement)``.
+    """
+    split, ci, cj, kept = found.split, found.ci, found.cj, found.kept
     if not kept.any():
         _fail(
             path,
             f"the {int(split.contact.sum())} contacts (|gap| <= {split.contact_gap_max:.3g}) "
             "leave no rigid backbone: every disk is a rattler",
         )
-    # contacts must be closed to the packing file's limit; contacts known only
-    # to a coarser precision are refined onto their exact jamming point
     cgap = geo.gap[split.contact]
     refined, displacement = False, 0.0
     residual = float(np.abs(cgap[kept]).max(initial=0.0))
-    worst_overlap = float(-cgap.min())
-    if residual > CONTACT_GAP_LIMIT or worst_overlap > overlap_tol:
+    if residual > CONTACT_GAP_LIMIT or float(-cgap.min()) > overlap_tol:
         k = int(np.argmax(np.abs(cgap)))
         if split.contact_gap_max > precision:
             what = (
@@ -487,15 +584,14 @@ def import_packing(
                 f"the contacts are closed only to the file's precision ({precision:.2g}) and "
                 f"could not be refined onto an exact jamming point: {ref.reason}",
             )
-        new_box = ref.box
-        new = _wrap(
-            _settle_rattlers(ref.position, radius, new_box, rattler, precision, overlap_tol),
-            new_box,
+        settled = _settle_rattlers(
+            ref.position, radius, ref.box, found.rattler, precision, overlap_tol
         )
+        new = _wrap(settled, ref.box)
         displacement = float(
-            np.max(np.linalg.norm(minimum_image(new - position, new_box), axis=1))
+            np.max(np.linalg.norm(minimum_image(new - position, ref.box), axis=1))
         )
-        position, box_length, refined = new, new_box, True
+        position, box_length, refined = new, ref.box, True
     final = near_pairs(position, radius, box_length, -overlap_tol)
     if len(final.gap):
         k = int(np.argmin(final.gap))
@@ -504,83 +600,25 @@ def import_packing(
             f"{_pair(final.i[k], final.j[k], ids)} overlap by {-final.gap[k]:.3g} "
             f"(beyond overlap_tol {overlap_tol:g} (--overlap-tol)): not a packing of hard disks",
         )
+    return position, box_length, refined, displacement
 
-    call = (
-        call
-        if call is not None
-        else _call_string(
-            path,
-            format=format,
-            box=None if box is None else np.asarray(box, dtype=float).ravel().tolist(),
-            gap_tol=gap_tol,
-            frame=frame,
-            convention=convention,
-            jam=jam or None,
-        )
-    )
-    attrs = {
-        "protocol": "imported",
-        "convention": count,
-        "seed": -1,
-        "source": str(path),
-        "format": fmt,
-        "frame": int(raw.frame),
-        "length_unit": unit,
-        "contact_gap_tolerance": float(split.tolerance),
-        "largest_contact_gap": float(split.contact_gap_max),
-        "smallest_open_gap": float(split.open_gap_min),
-        "gap_separation": float(split.separation),
-        "largest_overlap": overlap_max,
-        "gap_precision": float(precision),
-        "refined": int(refined),
-        "refined_displacement": displacement,
-        "opened_contact_gap": 0.0,
-        **(_jam_attrs(jammed) if jammed is not None else {}),
-        **provenance(call),
-    }
-    packing = Packing(
-        position=position,
-        radius=radius,
-        box_length=np.asarray(box_length, dtype=float),
-        rattler=rattler,
-        contact_i=ci[kept].astype(np.int64),
-        contact_j=cj[kept].astype(np.int64),
-        attrs=attrs,
-    )
-    if convention is not None and count != convention:
-        if convention == "paper" and count == "jammed":
-            from ..protocols.generate import MaxwellCountError, to_paper_convention
 
-            try:
-                packing = to_paper_convention(packing)
-            except (MaxwellCountError, ValueError, RuntimeError) as exc:
-                _fail(path, f"opening the weakest contact for the paper convention failed: {exc}")
-        else:
-            _fail(
-                path,
-                f"Nc = {packing.n_contacts} with M = {packing.n_backbone} is {count}, "
-                f"not the {convention} convention",
-            )
-    try:
-        _validate(packing.to_dataset(), str(path))
-    except PackingImportError:
-        raise
-    except PackingFileError as exc:
-        raise PackingImportError(str(exc)) from exc
-    return ImportResult(
-        packing=packing,
-        format=fmt,
-        contact_gap_max=float(split.contact_gap_max),
-        open_gap_min=float(split.open_gap_min),
-        separation=float(split.separation),
-        overlap_max=overlap_max,
-        n_contacts=packing.n_contacts,
-        n_rattlers=int(packing.rattler.sum()),
-        gap_tol=float(split.tolerance),
-        gap_precision=float(precision),
-        refined=refined,
-        displacement_max=displacement,
-        jam=jammed,
+def _in_convention(path, packing: Packing, count: str, convention: str | None) -> Packing:
+    """The packing in the convention asked for: as it is, with its weakest contact opened
+    (jammed asked for as paper), or refused."""
+    if convention is None or count == convention:
+        return packing
+    if convention == "paper" and count == "jammed":
+        from ..protocols.generate import MaxwellCountError, to_paper_convention
+
+        try:
+            return to_paper_convention(packing)
+        except (MaxwellCountError, ValueError, RuntimeError) as exc:
+            _fail(path, f"opening the weakest contact for the paper convention failed: {exc}")
+    _fail(
+        path,
+        f"Nc = {packing.n_contacts} with M = {packing.n_backbone} is {count}, "
+        f"not the {convention} convention",
     )
 
 

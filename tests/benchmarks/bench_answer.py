@@ -158,7 +158,8 @@ def counts(ds, name: str) -> None:
             cells = []
             for da in series:
                 v = done(ds, da.where(da >= 0).astype(float)).sel(width=w, **{depth: d}).values
-                cells.append(f"{np.nanmean(v):.1f}" if np.isfinite(v).any() else "-")
+                digits = 0 if da.name == "n_particles" else 1
+                cells.append(f"{np.nanmean(v):.{digits}f}" if np.isfinite(v).any() else "-")
             print(f"| {w:g} | {d:g} | " + " | ".join(cells) + f" |  <!-- {method} -->")
 
 
@@ -199,7 +200,28 @@ def _sections(ds: dict) -> dict[str, str]:
         block("widths-depth-width", depth_and_width, ds["widths_local"])
         block("widths-counts", counts, ds["widths_local"], "widths 20 to 56")
         block("widths-a", _midline_a, ds["widths_local"])
+    block("paired-tally", paired_tally, ds)
     return blocks
+
+
+def paired_tally(ds: dict) -> None:
+    """How many translation-paired modes each method finds, over every realisation of
+    every study: the paired modes vanish on one face and are not finite."""
+    for method in ("strips", "direct"):
+        tally: dict[int, int] = {}
+        for d in ds.values():
+            if not np.any(d["n_transmitting"].sel(spectrum=method) >= 0):
+                continue  # a study without this method
+            vanish = (d["n_vanishing_left"] + d["n_vanishing_right"] - d["n_sliding"]).sel(
+                spectrum=method
+            )
+            finite = d["n_finite"].sel(spectrum=method, quotient="translations")
+            paired = done(d, (vanish - finite).where(finite >= 0).astype(float)).values
+            for value in paired[np.isfinite(paired)].astype(int).ravel():
+                tally[int(value)] = tally.get(int(value), 0) + 1
+        total = sum(tally.values())
+        counts = ", ".join(f"{k} in {v}" for k, v in sorted(tally.items(), key=lambda kv: -kv[1]))
+        print(f"- {method}: translation-paired modes {counts} (of {total} realisations)")
 
 
 def _midline_a(ds) -> None:
@@ -236,10 +258,10 @@ def fill_page(page: Path, blocks: dict[str, str]) -> None:
         )
     for name, body in blocks.items():
         pattern = re.compile(
-            rf"(<!-- answer:{re.escape(name)} -->\n).*?(\n<!-- /answer:{re.escape(name)} -->)",
+            rf"(<!-- answer:{re.escape(name)} -->\n).*?(<!-- /answer:{re.escape(name)} -->)",
             re.S,
         )
-        text, n = pattern.subn(lambda m, b=body: m.group(1) + b + m.group(2), text)
+        text, n = pattern.subn(lambda m, b=body: m.group(1) + b + "\n" + m.group(2), text)
         if n != 1:
             raise SystemExit(f"{page}: block {name!r} is not closed once")
     write_text(page, text)
