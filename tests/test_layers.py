@@ -101,3 +101,26 @@ def test_imports_stay_light(code):
     probe = f"{code}; import sys; print(','.join(m for m in {HEAVY!r} if m in sys.modules))"
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == ""
+
+
+def test_every_package_is_in_the_distribution():
+    """A sub-package left out of pyproject's package list imports in an editable install
+    and is missing from a wheel; the discovery rule must find every one."""
+    import tomllib
+
+    from setuptools import find_namespace_packages
+
+    root = Path(__file__).resolve().parents[1]
+    rule = tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]
+    find = rule["packages"]["find"]
+    found = set(
+        find_namespace_packages(str(root), include=find["include"], exclude=find["exclude"])
+    )
+    packages = {
+        ".".join(init.parent.relative_to(root).parts)
+        for top in ("packings", "transfer", "theory", "transmissibility")
+        for init in (root / top).rglob("__init__.py")
+    }
+    assert packages, "no package found"
+    assert packages <= found, f"left out of the distribution: {sorted(packages - found)}"
+    assert "transmissibility.study.specs" in found  # the shipped specs, as package data
