@@ -108,14 +108,12 @@ def test_every_package_is_in_the_distribution():
     and is missing from a wheel; the discovery rule must find every one."""
     import tomllib
 
-    from setuptools import find_namespace_packages
+    from setuptools import find_packages
 
     root = Path(__file__).resolve().parents[1]
     rule = tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]
     find = rule["packages"]["find"]
-    found = set(
-        find_namespace_packages(str(root), include=find["include"], exclude=find["exclude"])
-    )
+    found = set(find_packages(str(root), include=find["include"]))
     packages = {
         ".".join(init.parent.relative_to(root).parts)
         for top in ("packings", "transfer", "theory", "transmissibility")

@@ -1,0 +1,1 @@
+"""The shipped study specs (TOML), read by name: ``load_spec("paper")``."""
