@@ -103,6 +103,10 @@ def test_spectrum_command_both(tmp_path, capsys):
     assert main(argv) == 0
     text = capsys.readouterr().out
     assert "strips:" in text and "direct:" in text
+    # the direct method has only an end layer: its line names no strip or shared layer
+    (direct_layers,) = [line for line in text.splitlines() if line.startswith("direct layers:")]
+    assert "end layer" in direct_layers and "shared" not in direct_layers
+    assert "strip" not in direct_layers
     ds = xr.open_dataset(out, engine="h5netcdf")
     assert ds["kappa"].dims == ("rank",)
     for key in (

@@ -170,7 +170,9 @@ def direct_decay_rates(
             "distance": spec.distance,
             "free_mode_cond": free.cond,
             "layer_defaults": (
-                f"end_layer from the {layer_defaults(cut).basis}" if end_layer is None else ""
+                f"end_layer from the {layer_defaults(cut).end_layer_basis}"
+                if end_layer is None
+                else ""
             ),
         },
     )

@@ -198,12 +198,15 @@ class LayerDefaults:
         Strip width; None for three shared layers (about the fastest slicing).
     basis : str
         What they derive from, in words (recorded with every spectrum that uses them).
+    end_layer_basis : str
+        What the end layer alone derives from (the direct method uses only it).
     """
 
     end_layer: float
     shared_layer: float
     strip_width: float | None
     basis: str
+    end_layer_basis: str
 
 
 def longest_contact(cut: CutSystem) -> float:
@@ -252,6 +255,7 @@ def layer_defaults(cut: CutSystem) -> LayerDefaults:
             strip_width=None,
             basis=f"largest radius, the packing's unit: end layer {END_LAYER:g}, shared layer "
             "the longest contact + 1, strips 3 shared layers wide",
+            end_layer_basis=f"largest radius, the packing's unit: end layer {END_LAYER:g}",
         )
     h = net.attrs.get("row_spacing")
     if h is not None and float(h) > ell:
@@ -261,6 +265,7 @@ def layer_defaults(cut: CutSystem) -> LayerDefaults:
             shared_layer=h,
             strip_width=2.0 * h,
             basis=f"row spacing {h:.4g}: end and shared layers one row, strips two rows wide",
+            end_layer_basis=f"row spacing {h:.4g}: end layer one row",
         )
     vec = net.bond_vectors(cut.kept)
     a = 0.5 * float(np.sqrt(np.einsum("ij,ij->i", vec, vec)).max())
@@ -270,6 +275,7 @@ def layer_defaults(cut: CutSystem) -> LayerDefaults:
         strip_width=None,
         basis=f"longest bond {2 * a:.4g}: end layer 1.5 of it, shared layer the longest "
         "contact + half of it, strips 3 shared layers wide",
+        end_layer_basis=f"longest bond {2 * a:.4g}: end layer 1.5 of it",
     )
 
 
