@@ -257,6 +257,16 @@ def _add_out_file(parser, what: str) -> None:
     )
 
 
+def _add_optional_out_dir(parser, what: str) -> None:
+    """``--out-dir DIR``: where a command also writes ``what`` (nothing without it)."""
+    parser.add_argument(
+        "--out-dir",
+        metavar="DIR",
+        default=None,
+        help=f"also write {what} into DIR (created if missing; default: not written)",
+    )
+
+
 def _add_cut_x(parser) -> None:
     parser.add_argument(
         "--cut-x",
@@ -337,13 +347,7 @@ def _add_modes(sub) -> None:
         default="sparse",
         help="the free modes' linear algebra: one sparse LU or a dense SVD (default %(default)s)",
     )
-    md.add_argument(
-        "--out-dir",
-        metavar="DIR",
-        default=None,
-        help=f"also write the paper's figures 4 to 6 ({', '.join(MODE_FIGURES)}) into DIR "
-        "(created if missing; default: no figures)",
-    )
+    _add_optional_out_dir(md, f"the paper's figures 4 to 6 ({', '.join(MODE_FIGURES)})")
 
 
 def _add_spectrum(sub) -> None:
@@ -392,13 +396,7 @@ def _add_spectrum(sub) -> None:
         "end layer modulo its own uniform motion (well conditioned for zero-mean modes: "
         "lattices) (default %(default)s)",
     )
-    sp.add_argument(
-        "--out-dir",
-        metavar="DIR",
-        default=None,
-        help=f"also write the spectrum figure and table ({', '.join(SPECTRUM_FILES)}) into "
-        "DIR (created if missing; default: none)",
-    )
+    _add_optional_out_dir(sp, f"the spectrum figure and table ({', '.join(SPECTRUM_FILES)})")
 
 
 # the paper's numbers of free modes and decay constant (theory.projection's N_MODES_PAPER
@@ -530,13 +528,7 @@ def _add_diagnose(sub) -> None:
         sub, "diagnose", "the uncut packing's checks against the literature", _cmd_diagnose
     )
     dg.add_argument("file", help="a packing file")
-    dg.add_argument(
-        "--out-dir",
-        metavar="DIR",
-        default=None,
-        help=f"also write {', '.join(DIAGNOSIS_FIGURES)} (the paper's figures 2 and 3) "
-        "into DIR (created if missing; default: no figures)",
-    )
+    _add_optional_out_dir(dg, f"{', '.join(DIAGNOSIS_FIGURES)} (the paper's figures 2 and 3)")
 
 
 def _add_demo(sub) -> None:

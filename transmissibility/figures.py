@@ -11,7 +11,9 @@ from packings.io.files import atomic_path
 __all__ = ["save_figure"]
 
 
-def save_figure(fig, path: str | os.PathLike, *, dpi: int = DPI) -> Path:
+def save_figure(
+    fig, path: str | os.PathLike, *, dpi: int = DPI, metadata: dict | None = None
+) -> Path:
     """Save a matplotlib figure (or the figure of an Axes, or of an array of Axes)
     atomically and close it.
 
@@ -23,6 +25,9 @@ def save_figure(fig, path: str | os.PathLike, *, dpi: int = DPI) -> Path:
     dpi : int
         Resolution of a raster format; default the house style's
         (:data:`packings._support.style.DPI`).
+    metadata : dict, optional
+        Text stored in the file (``savefig``'s ``metadata``: PNG text chunks, e.g. the
+        provenance of what the figure shows).
 
     Returns
     -------
@@ -35,7 +40,7 @@ def save_figure(fig, path: str | os.PathLike, *, dpi: int = DPI) -> Path:
         fig = np.ravel(fig)[0].figure
     try:
         with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
+            fig.savefig(tmp, dpi=dpi, bbox_inches="tight", metadata=metadata)
     finally:
         plt.close(fig)
     return Path(path)

@@ -24,7 +24,7 @@ def _first_packing(ds, cache: Path | None):
     with tempfile.TemporaryDirectory() as tmp:
         task = study_tasks(spec, cache=cache if cache is not None else tmp)[0]
         packing, _, _ = cached_packing(task)
-    return packing, task
+    return packing
 
 
 def plot_overview(ds, packing, *, axes=None):
@@ -82,27 +82,19 @@ def save_overview(store, path, *, cache=None) -> Path:
     -------
     Path
     """
-    from packings.io.files import atomic_path
-
+    from ..figures import save_figure
     from .store import open_study
 
     ds = open_study(store)
-    packing, _ = _first_packing(ds, None if cache is None else Path(cache))
+    packing = _first_packing(ds, None if cache is None else Path(cache))
     axes = plot_overview(ds, packing)
     fig = axes[0].figure
     metadata = {
         "Title": "transmissibility overview",
-        "Description": f"drawn from the study {ds.attrs.get('name', '')!s} ({Path(store).name})",
+        "Description": f"drawn from the study {ds.attrs.get('study', '')!s} ({Path(store).name})",
         "Software": f"transmissibility {packing.attrs.get('version_transmissibility', '')}",
         # what decided the packings of the study and of the first panel
         "protocol_fingerprint": str(ds.attrs.get("protocol_fingerprint", "")),
         "packing_protocol_fingerprint": str(packing.attrs.get("protocol_fingerprint", "")),
     }
-    import matplotlib.pyplot as plt
-
-    try:
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=150, bbox_inches="tight", format="png", metadata=metadata)
-    finally:
-        plt.close(fig)
-    return Path(path)
+    return save_figure(fig, path, dpi=150, metadata=metadata)
