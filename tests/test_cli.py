@@ -1,6 +1,7 @@
 import argparse
 import dataclasses
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -8,6 +9,8 @@ import xarray as xr
 
 from packings import generate_packing, write_packing
 from transmissibility.cli import build_parser, main
+
+DATA = Path(__file__).parent / "data"
 
 
 def test_generate_and_inspect(tmp_path, capsys):
@@ -77,6 +80,48 @@ def test_modes_on_a_floppy_network_is_a_one_line_error(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "floppy" in err
     assert not (tmp_path / "m.nc").exists()
+
+
+@pytest.mark.parametrize(
+    "geometry",
+    [["--hole", "3"], ["--cut-bonds", "3", "--separation", "3", "--centre", "11", "11"]],
+    ids=["hole", "bonds"],
+)
+def test_cut_command(tmp_path, capsys, geometry):
+    path = tmp_path / "square.nc"
+    path.write_bytes((DATA / "square_jammed.nc").read_bytes())
+    out = tmp_path / "cut.nc"
+    figs = tmp_path / "figs"
+    assert main(["cut", str(path), *geometry, "--out", str(out), "--out-dir", str(figs)]) == 0
+    line = capsys.readouterr().out.strip()
+    assert line.count("\n") == 0 and "free modes" in line
+    with xr.open_dataset(out, engine="h5netcdf") as ds:
+        # the Maxwell count of the cut system is the number of free modes found
+        assert ds.attrs["maxwell_free"] == ds.attrs["n_free_modes"] > 0
+        assert ds.attrs["geometry"] == ("hole" if geometry[0] == "--hole" else "bonds")
+        assert ds["f"].dims == ("annulus",)
+    from transmissibility.runs import LOCAL_FIGURES
+
+    for name in LOCAL_FIGURES:
+        assert (figs / name).stat().st_size > 0
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--hole", "40"], "does not fit in the box"),
+        (["--hole", "3", "--centre", "-1", "2"], "lies outside the box"),
+        (["--bonds", "5"], "leaves no free mode"),
+        (["--cut-bonds", "2"], "--cut-bonds needs --centre"),
+    ],
+)
+def test_cut_command_refuses_bad_geometry_in_one_line(tmp_path, capsys, args, message):
+    path = tmp_path / "square.nc"
+    path.write_bytes((DATA / "square_jammed.nc").read_bytes())
+    assert main(["cut", str(path), *args, "--out", str(tmp_path / "c.nc")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and message in err
+    assert not (tmp_path / "c.nc").exists()
 
 
 def test_diagnose_command(tmp_path, capsys):

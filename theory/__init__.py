@@ -10,6 +10,9 @@ in :mod:`theory.symbolic` (sympy; never in a hot path); the rest is numeric::
     elastic_coefficients, elastic_profile -- the paper's eq. (elasticProfile)
     elastic_rates, elastic_slope          -- the staircase, slope pi/(2W)
     strip_transmission                    -- finite elastic strip, stable for any kR
+    hole_field, hole_transmission, hole_projection, hole_decay_exponent
+                                          -- elastic plane outside a circular hole,
+                                             per angular harmonic (theory.hole)
     signal_capacity, elastic_capacity, mode_capacity, precision_needed
                                           -- docs/physics.md, "Signal capacity"
     fit_projection, compare_a_chi         -- a from a profile against chi W
@@ -30,6 +33,7 @@ __getattr__, __dir__, __all__ = attach(
         "BlochRoots": "bloch",
         "ChiPrediction": "bloch",
         "FreeModeRates": "bloch",
+        "HoleTransmission": "hole",
         "bloch_coefficients": "bloch",
         "bloch_eigenvalues": "bloch",
         "bloch_matrix": "bloch",
@@ -54,6 +58,10 @@ __getattr__, __dir__, __all__ = attach(
         "elastic_slope": "elastic",
         "fit_projection": "compare",
         "format_theory_table": "compare",
+        "hole_decay_exponent": "hole",
+        "hole_field": "hole",
+        "hole_projection": "hole",
+        "hole_transmission": "hole",
         "load_reference_csv": "reference",
         "midline_local_exponent": "projection",
         "midline_secant_exponent": "projection",

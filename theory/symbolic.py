@@ -30,6 +30,7 @@ The results derived, with the symbols ``x`` (from the mid-line), ``W``, ``a``,
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterable
 
@@ -249,3 +250,298 @@ def projection_function_mp(
                     total += 2 * av * _side_closed(u, n, q0, av, dps)
             out.append(+(total / (n_modes * Wv)))
     return out
+
+
+# ---------------------------------------------------------------------------
+# the elastic reference for a circular hole (numeric side: theory.hole)
+#
+# Polar coordinates ``(r, theta)``, displacement ``(u_r, u_theta)``, shear modulus 1
+# and ``lambda/mu = (3 - kappa)/(kappa - 1)`` with the Kolosov constant
+# ``kappa = 1/gamma`` (:func:`theory.elastic.elastic_gamma`: ``3 - 4 nu`` in plane
+# strain, ``(3 - nu)/(1 + nu)`` in plane stress); one symbol covers both.
+
+r = sp.Symbol("r", positive=True)
+theta = sp.Symbol("theta", real=True)
+kappa = sp.Symbol("kappa", positive=True)
+# the angular harmonic, symbolic (the results for symbolic m hold for m >= 2)
+m = sp.Symbol("m", integer=True, positive=True)
+_exponent = sp.Symbol("s")
+_log_r = sp.Symbol("log_r")
+
+
+def polar_stress_divergence(u_r: sp.Expr, u_theta: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
+    """``(div sigma)_r`` and ``(div sigma)_theta`` of a displacement field, per unit ``mu``.
+
+    Strains ``e_rr = d_r u_r``, ``e_tt = (u_r + d_theta u_theta)/r``,
+    ``2 e_rt = d_theta u_r / r + d_r u_theta - u_theta/r``; stress
+    ``sigma = lambda tr(e) I + 2 e`` with ``lambda = (3 - kappa)/(kappa - 1)``; then
+    ``d_r s_rr + d_theta s_rt / r + (s_rr - s_tt)/r`` and
+    ``d_r s_rt + d_theta s_tt / r + 2 s_rt / r``. Zero for both is equilibrium, i.e. the
+    Navier equations ``mu lap u + (lambda + mu) grad div u = 0``.
+
+    Parameters
+    ----------
+    u_r, u_theta : sympy.Expr
+        The displacement components as functions of :data:`r` and :data:`theta`.
+
+    Returns
+    -------
+    (sympy.Expr, sympy.Expr)
+        Not simplified.
+    """
+    lam = (3 - kappa) / (kappa - 1)
+    e_rr = sp.diff(u_r, r)
+    e_tt = (u_r + sp.diff(u_theta, theta)) / r
+    e_rt = (sp.diff(u_r, theta) / r + sp.diff(u_theta, r) - u_theta / r) / 2
+    s_rr = lam * (e_rr + e_tt) + 2 * e_rr
+    s_tt = lam * (e_rr + e_tt) + 2 * e_tt
+    s_rt = 2 * e_rt
+    f_r = sp.diff(s_rr, r) + sp.diff(s_rt, theta) / r + (s_rr - s_tt) / r
+    f_theta = sp.diff(s_rt, r) + sp.diff(s_tt, theta) / r + 2 * s_rt / r
+    return f_r, f_theta
+
+
+def _angular(m_value) -> tuple[sp.Expr, sp.Expr]:
+    """``(cos m theta, sin m theta)``; for ``m = 0`` ``(1, 1)`` (constant ``u_r``, ``u_theta``)."""
+    if m_value == 0:
+        return sp.Integer(1), sp.Integer(1)
+    return sp.cos(m_value * theta), sp.sin(m_value * theta)
+
+
+def _reduce(expr: sp.Expr, factor: sp.Expr) -> sp.Expr:
+    """``expr / factor`` with the common power of ``r`` and angular factor cancelled.
+
+    Every term of a stress divergence of ``r^s (cos, sin)`` carries the same power and
+    the same ``cos`` or ``sin`` literally, so expanding and combining powers suffices
+    (``simplify`` would be several times slower).
+    """
+    return sp.factor(sp.powsimp(sp.expand(expr / factor), force=True))
+
+
+def hole_exponent_matrix(m: int | sp.Expr = m) -> sp.Matrix:
+    """``M(s)``: equilibrium of ``u_r = a r^s cos m theta``, ``u_theta = b r^s sin m theta``.
+
+    Substituting the field into :func:`polar_stress_divergence` gives
+    ``r^(s-2) (cos m theta, sin m theta) * M(s) (a, b)``; solutions need
+    ``det M(s) = 0``. The symbol ``s`` is the matrix's only free symbol besides
+    :data:`kappa` and ``m``.
+
+    Parameters
+    ----------
+    m : int or sympy.Expr, optional
+        The angular harmonic (default the symbol :data:`m`); for ``m = 0`` the angular
+        factors are 1.
+
+    Returns
+    -------
+    sympy.Matrix, shape (2, 2)
+    """
+    a_, b_ = sp.symbols("a b")
+    c, s_ = _angular(m)
+    f_r, f_theta = polar_stress_divergence(a_ * r**_exponent * c, b_ * r**_exponent * s_)
+    rows = [_reduce(f, r ** (_exponent - 2) * ang) for f, ang in ((f_r, c), (f_theta, s_))]
+    return sp.Matrix([[sp.diff(row, a_), sp.diff(row, b_)] for row in rows]).applyfunc(sp.factor)
+
+
+def hole_exponents(m: int | sp.Expr = m) -> list[sp.Expr]:
+    """The roots ``s`` of ``det M(s)`` (:func:`hole_exponent_matrix`), with multiplicity.
+
+    ``det M = (kappa + 1)(s - m - 1)(s - m + 1)(s + m - 1)(s + m + 1)/(kappa - 1)``: for
+    ``m >= 2`` the four powers ``m + 1, m - 1, 1 - m, -(m + 1)`` (Michell); ``m = 1``
+    gives ``2, 0, 0, -2``; ``m = 0`` gives ``1, 1, -1, -1``.
+
+    Parameters
+    ----------
+    m : int or sympy.Expr, optional
+        The angular harmonic (default the symbol :data:`m`).
+
+    Returns
+    -------
+    list of sympy.Expr
+        Descending (for symbolic ``m``: as for large ``m``).
+    """
+    det = sp.factor(hole_exponent_matrix(m).det())
+    roots: list[sp.Expr] = []
+    for factor, power in sp.factor_list(sp.numer(sp.together(det)))[1]:
+        if factor.has(_exponent):
+            (root,) = sp.solve(factor, _exponent)
+            roots += [root] * power
+    return sorted(roots, key=lambda s: -float(sp.sympify(s).subs(m, 1000)))
+
+
+def _primitive(vector: list[sp.Expr]) -> tuple[sp.Expr, ...]:
+    """``vector`` times a scalar: polynomial entries without common factor, first one positive."""
+    vector = [sp.factor(sp.together(c)) for c in vector]
+    denominator = sp.lcm_list([sp.denom(c) for c in vector])
+    vector = [sp.factor(sp.cancel(c * denominator)) for c in vector]
+    nonzero = [c for c in vector if c != 0]
+    common = sp.gcd_list(nonzero)
+    if nonzero[0].could_extract_minus_sign():
+        common = -common  # first nonzero entry with a positive sign
+    return tuple(sp.factor(sp.cancel(c / common)) for c in vector)
+
+
+def hole_radial_expr(m: int | sp.Expr = m) -> list[tuple[sp.Expr, sp.Expr, sp.Expr]]:
+    """The four independent solutions of harmonic ``m``, as exponent and radial functions.
+
+    For each distinct root ``s`` of :func:`hole_exponents`, the null space of ``M(s)``
+    gives ``(a, b) r^s`` (entries cleared to polynomials in ``kappa`` and ``m``). Where
+    it is smaller than the root's multiplicity (``m = 1``, ``s = 0``: only the rigid
+    translation ``(1, -1)``) the missing solution comes from the ansatz
+    ``r^s ((A log r + C), (B log r + D))``, solved by sympy; for ``m = 1`` it is
+    Kelvin's point-force field ``(1 - kappa log r, kappa log r)``.
+
+    Parameters
+    ----------
+    m : int or sympy.Expr, optional
+        The angular harmonic (default the symbol :data:`m`, valid for ``m >= 2``).
+
+    Returns
+    -------
+    list of (s, f_r, f_theta)
+        ``u_r = f_r(r) cos m theta``, ``u_theta = f_theta(r) sin m theta`` (``m = 0``:
+        constants instead of ``cos``, ``sin``), ordered by descending ``s``; for ``m >= 2``
+        ``s = m + 1, m - 1, 1 - m, -(m + 1)``, the last two decaying.
+    """
+    return list(_hole_radial(m))
+
+
+@functools.cache
+def _hole_radial(m: int | sp.Expr) -> tuple[tuple[sp.Expr, sp.Expr, sp.Expr], ...]:
+    """:func:`hole_radial_expr`, derived once per ``m`` (a few seconds of sympy each)."""
+    M = hole_exponent_matrix(m)
+    roots = hole_exponents(m)
+    out: list[tuple[sp.Expr, sp.Expr, sp.Expr]] = []
+    for root in dict.fromkeys(roots):  # distinct, in order
+        multiplicity = roots.count(root)
+        found = [_primitive(list(v)) for v in M.subs(_exponent, root).nullspace()]
+        out += [(root, *(c * r**root for c in v)) for v in found]
+        if len(found) < multiplicity:
+            coef = sp.symbols("A B C D")
+            A, B, C, D = coef
+            c, s_ = _angular(m)
+            f_r, f_theta = polar_stress_divergence(
+                r**root * (A * sp.log(r) + C) * c, r**root * (B * sp.log(r) + D) * s_
+            )
+            equations = []
+            for f, ang in ((f_r, c), (f_theta, s_)):
+                reduced = _reduce(f, r ** (root - 2) * ang).subs(sp.log(r), _log_r)
+                equations += sp.Poly(sp.numer(reduced), _log_r).coeffs()
+            (general,) = sp.linsolve(equations, coef)
+            free = set().union(*(sp.sympify(g).free_symbols for g in general)) & set(coef)
+            for symbol in sorted(free, key=str):
+                vec = [sp.diff(g, symbol) for g in general]
+                if vec[0] == 0 and vec[1] == 0:
+                    continue  # the power solution already found
+                a_, b_, c_, d_ = vec
+                out.append(
+                    (root, r**root * (a_ * sp.log(r) + c_), r**root * (b_ * sp.log(r) + d_))
+                )
+                break
+    return tuple(out)
+
+
+def hole_solutions_expr(m: int | sp.Expr = m) -> list[tuple[sp.Expr, sp.Expr]]:
+    """The four independent equilibrium fields ``(u_r, u_theta)`` of angular harmonic ``m``.
+
+    :func:`hole_radial_expr` times ``(cos m theta, sin m theta)`` (``m = 0``: times 1).
+    Each makes :func:`polar_stress_divergence` vanish.
+
+    Parameters
+    ----------
+    m : int or sympy.Expr, optional
+        The angular harmonic (default the symbol :data:`m`, valid for ``m >= 2``).
+
+    Returns
+    -------
+    list of (sympy.Expr, sympy.Expr)
+        Ordered as :func:`hole_radial_expr`.
+    """
+    c, s_ = _angular(m)
+    return [(f_r * c, f_theta * s_) for _, f_r, f_theta in hole_radial_expr(m)]
+
+
+def hole_field_mp(
+    m: int,
+    rs: Iterable[float],
+    *,
+    R: float,
+    R_out: float | None = None,
+    nu: float,
+    plane: str = "strain",
+    dps: int = 40,
+) -> list[mpmath.matrix]:
+    """``G_m(r)`` of :func:`theory.hole.hole_field` in ``dps``-digit arithmetic.
+
+    The plain solutions of :func:`hole_radial_expr` (no scaling: the working precision
+    is raised by the ``2 (m + 1) log10(R_out/R)`` digits their range costs), combined
+    so that the rim displacement is the unit matrix and, for finite ``R_out``, the
+    displacement on ``r = R_out`` vanishes; for ``R_out = None`` only the decaying
+    solutions (``s < 0``) are kept.
+
+    Parameters
+    ----------
+    m : int
+        The angular harmonic, ``m >= 0`` (``m = 1`` needs ``R_out``).
+    rs : iterable of float
+        Radii, taken at their exact binary values.
+    R, R_out : float
+        Hole radius and clamped outer radius (``None``: infinite plane).
+    nu : float
+        Poisson ratio.
+    plane : {"strain", "stress"}, optional
+        Fixes ``kappa`` (``3 - 4 nu`` or ``(3 - nu)/(1 + nu)``). Default "strain".
+    dps : int, optional
+        Decimal digits of the result.
+
+    Returns
+    -------
+    list of mpmath.matrix, shape (2, 2) each, one per radius
+    """
+    solutions = hole_radial_expr(int(m))
+    if R_out is None:
+        if m == 1:
+            raise ValueError("m = 1 needs a finite R_out (its far field grows like log r)")
+        solutions = [sol for sol in solutions if sol[0] < 0]
+    fields = [sp.lambdify((r, kappa), (f_r, f_t), modules="mpmath") for _, f_r, f_t in solutions]
+    # evaluated at r/R (a rescaling of each solution; for Kelvin's field plus a
+    # translation), the plain powers on the two circles span (R_out/R)^(2(m+1)): the
+    # solve cancels that many digits
+    spread = 0 if R_out is None else 2 * (int(m) + 1) * math.log10(R_out / R)
+    with mpmath.workdps(dps + 10 + math.ceil(spread)):
+        nu_mp = mpmath.mpf(nu)
+        if plane == "strain":
+            kappa_mp = 3 - 4 * nu_mp
+        elif plane == "stress":
+            kappa_mp = (3 - nu_mp) / (1 + nu_mp)
+        else:
+            raise ValueError(f"plane must be 'strain' or 'stress', got {plane!r}")
+
+        def basis(radius):
+            x = radius / mpmath.mpf(R)
+            return mpmath.matrix([list(f(x, kappa_mp)) for f in fields]).T
+
+        rim = [mpmath.mpf(R)] + ([] if R_out is None else [mpmath.mpf(R_out)])
+        rows = [list(row) for radius in rim for row in basis(radius).tolist()]
+        system = mpmath.matrix(rows)
+        coefficients = mpmath.matrix(len(fields), 2)
+        for j in range(2):
+            rhs = mpmath.matrix([int(i == j) for i in range(len(rows))])
+            column = mpmath.lu_solve(system, rhs)
+            for i in range(len(fields)):
+                coefficients[i, j] = column[i]
+        return [basis(mpmath.mpf(float(rv))) * coefficients for rv in rs]
+
+
+__all__ += [
+    "hole_exponent_matrix",
+    "hole_exponents",
+    "hole_field_mp",
+    "hole_radial_expr",
+    "hole_solutions_expr",
+    "kappa",
+    "m",
+    "polar_stress_divergence",
+    "r",
+    "theta",
+]

@@ -18,6 +18,16 @@ The registries every layer above reads (:mod:`transfer.estimators`)::
     CHI_ESTIMATORS, Estimator      -- the chi estimators: names, display names, functions
     chi_estimates, chi_fit, P_FIT  -- chi by every estimator; the basis fit; its window
 
+Local cuts, a hole or a few bonds (:mod:`transfer.radial`, :mod:`transfer.local`)::
+
+    cut_system, Strip, Hole, CutBonds -- one cut, three geometries (the strip is one)
+    annuli, radial_profile, radial_spectrum -- f(r) and the rim-to-r transmission
+    localised_basis, rim_harmonics     -- most localised modes first; their harmonic m
+    annulus_counts                     -- free modes of annuli cut out on their own
+    analyze_local, local_dataset       -- all of it, and the cut.nc dataset
+    plot_local_cut, plot_radial_projection, plot_radial_spectrum, plot_localised_modes,
+    plot_mode_decay, plot_annulus_counts -- their figures (:mod:`transfer.radial_plot`)
+
 The strip argument::
 
     slice_strips, strip_relation, strip_spectrum -- strips, one strip's relation, the product
@@ -25,6 +35,13 @@ The strip argument::
     strip_decay_rates, direct_decay_rates, decay_rates -- both methods as DecaySpectrum
     pair_decay_rates, compare_decay_rates, spectrum_dataset -- side by side, spectrum.nc
     lyapunov_spectrum, qr_positive -- Benettin's QR method on its own
+
+The law of decay around a hole (:mod:`transfer.decay_laws`)::
+
+    fit_decay_laws, DecayLaws, LawFit -- exponential or power law in r, and the verdict
+    P_ACCEPT             -- the p-value at or above which a law describes the data
+    local_exponents, LocalExponents   -- running -d ln y/d r and -d ln y/d ln r
+    default_fit_range    -- past the rim's layers, short of the box's far field
 
 Every spectrum is reported as decay rates kappa (1/length, descending) with the
 paper's sign: kappa > 0 for modes that decay from left to right. (The paper calls them
@@ -41,17 +58,47 @@ __getattr__, __dir__, __all__ = attach(
         "Analysis": "estimators",
         "CHI_ESTIMATORS": "estimators",
         "Estimator": "estimators",
+        "P_ACCEPT": "decay_laws",
         "P_FIT": "estimators",
         "SPECTRUM_METHODS": "estimators",
+        "CutBonds": "cut",
         "CutError": "cut",
         "CutSystem": "cut",
+        "GEOMETRIES": "cut",
+        "Hole": "cut",
+        "Strip": "cut",
+        "cut_system": "cut",
+        "ANNULUS_WIDTH": "radial",
+        "AnnulusCounts": "radial",
+        "LocalisedBasis": "radial",
+        "RadialProfile": "radial",
+        "RadialSpectrum": "radial",
+        "annuli": "radial",
+        "annulus_counts": "radial",
+        "localised_basis": "radial",
+        "radial_profile": "radial",
+        "radial_spectrum": "radial",
+        "rim_harmonics": "radial",
+        "COUNT_WIDTH": "local",
+        "LocalAnalysis": "local",
+        "analyze_local": "local",
+        "local_dataset": "local",
+        "plot_annulus_counts": "radial_plot",
+        "plot_local_cut": "radial_plot",
+        "plot_localised_modes": "radial_plot",
+        "plot_mode_decay": "radial_plot",
+        "plot_radial_projection": "radial_plot",
+        "plot_radial_spectrum": "radial_plot",
         "DecayFit": "fits",
+        "DecayLaws": "decay_laws",
         "DecaySpectrum": "decay",
         "END_LAYER": "spectrum",
         "FINITE_FLOOR": "fits",
         "FreeModeError": "free_modes",
         "FreeModes": "free_modes",
+        "LawFit": "decay_laws",
         "LineFit": "fits",
+        "LocalExponents": "decay_laws",
         "ModeAnalysis": "analysis",
         "PessimisticBasis": "basis",
         "ProjectionProfile": "projection",
@@ -68,11 +115,14 @@ __getattr__, __dir__, __all__ = attach(
         "cut_packing": "cut",
         "decay_rates": "decay",
         "decay_spectra": "decay",
+        "default_fit_range": "decay_laws",
         "direct_decay_rates": "decay",
         "fit_decay": "fits",
+        "fit_decay_laws": "decay_laws",
         "fit_line": "fits",
         "fit_rank_slope": "fits",
         "free_modes": "free_modes",
+        "local_exponents": "decay_laws",
         "longest_contact": "strips",
         "lyapunov_spectrum": "lyapunov",
         "modes_dataset": "analysis",

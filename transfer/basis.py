@@ -120,6 +120,7 @@ def pessimistic_basis(
     -------
     PessimisticBasis
     """
+    cut.require_strip("the pessimistic basis")
     n_side = n_side or 2 * cut.n_cut
     Z = free.Z
     n = Z.shape[1]

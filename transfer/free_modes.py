@@ -11,10 +11,12 @@ Two paths that must agree (their subspace angles are tested):
     In the paper convention (Nc = 2M - 2) the square matrix is C plus the two
     centre-of-mass rows and all n_cut cut contacts give a mode. In the jammed
     convention (Nc = 2M - 1) the one state of self-stress ``s`` makes C's rows
-    dependent; dropping the cut row ``r`` with the largest ``|s_r|`` removes that
-    dependence exactly (``s_r != 0``), and the other ``n_cut - 1`` cut rows give the
-    modes. The cut then leaves no state of self-stress, so the count is exact:
-    ``n_cut`` (paper) or ``n_cut - 1`` (jammed) free modes besides the two translations.
+    dependent; dropping a cut row ``r`` removes that dependence exactly when
+    ``s_r != 0`` (the square matrix's condition grows as ``1/|s_r|``, so ``r`` is a cut
+    row with ``|s_r|`` at least a tenth of the largest, read off the same LU), and the
+    other ``n_cut - 1`` cut rows give the modes. The cut then leaves no state of
+    self-stress, so the count is exact: ``n_cut`` (paper) or ``n_cut - 1`` (jammed)
+    free modes besides the two translations.
     A Householder QR orthonormalises them.
 ``dense``
     The SVD of the cut C (small systems and tests). The null space is read off
@@ -34,7 +36,7 @@ import scipy.linalg as la
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from packings.rigidity import _numerical_rank, _square, condition_1norm, self_stress
+from packings.rigidity import _numerical_rank, _square, condition_1norm
 
 from .cut import CutSystem
 
@@ -144,7 +146,7 @@ def require_rigid(cut: CutSystem) -> str:
     FreeModeError
         For a floppy network, with a one-line message.
     """
-    nb, m2 = cut.network.n_bonds, 2 * cut.n_backbone
+    nb, m2 = cut.network.n_bonds, 2 * cut.network.n_backbone
     if nb < m2 - 2:
         raise FreeModeError(
             f"the uncut network is floppy: Nc = {nb} bonds on 2M = {m2} degrees of freedom "
@@ -170,36 +172,105 @@ def require_rigid(cut: CutSystem) -> str:
     return "general"
 
 
-def _sparse(cut: CutSystem) -> FreeModes:
-    C = cut.compatibility(which="all").tocsr()
-    nc, m2 = C.shape
-    convention = _convention(nc, m2)
-    rows = cut.cut
+# The jammed convention drops one cut row whose self-stress is at least this fraction
+# of the largest on the cut rows: the square matrix's condition grows as 1/|s_r|.
+_WEAK_ROW = 0.1
+
+
+def _solved_rows(cut: CutSystem, C: sp.csr_matrix, convention: str):
+    """The LU of the square matrix and the columns of its inverse that span the modes.
+
+    The rows solved for are the cut bonds that touch a particle that remains: a bond
+    inside a hole only moves particles that are gone. At jamming one cut row ``r`` is
+    dropped: the first is tried, and the self-stress read off the same LU (a transposed
+    solve); only if ``|s_r|`` is weak against the cut rows' largest is the matrix
+    factored again without the strongest row. Returns (square matrix, LU, columns).
+    """
+    net = cut.network
+    alive = np.zeros(net.n_nodes, dtype=bool)
+    alive[cut.particles] = True
+    rows = cut.cut[alive[net.bond_i[cut.cut]] | alive[net.bond_j[cut.cut]]]
     if convention == "paper":
-        S, cols = _square(C, None), rows
-    else:
-        s = self_stress(C)
-        r = rows[np.argmax(np.abs(s[rows]))]
+        S = _square(C, None)
+        return S, _factor(S), rows
+    r = rows[0]
+    S = _square(C, r)
+    lu = _factor(S)
+    # C^T s = 0 with s_r = 1: S^T (s without r, mu) = -C[r]^T, and mu = 0 (C's rows are
+    # orthogonal to the translations, the centre-of-mass rows)
+    w = lu.solve(-C[r].toarray().ravel(), trans="T")
+    s_rows = np.insert(w[: C.shape[0] - 1], r, 1.0)[rows]
+    strongest = rows[np.argmax(np.abs(s_rows))]
+    if np.abs(s_rows).max() * _WEAK_ROW > 1.0:
+        r = strongest
         S = _square(C, r)
-        keep = rows[rows != r]
-        cols = keep - (keep > r)  # row indices after dropping r
+        lu = _factor(S)
+    keep = rows[rows != r]
+    return S, lu, keep - (keep > r)  # row indices after dropping r
+
+
+def _factor(S: sp.spmatrix):
     try:
-        lu = spla.splu(sp.csc_matrix(S))
+        return spla.splu(sp.csc_matrix(S))
     except RuntimeError as exc:
         raise FreeModeError(
             "the uncut network has a floppy mode (its square compatibility matrix is "
             "singular): free modes after a cut are not defined"
         ) from exc
+
+
+def _restricted(cut: CutSystem, Y: np.ndarray, cond: float) -> tuple[np.ndarray, float]:
+    """Orthonormal free modes of what remains of a local cut, from the single-bond solves.
+
+    Rows of the removed particles are dropped, the remaining particles' translations
+    projected out; a thin SVD then separates the modes (singular values of order one)
+    from the directions that lived on the removed particles (zero to rounding, about
+    eps * cond). Returns the modes and the gap between the two sets.
+    """
+    back = cut.network.backbone
+    k = np.searchsorted(back, cut.particles)
+    rows = np.column_stack([2 * k, 2 * k + 1]).ravel()
+    Yk = Y[rows]
+    t = translations(cut.n_backbone)
+    Yk -= t @ (t.T @ Yk)
+    Q, R = np.linalg.qr(Yk)
+    U, sv, _ = np.linalg.svd(R)
+    floor = np.finfo(float).eps * max(cond, 1.0) * np.sqrt(Yk.shape[0]) * (sv[0] if len(sv) else 0)
+    n = int(np.count_nonzero(sv > floor))
+    gap = float(sv[n - 1] / max(sv[n] if n < len(sv) else 0.0, floor)) if n else np.inf
+    return Q @ U[:, :n], gap
+
+
+def _sparse(cut: CutSystem) -> FreeModes:
+    C = cut.compatibility(which="all").tocsr()
+    nc, m2 = C.shape
+    convention = _convention(nc, m2)
+    # the count after the cut, N_S' = 0: in the paper convention C's rows are
+    # independent; at jamming the one self-stress is non-zero on the dropped cut row
+    expected = 2 * cut.n_backbone - len(cut.kept) - 2
+    if cut.n_cut == 0:
+        Z = np.zeros((2 * cut.n_backbone, 0))
+        return FreeModes(
+            Z=Z,
+            solver="sparse",
+            n_self_stress=int(convention == "jammed"),
+            expected=expected + int(convention == "jammed"),
+            gap=np.inf,
+            cond=1.0,
+        )
+    S, lu, cols = _solved_rows(cut, C, convention)
     rhs = np.zeros((m2, len(cols)))
     rhs[cols, np.arange(len(cols))] = 1.0
     Y = lu.solve(rhs)
     if not np.all(np.isfinite(Y)):
         raise FreeModeError("the square compatibility matrix is numerically singular")
-    Q, R = np.linalg.qr(Y)
-    d = np.abs(np.diag(R))
-    gap = float(d.min() / d.max()) if len(d) else np.inf
-    expected = m2 - (nc - cut.n_cut) - 2
     cond = condition_1norm(S, lu)
+    if cut.n_removed:
+        Q, gap = _restricted(cut, Y, cond)
+    else:
+        Q, R = np.linalg.qr(Y)
+        d = np.abs(np.diag(R))
+        gap = float(d.min() / d.max()) if len(d) else np.inf
     return FreeModes(Z=Q, solver="sparse", n_self_stress=0, expected=expected, gap=gap, cond=cond)
 
 
@@ -256,7 +327,7 @@ def free_modes(cut: CutSystem, *, solver: str = "sparse") -> FreeModes:
     """
     if solver not in ("sparse", "dense"):
         raise ValueError(f"unknown solver {solver!r}; use 'sparse' or 'dense'")
-    nc, m2 = cut.network.n_bonds, 2 * cut.n_backbone
+    nc, m2 = cut.network.n_bonds, 2 * cut.network.n_backbone
     if nc not in (m2 - 1, m2 - 2):
         # a general network (a lattice, a diluted network): no square matrix to
         # factor, so the count is checked and the dense path taken

@@ -218,6 +218,7 @@ def transmission_spectrum(
     -------
     TransmissionSpectrum
     """
+    cut.require_strip("the transmission spectrum")
     if quotient not in QUOTIENTS:
         raise ValueError(f"unknown quotient {quotient!r}; choose from {QUOTIENTS}")
     Zall = np.hstack([free.Z, translations(cut.n_backbone)])

@@ -349,6 +349,7 @@ def slice_strips(
     StripError
         If a value lies outside its range (the message names it and the range).
     """
+    cut.require_strip("the strip product")
     D = cut.depth
     ell = longest_contact(cut)
     defaults = layer_defaults(cut)

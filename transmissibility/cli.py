@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import shlex
 import signal
@@ -86,6 +87,44 @@ def _cmd_modes(args) -> int:
     if args.out_dir is not None:
         created = make_output_directory(args.out_dir)
         save_mode_figures(res, out_dir=args.out_dir)
+    print(f"wrote {args.out}: {summary}{_created(created)}")
+    return 0
+
+
+def _geometry(args):
+    """The local cut the ``cut`` command's options describe."""
+    from transfer import CutBonds, Hole
+
+    centre = None if args.centre is None else tuple(args.centre)
+    if args.hole is not None:
+        return Hole(args.hole, centre=centre)
+    if args.bonds is not None:
+        return CutBonds(bonds=tuple(args.bonds))
+    if centre is None:
+        raise ValueError("--cut-bonds needs --centre X Y: where the bonds are cut")
+    return CutBonds.along_line(
+        args.cut_bonds, separation=args.separation, centre=centre, angle=math.radians(args.angle)
+    )
+
+
+def _cmd_cut(args) -> int:
+    from packings import read_packing_or_network
+    from packings.io.files import make_output_directory, require_output_directory
+
+    from .runs import run_local
+
+    out = require_output_directory(args.out)
+    packing = read_packing_or_network(args.file)
+    created = [] if args.out_dir is None else make_output_directory(args.out_dir)
+    summary, _ = run_local(
+        packing,
+        _geometry(args),
+        out=out,
+        solver=args.solver,
+        annulus_width=args.annulus_width,
+        out_dir=args.out_dir,
+        call=_call(),
+    )
     print(f"wrote {args.out}: {summary}{_created(created)}")
     return 0
 
@@ -348,6 +387,75 @@ def _add_modes(sub) -> None:
         help="the free modes' linear algebra: one sparse LU or a dense SVD (default %(default)s)",
     )
     _add_optional_out_dir(md, f"the paper's figures 4 to 6 ({', '.join(MODE_FIGURES)})")
+
+
+def _add_cut(sub) -> None:
+    from .runs import LOCAL_FIGURES
+
+    ct = _command(
+        sub, "cut", "free modes about a hole or a few cut bonds (radial measures)", _cmd_cut
+    )
+    ct.add_argument("file", help="a packing file or a network file")
+    what = ct.add_mutually_exclusive_group(required=True)
+    what.add_argument(
+        "--hole",
+        type=float,
+        metavar="R",
+        help="remove every particle within R of the centre (largest radii; no default)",
+    )
+    what.add_argument(
+        "--cut-bonds",
+        type=int,
+        metavar="K",
+        help="cut the K bonds nearest to K points --separation apart on a line through "
+        "--centre (no default)",
+    )
+    what.add_argument(
+        "--bonds",
+        type=int,
+        nargs="+",
+        metavar="I",
+        help="cut these bonds, by index in the file's contact list (no default)",
+    )
+    ct.add_argument(
+        "--centre",
+        type=float,
+        nargs=2,
+        metavar=("X", "Y"),
+        default=None,
+        help="the hole's centre, or the cut bonds' midpoint (default: the box centre for a "
+        "hole; required with --cut-bonds)",
+    )
+    ct.add_argument(
+        "--separation",
+        type=float,
+        default=2.0,
+        metavar="S",
+        help="distance between the points that pick the cut bonds (default %(default)s)",
+    )
+    ct.add_argument(
+        "--angle",
+        type=float,
+        default=0.0,
+        metavar="DEG",
+        help="direction of the cut bonds' line, degrees from x (default %(default)s)",
+    )
+    ct.add_argument(
+        "--annulus-width",
+        type=float,
+        default=None,
+        metavar="W",
+        help="width of the annuli the radial measures use, in largest radii (default: "
+        "transfer.ANNULUS_WIDTH, one largest-disk diameter)",
+    )
+    ct.add_argument(
+        "--solver",
+        choices=("sparse", "dense"),
+        default="sparse",
+        help="the free modes' linear algebra: one sparse LU or a dense SVD (default %(default)s)",
+    )
+    _add_out_file(ct, "cut")
+    _add_optional_out_dir(ct, f"the figures ({', '.join(LOCAL_FIGURES)})")
 
 
 def _add_spectrum(sub) -> None:
@@ -636,6 +744,7 @@ _COMMANDS = (
     _add_inspect,
     _add_modes,
     _add_spectrum,
+    _add_cut,
     _add_theory,
     _add_import,
     _add_lattice,

@@ -10,6 +10,7 @@ caller chose (the command line chooses Agg)::
     run_spectrum, save_spectrum_figures  -- ``spectrum``: spectrum.nc, its figure and table
     save_diagnosis_figures               -- ``diagnose``: the paper's figures 2 and 3
     run_theory                           -- ``theory``: fig_theory.png, theory_table.csv
+    run_local, save_local_figures        -- ``cut``: cut.nc and the radial figures
 """
 
 from __future__ import annotations
@@ -24,18 +25,22 @@ if TYPE_CHECKING:
     import xarray as xr
 
     from packings import Diagnosis, Network, Packing
-    from transfer import CutSystem, DecaySpectrum, ModeAnalysis
+    from transfer import CutSystem, DecaySpectrum, LocalAnalysis, ModeAnalysis
 
 __all__ = [
     "DIAGNOSIS_FIGURES",
+    "LOCAL_FIGURES",
     "MODE_FIGURES",
     "SPECTRUM_FILES",
     "THEORY_FILES",
     "SpectrumRun",
+    "elastic_hole_reference",
+    "run_local",
     "run_modes",
     "run_spectrum",
     "run_theory",
     "save_diagnosis_figures",
+    "save_local_figures",
     "save_mode_figures",
     "save_spectrum_figures",
 ]
@@ -45,6 +50,14 @@ MODE_FIGURES = ("fig4_cut_mode.png", "fig5_basis_modes.png", "fig6_decay_rates.p
 SPECTRUM_FILES = ("fig_spectrum.png", "spectrum_table.csv")
 DIAGNOSIS_FIGURES = ("frequency_density.png", "single_bond_ipr.png", "compression_scaling.png")
 THEORY_FILES = ("fig_theory.png", "theory_table.csv")
+LOCAL_FIGURES = (
+    "local_cut.png",
+    "radial_projection.png",
+    "radial_spectrum.png",
+    "localised_modes.png",
+    "mode_decay.png",
+    "annulus_counts.png",
+)
 
 
 def _modes_summary(ds: xr.Dataset) -> str:
@@ -132,6 +145,128 @@ def run_modes(
     if out_dir is not None:
         save_mode_figures(res, out_dir=out_dir)
     return _modes_summary(ds), res
+
+
+def run_local(
+    packing: Packing | Network,
+    geometry,
+    *,
+    out: str | os.PathLike,
+    solver: str = "sparse",
+    annulus_width: float | None = None,
+    out_dir: str | os.PathLike | None = None,
+    call: str | None = None,
+) -> tuple[str, LocalAnalysis]:
+    """A local cut's radial analysis: write ``cut.nc`` (and figures).
+
+    Parameters
+    ----------
+    packing : Packing or Network
+    geometry : transfer.Hole or transfer.CutBonds
+        The cut.
+    out : path-like
+        The cut file to write (netCDF-4).
+    solver : {"sparse", "dense"}
+        The free modes' linear algebra (:func:`transfer.free_modes`).
+    annulus_width : float, optional
+        Width of the measures' annuli (default :data:`transfer.ANNULUS_WIDTH`).
+    out_dir : path-like, optional
+        Also write :func:`save_local_figures` into this directory.
+    call : str, optional
+        The command line, for the file's provenance.
+
+    Returns
+    -------
+    summary : str
+        One line (:meth:`transfer.LocalAnalysis.summary`).
+    analysis : LocalAnalysis
+    """
+    from packings import write_dataset
+    from transfer import ANNULUS_WIDTH, analyze_local, local_dataset
+
+    width = ANNULUS_WIDTH if annulus_width is None else annulus_width
+    res = analyze_local(packing, geometry, solver=solver, annulus_width=width)
+    write_dataset(local_dataset(res, call=call), out)
+    if out_dir is not None:
+        save_local_figures(res, out_dir=out_dir)
+    return res.summary(), res
+
+
+# The elastic reference of a hole is a 2D medium (plane stress in the 2D Poisson ratio):
+# near jamming the shear modulus vanishes against the bulk modulus and nu -> 1; the
+# decay exponents, r^-(m-1) and r^-(m+1), do not depend on it, the mixing of the two does.
+ELASTIC_NU = 0.9
+
+
+def elastic_hole_reference(res: LocalAnalysis, *, nu: float = ELASTIC_NU) -> dict | None:
+    """The elastic medium beside a measured hole: f(r) and the radial spectrum.
+
+    Harmonics m = 0 .. m_max with ``2 + 4 m_max`` at least the measured free modes, the
+    hole's radius R, the displacement clamped at half the box (the periodic far field's
+    stand-in, :mod:`theory.hole`).
+
+    Parameters
+    ----------
+    res : LocalAnalysis
+    nu : float
+        The 2D Poisson ratio (plane stress).
+
+    Returns
+    -------
+    dict or None
+        ``r`` (the measured annuli's mid-radii), ``f`` (per unit area) and ``sigma``
+        (shape ``(n_annuli, 2 + 4 m_max)``, descending); None for cut bonds.
+    """
+    import numpy as np
+
+    from theory import hole_projection, hole_transmission
+    from transfer import Hole
+
+    g = res.cut.geometry
+    if not isinstance(g, Hole) or g.radius <= 0:
+        return None
+    r = res.profile.r
+    R_out = 0.5 * float(res.cut.network.box_length.min())
+    m_max = max(1, int(np.ceil((res.n_modes - 2) / 4)))
+    common = dict(R=float(g.radius), m_max=m_max, R_out=R_out, nu=nu, plane="stress")
+    sigma, _ = hole_transmission(r, **common).spectrum()
+    return {"r": r, "f": hole_projection(r, **common), "sigma": sigma, "m_max": m_max}
+
+
+def save_local_figures(res: LocalAnalysis, *, out_dir: str | os.PathLike) -> list[Path]:
+    """The figures of a local cut (:data:`LOCAL_FIGURES`), into a directory.
+
+    Parameters
+    ----------
+    res : LocalAnalysis
+        From :func:`transfer.analyze_local`.
+    out_dir : path-like
+        The directory (created if missing).
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+    from transfer import radial_plot
+
+    from .figures import save_figure
+
+    out = Path(out_dir)
+    elastic = elastic_hole_reference(res)
+    draw = {
+        "local_cut.png": radial_plot.plot_local_cut,
+        "radial_projection.png": lambda r: radial_plot.plot_radial_projection(
+            r, elastic=None if elastic is None else (elastic["r"], elastic["f"])
+        ),
+        "radial_spectrum.png": lambda r: radial_plot.plot_radial_spectrum(
+            r, elastic=None if elastic is None else (elastic["r"], elastic["sigma"])
+        ),
+        "localised_modes.png": radial_plot.plot_localised_modes,
+        "mode_decay.png": radial_plot.plot_mode_decay,
+        "annulus_counts.png": radial_plot.plot_annulus_counts,
+    }
+    return [save_figure(draw[name](res), out / name) for name in LOCAL_FIGURES]
 
 
 def _layers_line(spec: DecaySpectrum) -> str:

@@ -63,6 +63,7 @@ BENCHMARKS = {
     "diagnose": (["bench_diagnose.py"], "the literature checks against N"),
     "strips": (["bench_strips.py"], "the strip product against depth, time against error"),
     "lattice": (["bench_lattice.py"], "the strip product on a twisted kagome against Bloch"),
+    "local": (["bench_local.py"], "a hole in large packings: time and memory, time against error"),
     "theory": (["bench_theory.py"], "the projection function against mpmath"),
     "study": (["bench_study.py"], "the paper study on dask.distributed"),
     "answer": (["bench_answer.py"], "the studies behind the answer (chi W), as tables"),
