@@ -32,8 +32,9 @@ bench: $(STAMP)
 	$(BIN)/python tests/benchmarks/run_all.py --out docs/benchmarks.md
 
 # every number, table, figure and dataset the repository ships, from scratch with the
-# current code (about 35 minutes on two cores): docs/answer.md's tables, the notebooks'
-# study (notebooks/data/paper_study.nc) and the README's figure (docs/images/overview.png);
+# current code (about 45 minutes on two cores): docs/answer.md's tables, the notebooks'
+# study (notebooks/data/paper_study.nc), the README's figure (docs/images/overview.png),
+# and docs/local_cuts.md's tables with their notebook's data (notebooks/data/local_cuts.nc);
 # tests/test_shipped.py fails when they were made by other protocol code
 SHIPPED_CACHE := tests/benchmarks/.cache/shipped
 shipped: $(STAMP)
@@ -41,6 +42,8 @@ shipped: $(STAMP)
 	$(BIN)/python tests/benchmarks/bench_answer.py --out $(SHIPPED_CACHE) \
 		--export notebooks/data/paper_study.nc --page docs/answer.md \
 		--overview docs/images/overview.png
+	$(BIN)/python tests/benchmarks/bench_local_cuts.py --out $(SHIPPED_CACHE) \
+		--only local_cuts_4096 --page docs/local_cuts.md --export notebooks/data/local_cuts.nc
 
 # the documentation, warnings as errors
 docs: $(DOCS_STAMP)

@@ -175,7 +175,7 @@ def hole(jammed):
 def test_the_radial_projection_sums_to_one(hole):
     cut, free, edges = hole
     prof = radial_profile(cut, free.Z, edges=edges)
-    total = float((prof.f * prof.area).sum() + prof.beyond)
+    total = float((prof.f * prof.area).sum() + prof.outside)
     assert abs(total - 1.0) < 1e2 * EPS * cut.n_backbone
     assert prof.n_particles.sum() <= cut.n_backbone
 

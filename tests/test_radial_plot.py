@@ -202,9 +202,12 @@ def test_mode_decay_says_when_the_range_is_too_short(plt, result):
 def test_annulus_counts_against_the_whole(plt, result):
     ax = rp.plot_annulus_counts(result)
     c = result.counts
-    m, free, _ = _exponents(ax)
-    np.testing.assert_array_equal(free, c.free)
-    np.testing.assert_allclose(m, 0.5 * (c.edges[1:] + c.edges[:-1]))
+    if len(c.edges) > 1:
+        m, free, _ = _exponents(ax)
+        np.testing.assert_array_equal(free, c.free)
+        np.testing.assert_allclose(m, 0.5 * (c.edges[1:] + c.edges[:-1]))
+    else:  # the packing is too small for one counted annulus: the title says so
+        assert "no counted annulus" in ax.get_title(loc="left")
     (whole,) = [ln for ln in ax.lines if ln.get_label().startswith("whole")]
     assert set(whole.get_ydata()) == {c.whole}
     plt.close(ax.figure)

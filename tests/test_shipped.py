@@ -23,7 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 STUDY = ROOT / "notebooks" / "data" / "paper_study.nc"
 OVERVIEW = ROOT / "docs" / "images" / "overview.png"
 ANSWER = ROOT / "docs" / "answer.md"
-REBUILD = "rebuild with `make shipped` (about 35 minutes)"
+REBUILD = "rebuild with `make shipped` (about 45 minutes)"
 # what besides the toolkit's code enters the fingerprint: a different environment makes
 # a different fingerprint without any code having changed
 _ENVIRONMENT = ("numpy", "scipy", "highspy", "highspy_extras", "numba", "python")
@@ -81,9 +81,34 @@ def test_the_answer_page_names_the_study_fingerprint():
     )
 
 
-def test_every_page_block_was_generated():
+LOCAL = ROOT / "notebooks" / "data" / "local_cuts.nc"
+LOCAL_PAGE = ROOT / "docs" / "local_cuts.md"
+LOCAL_REBUILD = (
+    "rebuild with `python tests/benchmarks/bench_local_cuts.py --page ... --export ...`"
+)
+
+
+def test_the_local_cuts_data_and_page_were_made_by_this_code():
+    with xr.open_dataset(LOCAL, engine="h5netcdf") as ds:
+        attrs = dict(ds.attrs)
+    fingerprint = attrs.get("protocol_fingerprint")
+    assert fingerprint, f"{LOCAL.name} records no fingerprint: {LOCAL_REBUILD}"
+    page = LOCAL_PAGE.read_text(encoding="utf-8")
+    pattern = r"<!-- answer:local-provenance -->\n(.*?)\n<!-- /answer:local-provenance -->"
+    block = re.search(pattern, page, re.S)
+    assert block is not None, f"{LOCAL_PAGE.name} has no provenance block: {LOCAL_REBUILD}"
+    named = set(re.findall(r"protocol fingerprint `([0-9a-f ]+)`", block.group(1)))
+    assert named == {fingerprint}, f"{LOCAL_PAGE.name} and {LOCAL.name} differ: {LOCAL_REBUILD}"
+    _require_same_environment(attrs, LOCAL.name)
+    assert fingerprint == protocol_fingerprint(), (
+        f"{LOCAL.name} was made by other protocol code: {LOCAL_REBUILD}"
+    )
+
+
+@pytest.mark.parametrize("path", [ANSWER, LOCAL_PAGE], ids=lambda p: p.name)
+def test_every_page_block_was_generated(path):
     """A block the page opens is closed, and no table was pasted outside a block."""
-    page = ANSWER.read_text(encoding="utf-8")
+    page = path.read_text(encoding="utf-8")
     opened = re.findall(r"<!-- answer:([\w-]+) -->", page)
     closed = re.findall(r"<!-- /answer:([\w-]+) -->", page)
     assert opened and sorted(opened) == sorted(closed)

@@ -76,12 +76,16 @@ class Analysis:
         :data:`SPECTRUM_METHODS`); None for the others.
     label : str
         A spectrum's display name (figures); empty for the others.
+    geometry : str
+        The cut it analyses (a kind of :data:`transfer.cut.GEOMETRIES`): ``"strip"``,
+        ``"hole"`` or ``"bonds"``.
     """
 
     description: str
     needs: tuple[str, ...] = ()
     method: str | None = None
     label: str = ""
+    geometry: str = "strip"
 
 
 ANALYSES = {
@@ -95,6 +99,15 @@ ANALYSES = {
     "strips": Analysis("the strip product", method="strips", label="strip spectrum"),
     "comparison": Analysis(
         "strips against direct, per realisation", needs=("direct_spectrum", "strips")
+    ),
+    "hole": Analysis(
+        "free modes about a circular hole: f(r), the radial spectrum, the localised basis, "
+        "annulus counts",
+        geometry="hole",
+    ),
+    "cut_bonds": Analysis(
+        "free modes about a few cut bonds: f(r) and the most localised mode against r",
+        geometry="bonds",
     ),
 }
 # the spectrum methods in the registry's order: a study's spectrum coordinate

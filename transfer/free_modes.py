@@ -5,11 +5,12 @@ Two paths that must agree (their subspace angles are tested):
 
 ``sparse``
     One sparse LU of a square, invertible compatibility matrix of the uncut
-    network. Column ``a`` of its inverse stretches contact ``a`` by one, leaves
-    every other contact and the centre of mass unchanged: for the cut contacts
-    these are free modes of the cut system (zero-energy, orthogonal to the translations).
-    In the paper convention (Nc = 2M - 2) the square matrix is C plus the two
-    centre-of-mass rows and all n_cut cut contacts give a mode. In the jammed
+    network: C plus two rows that pin one particle (sparse, unlike the two dense
+    centre-of-mass rows, whose LU fills seven times over). Column ``a`` of its
+    inverse stretches contact ``a`` by one and leaves every other contact unchanged:
+    for the cut contacts these are free modes of the cut system, once the
+    translations are projected out. In the paper convention (Nc = 2M - 2) all
+    n_cut cut contacts give a mode. In the jammed
     convention (Nc = 2M - 1) the one state of self-stress ``s`` makes C's rows
     dependent; dropping a cut row ``r`` removes that dependence exactly when
     ``s_r != 0`` (the square matrix's condition grows as ``1/|s_r|``, so ``r`` is a cut
@@ -36,7 +37,7 @@ import scipy.linalg as la
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from packings.rigidity import _numerical_rank, _square, condition_1norm
+from packings.rigidity import _numerical_rank, condition_1norm
 
 from .cut import CutSystem
 
@@ -155,7 +156,7 @@ def require_rigid(cut: CutSystem) -> str:
     if nb in (m2 - 1, m2 - 2):
         C = cut.compatibility(which="all")
         try:
-            spla.splu(sp.csc_matrix(_square(C, 0 if nb == m2 - 1 else None)))
+            spla.splu(_pinned_square(C, 0 if nb == m2 - 1 else None))
         except RuntimeError:
             raise FreeModeError(
                 f"the uncut network is floppy: its square compatibility matrix (Nc = {nb}, "
@@ -170,6 +171,24 @@ def require_rigid(cut: CutSystem) -> str:
         except NetworkError as exc:
             raise FreeModeError(str(exc)) from None
     return "general"
+
+
+def _pinned_square(C: sp.spmatrix, drop: int | None) -> sp.csc_matrix:
+    """C without row ``drop`` plus two rows that pin the first particle: square when
+    Nc = 2M - 1 (with ``drop=None``: when Nc = 2M - 2, the paper convention).
+
+    The two translations are C's only null vectors, and pinning one particle removes
+    both. Pinning rather than the centre-of-mass rows keeps the matrix sparse: the two
+    dense rows of the centre of mass fill the LU seven times over (1.4e6 against 9.8e6
+    entries at N = 16384, 0.35 s against 6.5 s). The solutions differ from the
+    centre-of-mass ones by a translation, which the free modes project out.
+    """
+    m2 = C.shape[1]
+    keep = np.ones(C.shape[0], dtype=bool)
+    if drop is not None:
+        keep[drop] = False
+    pin = sp.csr_matrix((np.ones(2), ([0, 1], [0, 1])), shape=(2, m2))
+    return sp.vstack([C[keep], pin], format="csc")
 
 
 # The jammed convention drops one cut row whose self-stress is at least this fraction
@@ -191,19 +210,19 @@ def _solved_rows(cut: CutSystem, C: sp.csr_matrix, convention: str):
     alive[cut.particles] = True
     rows = cut.cut[alive[net.bond_i[cut.cut]] | alive[net.bond_j[cut.cut]]]
     if convention == "paper":
-        S = _square(C, None)
+        S = _pinned_square(C, None)
         return S, _factor(S), rows
     r = rows[0]
-    S = _square(C, r)
+    S = _pinned_square(C, r)
     lu = _factor(S)
-    # C^T s = 0 with s_r = 1: S^T (s without r, mu) = -C[r]^T, and mu = 0 (C's rows are
-    # orthogonal to the translations, the centre-of-mass rows)
+    # C^T s = 0 with s_r = 1: S^T (s without r, mu) = -C[r]^T, and mu = 0 (the pinning
+    # rows' multipliers: C^T s = 0 has a solution without them, and S is invertible)
     w = lu.solve(-C[r].toarray().ravel(), trans="T")
     s_rows = np.insert(w[: C.shape[0] - 1], r, 1.0)[rows]
     strongest = rows[np.argmax(np.abs(s_rows))]
     if np.abs(s_rows).max() * _WEAK_ROW > 1.0:
         r = strongest
-        S = _square(C, r)
+        S = _pinned_square(C, r)
         lu = _factor(S)
     keep = rows[rows != r]
     return S, lu, keep - (keep > r)  # row indices after dropping r
@@ -268,6 +287,8 @@ def _sparse(cut: CutSystem) -> FreeModes:
     if cut.n_removed:
         Q, gap = _restricted(cut, Y, cond)
     else:
+        t = translations(cut.n_backbone)
+        Y -= t @ (t.T @ Y)  # the pinned solutions carry a translation
         Q, R = np.linalg.qr(Y)
         d = np.abs(np.diag(R))
         gap = float(d.min() / d.max()) if len(d) else np.inf

@@ -93,6 +93,7 @@ def analyze_local(
     annulus_width: float = ANNULUS_WIDTH,
     count_width: float = COUNT_WIDTH,
     r_far: float | None = None,
+    r_max: float | None = None,
 ) -> LocalAnalysis:
     """Cut a hole or a few bonds and measure the free modes against r.
 
@@ -109,7 +110,9 @@ def analyze_local(
         Width of the annuli whose own free modes are counted.
     r_far : float, optional
         The localised basis minimises intensity beyond this radius (default: halfway
-        from the inner radius to half the box).
+        from the inner radius to ``r_max``).
+    r_max : float, optional
+        The annuli's outer edge (default: half the box's shorter side).
 
     Returns
     -------
@@ -118,7 +121,7 @@ def analyze_local(
     cut = packing if isinstance(packing, CutSystem) else cut_system(packing, geometry)
     cut.require_local("the radial analysis")
     free = free_modes(cut, solver=solver)
-    edges = annuli(cut, width=annulus_width)
+    edges = annuli(cut, width=annulus_width, r_max=r_max)
     if r_far is None:
         r_far = 0.5 * (edges[0] + edges[-1])
     basis = localised_basis(cut, free.Z, r_far=r_far)
@@ -131,8 +134,14 @@ def analyze_local(
         spectrum=radial_spectrum(cut, free.Z, edges=edges),
         basis=basis,
         rim_power=rim_harmonics(cut, basis.Z),
-        counts=annulus_counts(cut, edges=annuli(cut, width=count_width), whole=free.n_modes),
+        counts=annulus_counts(cut, edges=_count_edges(edges, count_width), whole=free.n_modes),
     )
+
+
+def _count_edges(edges: np.ndarray, width: float) -> np.ndarray:
+    """The counted annuli: ``width`` wide from the measures' first edge (none if too wide)."""
+    n = int(np.floor((edges[-1] - edges[0]) / width + 1e-9))
+    return edges[0] + width * np.arange(n + 1)
 
 
 def _geometry_attrs(cut: CutSystem) -> dict:
@@ -253,9 +262,9 @@ def local_dataset(result: LocalAnalysis, *, call: str | None = None):
         "n_rim": spec.n_rim,
         "rim_cond": spec.rim_cond,
         "annulus_width": float(np.diff(result.edges[:2])[0]),
-        "count_width": float(np.diff(cnt.edges[:2])[0]),
+        "count_width": float(cnt.edges[1] - cnt.edges[0]) if len(cnt.edges) > 1 else np.nan,
         "r_far": basis.r_far,
-        "f_beyond": prof.beyond,
+        "f_outside": prof.outside,
         "free_mode_solver": free.solver,
         "free_mode_gap": free.gap,
         "free_mode_cond": free.cond,

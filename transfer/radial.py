@@ -7,7 +7,7 @@ instead, and each measure here is its radial analogue (docs/local_cuts.md):
     f(r), the radial projection function: ``f_i = (1/n) sum_k |u_i^k|^2`` over an
     orthonormal basis of the n free modes (basis-free, sums to 1 over the particles),
     summed over the annuli and divided by their areas, so that
-    ``sum_annuli f(r) * area + (what lies beyond the last annulus) = 1``; and the same
+    ``sum_annuli f(r) * area + (what lies outside the annuli) = 1``; and the same
     density for each mode of a given basis.
 :func:`radial_spectrum`
     The radial transmission spectrum: the singular values of the map from the free
@@ -57,6 +57,8 @@ __all__ = [
 # profile resolves a layer's worth of decay and each annulus at r > 4 holds tens of
 # particles (bench_local prints the time-against-error trade of this choice).
 ANNULUS_WIDTH = 2.0
+# a radius within this fraction of a width of a grid edge is on it (rounding of R / w)
+_GRID_SLACK = 1e-9
 
 
 def annuli(cut: CutSystem, *, width: float = ANNULUS_WIDTH, r_max: float | None = None):
@@ -75,7 +77,8 @@ def annuli(cut: CutSystem, *, width: float = ANNULUS_WIDTH, r_max: float | None 
     Returns
     -------
     ndarray, shape (n_annuli + 1,)
-        Edges, from the hole's radius (0 for cut bonds) in steps of ``width``.
+        Edges, the multiples of ``width`` from the hole's radius (0 for cut bonds) to
+        ``r_max``: one r grid for every hole.
     """
     cut.require_local("annuli")
     half = 0.5 * float(cut.network.box_length.min())
@@ -85,8 +88,14 @@ def annuli(cut: CutSystem, *, width: float = ANNULUS_WIDTH, r_max: float | None 
         raise ValueError(f"the annulus width must be positive, got {width!r}")
     if not r0 < r_max <= half:
         raise ValueError(f"r_max = {r_max:g} must lie in ({r0:g}, {half:.4g}] (half the box)")
-    n = max(1, int(np.floor((r_max - r0) / width + 1e-9)))
-    return r0 + width * np.arange(n + 1)
+    # edges on the multiples of the width, so that holes of any radius share one r grid
+    first = int(np.ceil(r0 / width - _GRID_SLACK))
+    last = int(np.floor(r_max / width + _GRID_SLACK))
+    if last <= first:
+        raise ValueError(
+            f"no annulus {width:g} wide fits between r = {r0:g} and r_max = {r_max:g}"
+        )
+    return width * np.arange(first, last + 1)
 
 
 def _bins(cut: CutSystem, edges: np.ndarray) -> np.ndarray:
@@ -113,8 +122,9 @@ class RadialProfile:
     n_particles : ndarray of int, shape (n_annuli,)
     f : ndarray, shape (n_annuli,)
         The radial projection function, per unit area.
-    beyond : float
-        The part of ``sum_i f_i = 1`` on particles beyond the last annulus.
+    outside : float
+        The part of ``sum_i f_i = 1`` on particles in no annulus (between the hole's
+        rim and the first edge, or beyond the last).
     mode : ndarray, shape (n_annuli, n_modes)
         Each basis mode's intensity per unit area (the modes are unit vectors).
     """
@@ -124,7 +134,7 @@ class RadialProfile:
     area: np.ndarray
     n_particles: np.ndarray
     f: np.ndarray
-    beyond: float
+    outside: float
     mode: np.ndarray
 
 
@@ -159,7 +169,7 @@ def radial_profile(cut: CutSystem, Z: np.ndarray, *, edges: np.ndarray) -> Radia
         area=area,
         n_particles=np.bincount(b[inside], minlength=n_ann),
         f=per.sum(axis=1) / n_modes / area,
-        beyond=float(f_i[b >= n_ann].sum()),
+        outside=float(f_i[~inside].sum()),
         mode=per / area[:, None],
     )
 

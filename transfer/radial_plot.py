@@ -449,6 +449,14 @@ def plot_annulus_counts(result: LocalAnalysis, *, ax=None):
     result = _require(result, "plot_annulus_counts")
     (ax,) = subplots(ax)
     c = result.counts
+    if len(c.edges) < 2:
+        # the system is too small for one counted annulus between the rim and half the box
+        ax.axhline(c.whole, color=COLORS[1], lw=1.6, label=f"whole cut system ({c.whole})")
+        ax.set_xlabel(_R_LABEL)
+        ax.set_ylabel("free modes")
+        ax.set_title("no counted annulus fits between the rim and half the box", loc="left")
+        place_legend(ax)
+        return ax
     mid = 0.5 * (c.edges[1:] + c.edges[:-1])
     half = 0.5 * np.diff(c.edges)
     ax.errorbar(

@@ -15,6 +15,8 @@ cached as packing files. The public surface::
     plot_midline_projection, plot_mode_counts, plot_chi_estimators,
     fit_midline_a, save_study_figures           -- figures 6, 7 and 8 (inset)
     ESTIMATORS                                  -- the chi estimators a store holds
+    LocalCuts, local_summary                    -- holes and cut bonds: the [geometry]
+                                                   table; the ensemble's laws of decay
 """
 
 from .aggregate import chi_W, depth_averaged, depth_dependence, ensemble, estimator_table
@@ -27,6 +29,7 @@ from .engine import (
     study_status,
     study_tasks,
 )
+from .local_summary import local_summary
 from .plot import (
     fit_midline_a,
     plot_chi_against_inverse_width,
@@ -36,13 +39,22 @@ from .plot import (
     plot_mode_counts,
     save_study_figures,
 )
-from .spec import SHIPPED_SPECS, SpecError, StudySpec, load_spec, n_particles, parse_spec
+from .spec import (
+    SHIPPED_SPECS,
+    LocalCuts,
+    SpecError,
+    StudySpec,
+    load_spec,
+    n_particles,
+    parse_spec,
+)
 from .store import export_study, open_study
 from .tasks import ESTIMATORS, Task, packing_seed, run_task
 
 __all__ = [
     "ESTIMATORS",
     "SHIPPED_SPECS",
+    "LocalCuts",
     "SpecError",
     "StudyInterrupted",
     "StudySpec",
@@ -57,6 +69,7 @@ __all__ = [
     "export_study",
     "fit_midline_a",
     "load_spec",
+    "local_summary",
     "n_particles",
     "open_study",
     "packing_seed",

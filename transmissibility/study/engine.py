@@ -20,6 +20,7 @@ processes never see it), which shuts the cluster down and raises
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 import os
@@ -151,18 +152,18 @@ class StudySummary:
 
 def _spec_key(spec: StudySpec) -> str:
     """What must match for a store to hold a spec's results."""
-    return json.dumps(
-        {
-            "width": spec.width,
-            spec.depth_kind: spec.depth,
-            "seeds": spec.seeds,
-            "protocol": spec.protocol,
-            "convention": spec.convention,
-            "cut_x": spec.cut_x,
-            "analyses": spec.analyses,
-        },
-        sort_keys=True,
-    )
+    key = {
+        "width": spec.width,
+        spec.depth_kind: spec.depth,
+        "seeds": spec.seeds,
+        "protocol": spec.protocol,
+        "convention": spec.convention,
+        "cut_x": spec.cut_x,
+        "analyses": spec.analyses,
+    }
+    if spec.geometry is not None:  # only then: the keys of earlier stores stay as they were
+        key["geometry"] = dataclasses.asdict(spec.geometry)
+    return json.dumps(key, sort_keys=True)
 
 
 def _attrs(spec: StudySpec, call: str | None) -> dict:
@@ -228,6 +229,7 @@ def study_tasks(spec: StudySpec, *, cache: str | Path, call: str = "") -> list[T
                         cache=str(cache),
                         call=call,
                         lattice=spec.lattice,
+                        geometry=spec.geometry,
                     )
                 )
     return tasks

@@ -568,4 +568,8 @@ def save_study_figures(store, out_dir) -> list[Path]:
     if analyses & {e.needs for e in ESTIMATORS.values()}:
         paths.append(save_figure(plot_chi_estimators(ds), out / "chi_estimators.png"))
         paths.append(write_text(out / "chi_table.md", _chi_table(ds)))
+    if analyses & {"hole", "cut_bonds"}:
+        from .local_plot import save_local_study_figures
+
+        paths.extend(save_local_study_figures(ds, out))
     return paths

@@ -26,6 +26,16 @@ the disorder of the node positions from an optional ``[lattice]`` table::
     x1 = 0.1                  # x1, x2, x3, z: default the twisted kagome 0.1 0.1 0.1 0
     disorder = 0.02           # random node displacements (cells); seeds then differ
 
+A study of local cuts (the analyses ``hole`` and ``cut_bonds``) reads them from a
+``[geometry]`` table; one task cuts every hole and every set of bonds out of the same
+packing::
+
+    [geometry]
+    hole_radius = [4.0, 8.0, 16.0]   # R of each hole (largest radii), at the box centre
+    bonds_k = [2, 3]                 # bonds cut, k, on a line along x through the centre
+    bonds_separation = [2.0, 8.0]    # s, the distance between neighbouring cut points
+    annulus_width = 2.0              # the common r grid (default transfer.ANNULUS_WIDTH)
+
 N follows from the packing fraction: ``N = round(phi_J W D / (pi <a^2>))`` with
 ``phi_J = 0.842`` and ``<a^2> = 7/12`` for radii uniform in [0.5, 1]. Every
 problem (an unknown key, a negative width, no seeds, an analysis whose input is
@@ -47,6 +57,7 @@ __all__ = [
     "ANALYSES",
     "PHI_JAMMING",
     "SHIPPED_SPECS",
+    "LocalCuts",
     "SpecError",
     "StudySpec",
     "load_spec",
@@ -71,7 +82,10 @@ _KEYS = {
     "grid": {"width", "depth", "aspect", "seeds", "protocol", "convention", "cut_x"},
     "analyses": set(ANALYSES),
     "lattice": {"x1", "x2", "x3", "z", "disorder"},
+    "geometry": {"hole_radius", "bonds_k", "bonds_separation", "annulus_width"},
 }
+# the analyses of local cuts, and the [geometry] keys each needs
+_LOCAL = {"hole": ("hole_radius",), "cut_bonds": ("bonds_k", "bonds_separation")}
 # the lattice "protocol": networks built, not jammed
 LATTICE = "kagome"
 _LATTICE_DEFAULTS = {"x1": 0.1, "x2": 0.1, "x3": 0.1, "z": 0.0, "disorder": 0.0}
@@ -84,11 +98,36 @@ SHIPPED_SPECS = (
     "protocol_slp",
     "small",
     "kagome",
+    "local_cuts",
+    "local_cuts_4096",
 )
 
 
 class SpecError(ValueError):
     """A study spec is not valid; the message names the key and the problem."""
+
+
+@dataclass(frozen=True)
+class LocalCuts:
+    """The local cuts of a study (its ``[geometry]`` table).
+
+    Attributes
+    ----------
+    hole_radius : tuple of float
+        R of each hole, at the box centre (empty: no hole analysis).
+    bonds_k : tuple of int
+        Numbers of cut bonds (empty: no cut-bonds analysis).
+    bonds_separation : tuple of float
+        Distances s between neighbouring cut points, on a line along x through the
+        box centre.
+    annulus_width : float
+        Width of the common grid of annuli, in largest radii.
+    """
+
+    hole_radius: tuple[float, ...] = ()
+    bonds_k: tuple[int, ...] = ()
+    bonds_separation: tuple[float, ...] = ()
+    annulus_width: float = 2.0
 
 
 @dataclass(frozen=True)
@@ -119,6 +158,8 @@ class StudySpec:
         The spec as written (kept in the store's attributes).
     lattice : tuple of float or None
         ``(x1, x2, x3, z, disorder)`` of a kagome study, else None.
+    geometry : LocalCuts or None
+        The local cuts of a study of holes or cut bonds, else None.
     """
 
     name: str
@@ -133,6 +174,7 @@ class StudySpec:
     analyses: dict = field(default_factory=dict)
     text: str = ""
     lattice: tuple | None = None
+    geometry: LocalCuts | None = None
 
     def box(self, width: float, depth: float) -> tuple[float, float]:
         """(W, D) of a grid point (``depth`` is D or D / W as the spec gives it).
@@ -197,20 +239,20 @@ def _fail(source: str, message: str):
     raise SpecError(f"{source}: {message}")
 
 
-def _numbers(source, key, value) -> tuple[float, ...]:
+def _numbers(source, key, value, table: str = "grid") -> tuple[float, ...]:
     if isinstance(value, int | float) and not isinstance(value, bool):
         value = [value]
     if not isinstance(value, list) or not value:
-        _fail(source, f"grid.{key} must be a non-empty list of numbers")
+        _fail(source, f"{table}.{key} must be a non-empty list of numbers")
     out = []
     for v in value:
         if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-            _fail(source, f"grid.{key} must hold finite numbers, got {v!r}")
+            _fail(source, f"{table}.{key} must hold finite numbers, got {v!r}")
         if v <= 0:
-            _fail(source, f"grid.{key} must be positive, got {v!r}")
+            _fail(source, f"{table}.{key} must be positive, got {v!r}")
         out.append(float(v))
     if len(set(out)) != len(out):
-        _fail(source, f"grid.{key} lists a value twice")
+        _fail(source, f"{table}.{key} lists a value twice")
     return tuple(out)
 
 
@@ -316,6 +358,7 @@ def parse_spec(text: str, *, source: str = "spec") -> StudySpec:
     for key in ("name", "description"):
         if key in study and not isinstance(study[key], str):
             _fail(source, f"study.{key} must be a string")
+    geometry = _geometry(source, raw.get("geometry"), flags)
     spec = StudySpec(
         name=study.get("name", Path(source).stem),
         description=study.get("description", ""),
@@ -329,6 +372,7 @@ def parse_spec(text: str, *, source: str = "spec") -> StudySpec:
         analyses=flags,
         text=text,
         lattice=lattice,
+        geometry=geometry,
     )
     if lattice is not None:
         return spec
@@ -343,6 +387,8 @@ def parse_spec(text: str, *, source: str = "spec") -> StudySpec:
                 )
             if spec.n_particles(w, d) < _MIN_N:
                 _fail(source, f"a {W:g} x {D:g} box holds fewer than {_MIN_N} disks")
+            if geometry is not None:
+                _check_local(source, geometry, W, D)
             if spec.cut_x is not None and not 0 <= spec.cut_x < D:
                 # the cut line is an x inside the box, as `modes --cut-x` requires
                 _fail(
@@ -350,6 +396,58 @@ def parse_spec(text: str, *, source: str = "spec") -> StudySpec:
                     f"grid.cut_x = {spec.cut_x:g} is outside the {W:g} x {D:g} box: [0, {D:g})",
                 )
     return spec
+
+
+def _geometry(source, table: dict | None, flags: dict) -> LocalCuts | None:
+    """The ``[geometry]`` table, against the local analyses switched on."""
+    on = [a for a in _LOCAL if flags.get(a)]
+    if table is None:
+        if on:
+            _fail(source, f"analyses.{on[0]} needs a [geometry] table")
+        return None
+    if not on:
+        _fail(source, "a [geometry] table needs analyses.hole or analyses.cut_bonds")
+    for analysis, keys in _LOCAL.items():
+        for key in keys:
+            if flags.get(analysis) and key not in table:
+                _fail(source, f"analyses.{analysis} needs geometry.{key}")
+            if key in table and not flags.get(analysis):
+                _fail(source, f"geometry.{key} is given but analyses.{analysis} is off")
+    radius = _numbers(source, "hole_radius", table.get("hole_radius", [1.0]), "geometry")
+    separation = _numbers(
+        source, "bonds_separation", table.get("bonds_separation", [1.0]), "geometry"
+    )
+    k = table.get("bonds_k", [2])
+    if (
+        not isinstance(k, list)
+        or not k
+        or not all(isinstance(v, int) and not isinstance(v, bool) and 1 <= v <= 5 for v in k)
+    ):
+        _fail(source, f"geometry.bonds_k must be a list of integers from 1 to 5, got {k!r}")
+    width = table.get("annulus_width", 2.0)
+    if isinstance(width, bool) or not isinstance(width, int | float) or not width > 0:
+        _fail(source, f"geometry.annulus_width must be a positive number, got {width!r}")
+    return LocalCuts(
+        hole_radius=radius if flags.get("hole") else (),
+        bonds_k=tuple(k) if flags.get("cut_bonds") else (),
+        bonds_separation=separation if flags.get("cut_bonds") else (),
+        annulus_width=float(width),
+    )
+
+
+def _check_local(source, geometry: LocalCuts, W: float, D: float) -> None:
+    """Every hole and every line of cut points fits in the W x D box."""
+    half = 0.5 * min(W, D)
+    for R in geometry.hole_radius:
+        if R >= half:
+            _fail(source, f"geometry.hole_radius {R:g} does not fit in the {W:g} x {D:g} box")
+    for k in geometry.bonds_k:
+        for s_ in geometry.bonds_separation:
+            if (k - 1) * s_ >= half:
+                _fail(
+                    source,
+                    f"{k} cut bonds {s_:g} apart span more than half the {W:g} x {D:g} box",
+                )
 
 
 def _lattice(source, table: dict, width, depth, depth_kind) -> tuple[float, ...]:

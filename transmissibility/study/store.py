@@ -166,6 +166,18 @@ def _layout(spec: StudySpec) -> dict:
             "n_compared": (("quotient",), "int32", -1, "rates compared (-1: counts differ)", ""),
         }
     )
+    if spec.geometry is not None:
+        from .local import local_layout, local_sizes
+
+        g = spec.geometry
+        out.update(local_layout(spec))
+        sizes = {
+            **sizes,
+            **local_sizes(spec),
+            "hole_radius": len(g.hole_radius),
+            "bonds_k": len(g.bonds_k),
+            "bonds_separation": len(g.bonds_separation),
+        }
     out["profile_x"] = (*out["profile_x"][:4], "largest radius")
     # the dimensionless rates follow from the task's own table: one schema, one source
     for name, (rate, long_name) in WIDTH_SCALED.items():
@@ -246,6 +258,10 @@ def _template(spec: StudySpec, attrs: dict):
         "quotient": ("quotient", np.array(QUOTIENTS, dtype=object)),
         "estimator": ("estimator", np.array(list(ESTIMATORS), dtype=object)),
     }
+    if spec.geometry is not None:
+        from .local import local_coords
+
+        coords.update(local_coords(spec))
     ds = xr.Dataset(data, coords=coords, attrs=attrs)
     ds["estimator"].attrs["description"] = json.dumps(
         {k: v.description for k, v in ESTIMATORS.items()}

@@ -17,7 +17,15 @@ from pathlib import Path
 
 import numpy as np
 
-from transfer.estimators import CHI_ESTIMATORS, QUOTIENTS, SPECTRUM_METHODS, spectrum_analysis
+from transfer.estimators import (
+    ANALYSES,
+    CHI_ESTIMATORS,
+    QUOTIENTS,
+    SPECTRUM_METHODS,
+    spectrum_analysis,
+)
+
+from .spec import LocalCuts
 
 __all__ = [
     "ESTIMATORS",
@@ -34,6 +42,8 @@ __all__ = [
 # estimator registered there reaches the store, the table and the figures); its order
 # is the store's estimator coordinate.
 ESTIMATORS = CHI_ESTIMATORS
+# The analyses of the strip (the others cut holes or bonds: study.local)
+STRIP_ANALYSES = {name for name, a in ANALYSES.items() if a.geometry == "strip"}
 # The store's spectrum coordinate, (direct, strips): the spectrum analyses in the
 # registry's order, as every store so far was written. Its quotient coordinate is
 # transfer's QUOTIENTS, (translations, finite).
@@ -81,6 +91,8 @@ class Task:
         Provenance of generated packings.
     lattice : tuple of float or None
         ``(x1, x2, x3, z, disorder)`` of a kagome study (width in cells, depth in rows).
+    geometry : LocalCuts or None
+        The holes and cut bonds of a study of local cuts.
     """
 
     index: tuple[int, int, int]
@@ -96,6 +108,7 @@ class Task:
     cache: str
     call: str = ""
     lattice: tuple | None = None
+    geometry: LocalCuts | None = None
 
     @property
     def aspect(self) -> float:
@@ -275,7 +288,12 @@ def _analyse(task: Task, packing, values: dict) -> None:
     """transfer's analyses of the task, and chi by every estimator, into ``values``."""
     from transfer import analyze_modes, chi_estimates
 
+    from .local import analyse_local_cuts
+
     todo = set(task.analyses)
+    analyse_local_cuts(task.geometry, todo, packing, values)
+    if not todo & STRIP_ANALYSES:
+        return
     layers = {}
     if task.lattice is not None:
         # a lattice's rows are sqrt 3/2 apart and its bonds shorter than 0.53:

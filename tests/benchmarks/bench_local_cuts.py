@@ -1,0 +1,246 @@
+"""The answer for local cuts: how free modes fall off about a hole and about a few cut bonds.
+
+Runs (or resumes) the local-cuts studies on two local workers with one packing cache,
+reduces each to its ensemble summary (:func:`transmissibility.study.local_summary`) and
+prints Markdown tables: the counts; the law of f(r) against the elastic medium's; the
+radial spectrum's laws by rank; the annuli's own free modes against the whole system's;
+the most localised mode about k cut bonds against their separation.
+
+    python tests/benchmarks/bench_local_cuts.py [--out DIR] [--cache DIR]
+        [--only local_cuts_4096 local_cuts] [--page docs/local_cuts.md]
+        [--export notebooks/data/local_cuts.nc]
+
+With ``--page`` the tables fill the page's ``<!-- answer:NAME -->`` blocks (as
+bench_answer.py fills docs/answer.md); ``--export`` writes the summaries the notebook
+reads (one netCDF group-free file: the studies' summaries concatenated along ``width``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import datetime
+import io
+from pathlib import Path
+
+import numpy as np
+
+from transmissibility.study import load_spec, open_study, run_study
+from transmissibility.study.local_summary import local_summary
+
+HERE = Path(__file__).parent
+CACHE = HERE / ".cache" / "local"
+STUDIES = ("local_cuts_4096", "local_cuts")
+
+
+def _run(name: str, out: Path, cache: Path):
+    store = out / f"{name}.zarr"
+    summary = run_study(load_spec(name), store, cache=cache, workers=2)
+    print(f"<!-- {summary.line()} -->")
+    return open_study(store)
+
+
+def _pm(v, e, digits=2) -> str:
+    if not np.isfinite(v):
+        return "-"
+    return f"{v:.{digits}f} +- {e:.{digits}f}" if np.isfinite(e) else f"{v:.{digits}f}"
+
+
+def _shapes(s):
+    for iw in range(s.sizes["width"]):
+        sub = s.isel(width=iw, aspect=0)
+        if int(sub["n_realisations"]) > 0:
+            yield sub
+
+
+def _n(sub, ds) -> int:
+    w = float(sub["width"])
+    return int(ds["n_particles"].sel(width=w).where(ds["status"].sel(width=w) == 1).max())
+
+
+# the elastic medium's far boundary: clamped at half the box (the periodic far field's
+# stand-in) and four times farther (close to the infinite plane over the fitted range)
+_FAR = (1.0, 4.0)
+
+
+def _elastic_alpha(sub, i: int, half: float, far: float = 1.0) -> float:
+    """The elastic medium's power of f(r) over the measured fit range, clamped at far x half."""
+    from theory import hole_projection
+    from transfer import default_fit_range, fit_decay_laws
+    from transmissibility.runs import ELASTIC_NU
+
+    R = float(sub["hole_radius"][i])
+    r = sub["r_bin"].values
+    try:
+        lo, hi = default_fit_range(R, half)
+    except ValueError:
+        return np.nan
+    r = r[(r >= lo) & (r <= hi)]
+    if len(r) < 3:
+        return np.nan
+    m_max = max(1, int(np.ceil((float(sub["hole_n_free_modes"][i]) - 2) / 4)))
+    f = hole_projection(r, R=R, m_max=m_max, R_out=far * half, nu=ELASTIC_NU, plane="stress")
+    return fit_decay_laws(r, f).alpha
+
+
+def counts(s, ds) -> None:
+    print("| N | R | realisations | free modes | removed | pruned (local modes) | rim |")
+    print("|---|---|---|---|---|---|---|")
+    for sub in _shapes(s):
+        for i, R in enumerate(sub["hole_radius"].values):
+            print(
+                f"| {_n(sub, ds)} | {R:g} | {int(sub['n_realisations'])} "
+                f"| {float(sub['hole_n_free_modes'][i]):.1f} "
+                f"| {float(sub['hole_n_removed'][i]):.1f} "
+                f"| {float(sub['hole_n_pruned'][i]):.1f} "
+                f"({float(sub['hole_n_local_modes'][i]):.1f}) "
+                f"| {float(sub['hole_n_rim'][i]):.1f} |"
+            )
+
+
+def projection(s, ds) -> None:
+    print(
+        "| N | R | alpha (power) | rate (exponential) | p power | p exponential | verdict "
+        "| elastic alpha (clamped at L/2; at 2L) |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
+    for sub in _shapes(s):
+        half = 0.5 * float(
+            np.minimum(ds["box_width"], ds["box_depth"]).sel(width=float(sub["width"])).min()
+        )
+        for i, R in enumerate(sub["hole_radius"].values):
+            print(
+                f"| {_n(sub, ds)} | {R:g} "
+                f"| {_pm(float(sub['hole_f_alpha'][i]), float(sub['hole_f_alpha_stderr'][i]))} "
+                f"| {_pm(float(sub['hole_f_rate'][i]), float(sub['hole_f_rate_stderr'][i]), 4)} "
+                f"| {float(sub['hole_f_p_pow'][i]):.2g} | {float(sub['hole_f_p_exp'][i]):.2g} "
+                f"| {sub['hole_f_verdict'].values[i]} "
+                f"| {'; '.join(f'{_elastic_alpha(sub, i, half, far):.2f}' for far in _FAR)} |"
+            )
+
+
+def spectrum(s, ds) -> None:
+    print(
+        "| N | R | ranks | alpha at k = 0, n/4, n/2, 3n/4 | verdicts (power / exp / both / "
+        "neither) |"
+    )
+    print("|---|---|---|---|---|")
+    for sub in _shapes(s):
+        for i, R in enumerate(sub["hole_radius"].values):
+            v = sub["hole_sigma_verdict"].values[i]
+            a = sub["hole_sigma_alpha"].values[i]
+            e = sub["hole_sigma_alpha_stderr"].values[i]
+            fitted = np.flatnonzero(np.isfinite(a))
+            if len(fitted) == 0:
+                continue
+            n = len(fitted)
+            picks = [fitted[int(q * (n - 1))] for q in (0, 0.25, 0.5, 0.75)]
+            alphas = ", ".join(_pm(a[k], e[k]) for k in picks)
+            tally = " / ".join(
+                str(int(np.sum(v == w))) for w in ("power", "exponential", "both", "neither")
+            )
+            print(f"| {_n(sub, ds)} | {R:g} | {n} | {alphas} | {tally} |")
+
+
+def annuli(s, ds) -> None:
+    print("| N | R | whole system | annuli cut out on their own: free modes at r |")
+    print("|---|---|---|---|")
+    for sub in _shapes(s):
+        for i, R in enumerate(sub["hole_radius"].values):
+            c = sub["hole_count_free"].values[i]
+            r = sub["hole_count_r"].values[i]
+            ok = np.isfinite(c)
+            pairs = ", ".join(f"{cc:.0f} ({rr:.1f})" for cc, rr in zip(c[ok], r[ok], strict=True))
+            print(
+                f"| {_n(sub, ds)} | {R:g} | {float(sub['hole_n_free_modes'][i]):.1f} | {pairs} |"
+            )
+
+
+def bonds(s, ds) -> None:
+    print("| N | k | s | spacing | free modes | alpha (power) | xi = 1/rate | verdict | refused |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for sub in _shapes(s):
+        for ik, k in enumerate(sub["bonds_k"].values):
+            for js, sep in enumerate(sub["bonds_separation"].values):
+                at = dict(bonds_k=ik, bonds_separation=js)
+                rate, err = float(sub["bonds_rate"][at]), float(sub["bonds_rate_stderr"][at])
+                xi = _pm(1 / rate, err / rate**2, 1) if rate > 0 else "-"
+                print(
+                    f"| {_n(sub, ds)} | {k} | {sep:g} | {float(sub['bonds_spacing'][at]):.2f} "
+                    f"| {float(sub['bonds_n_free_modes'][at]):.0f} "
+                    f"| {_pm(float(sub['bonds_alpha'][at]), float(sub['bonds_alpha_stderr'][at]))}"
+                    " "
+                    f"| {xi} | {sub['bonds_verdict'].values[ik, js]} "
+                    f"| {int(sub['bonds_refused'][at])} |"
+                )
+
+
+def _provenance(ds: dict) -> str:
+    attrs = next(iter(ds.values())).attrs
+    prints = {str(d.attrs.get("protocol_fingerprint", "")) for d in ds.values()}
+    return (
+        f"Tables generated {datetime.date.today().isoformat()} by "
+        f"`tests/benchmarks/bench_local_cuts.py` from the studies {', '.join(ds)}, made by "
+        f"transmissibility {attrs.get('version_transmissibility')}, protocol fingerprint "
+        f"`{' '.join(sorted(prints))}` (numpy {attrs.get('version_numpy')}, scipy "
+        f"{attrs.get('version_scipy')}, highspy {attrs.get('version_highspy')}, Python "
+        f"{attrs.get('version_python')})."
+    )
+
+
+def _sections(ds: dict) -> dict[str, str]:
+    blocks = {}
+    for name, table in (
+        ("local-counts", counts),
+        ("local-projection", projection),
+        ("local-spectrum", spectrum),
+        ("local-annuli", annuli),
+        ("local-bonds", bonds),
+    ):
+        rows = []
+        for study in ds.values():
+            buf = io.StringIO()
+            with contextlib.redirect_stdout(buf):
+                table(local_summary(study), study)
+            lines = buf.getvalue().splitlines()
+            rows += lines if not rows else lines[2:]
+        text = "\n".join(rows)
+        print(f"\n### {name}\n\n{text}")
+        blocks[name] = text
+    return blocks
+
+
+def _export(ds: dict, path: Path) -> Path:
+    import xarray as xr
+
+    from packings import write_dataset
+
+    parts = [local_summary(d) for d in ds.values()]
+    merged = xr.concat(parts, dim="width", join="outer") if len(parts) > 1 else parts[0]
+    merged.attrs["studies"] = ",".join(ds)
+    return write_dataset(merged, path)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=CACHE)
+    parser.add_argument("--cache", type=Path, default=None, help="packing cache (default OUT)")
+    parser.add_argument("--only", nargs="*", default=list(STUDIES))
+    parser.add_argument("--page", type=Path, default=None)
+    parser.add_argument("--export", type=Path, default=None)
+    args = parser.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+    cache = args.cache or args.out / "packings.cache"
+    ds = {name: _run(name, args.out, cache) for name in STUDIES if name in args.only}
+    blocks = _sections(ds)
+    if args.export is not None:
+        print(f"\nexported {_export(ds, args.export)}")
+    if args.page is not None:
+        from bench_answer import fill_page
+
+        blocks["local-provenance"] = _provenance(ds)
+        fill_page(args.page, blocks)
+
+
+if __name__ == "__main__":
+    main()

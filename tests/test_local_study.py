@@ -1,0 +1,138 @@
+"""Studies of local cuts: the [geometry] table, the store's local variables, resumption,
+the exact counts per realisation, and the ensemble summary against a hand computation."""
+
+import numpy as np
+import pytest
+
+from transfer import CutBonds, Hole, analyze_local, fit_decay_laws
+from transmissibility.study import load_spec, open_study, parse_spec, run_study
+from transmissibility.study.local_summary import local_summary
+from transmissibility.study.spec import SpecError
+from transmissibility.study.tasks import cached_packing
+
+LOCAL = """
+[grid]
+width = [24.0]
+aspect = [1.0]
+seeds = 3
+protocol = "slp"
+convention = "jammed"
+
+[geometry]
+hole_radius = [2.0, 4.0]
+bonds_k = [2, 3]
+bonds_separation = [2.0, 4.0]
+
+[analyses]
+hole = true
+cut_bonds = true
+"""
+
+
+@pytest.fixture(scope="module")
+def store(tmp_path_factory):
+    root = tmp_path_factory.mktemp("local")
+    summary = run_study(parse_spec(LOCAL), root / "l.zarr", cache=root / "cache", workers=0)
+    assert summary.n_done == 3
+    return root / "l.zarr", root / "cache"
+
+
+def test_every_realisation_has_its_exact_counts(store):
+    ds = open_study(store[0])
+    assert (ds["status"] == 1).all()
+    # the Maxwell count of each cut system is the number of free modes found
+    assert (ds["hole_maxwell_free"] == ds["hole_n_free_modes"]).all()
+    assert (ds["hole_n_free_modes"] > 0).all()
+    # k cut bonds of a jammed packing leave k - 1 free modes (none was refused here)
+    refused = ds["bonds_refused"] == 1
+    k = ds["bonds_k"].broadcast_like(ds["bonds_n_free_modes"])
+    assert ((ds["bonds_n_free_modes"] == k - 1) | refused).all()
+
+
+def test_the_store_holds_what_one_analysis_computes(store):
+    """A realisation's stored profile is analyze_local's, on the common r grid."""
+    path, cache = store
+    ds = open_study(path)
+    from transmissibility.study.engine import study_tasks
+
+    task = study_tasks(parse_spec(LOCAL), cache=cache)[1]
+    packing, _, cached = cached_packing(task)
+    assert cached
+    w = 2.0
+    r_max = w * np.floor(0.5 * packing.box_length.min() / w)
+    res = analyze_local(packing, Hole(4.0), annulus_width=w, r_max=r_max)
+    f = ds["hole_f"].isel(width=0, aspect=0, seed=1).sel(hole_radius=4.0).values
+    first = round(res.edges[0] / w)
+    assert np.array_equal(f[first : first + len(res.profile.f)], res.profile.f)
+    assert np.isnan(f[:first]).all()
+    res_b = analyze_local(
+        packing,
+        CutBonds.along_line(3, separation=4.0, centre=tuple(0.5 * packing.box_length)),
+        annulus_width=w,
+        r_max=r_max,
+    )
+    stored = ds["bonds_far_intensity"].isel(width=0, aspect=0, seed=1)
+    assert stored.sel(bonds_k=3, bonds_separation=4.0) == res_b.basis.far_intensity[0]
+
+
+def test_a_rerun_computes_nothing(store):
+    path, cache = store
+    again = run_study(parse_spec(LOCAL), path, cache=cache, workers=0)
+    assert again.n_done == 0 and again.n_already == 3
+
+
+def test_the_summary_fits_are_the_hand_computed_ones(store):
+    ds = open_study(store[0])
+    s = local_summary(ds).isel(width=0, aspect=0)
+    f = ds["hole_f"].isel(width=0, aspect=0).sel(hole_radius=2.0).transpose("seed", "r_bin")
+    logs = np.log(f.values)
+    every = np.isfinite(logs).all(axis=0)
+    mean = logs.mean(axis=0)
+    err = logs.std(axis=0, ddof=1) / np.sqrt(logs.shape[0])
+    got = s["hole_log_f"].sel(hole_radius=2.0).values
+    assert np.allclose(got[every], mean[every], rtol=0, atol=1e-12)
+    assert np.isnan(got[~every]).all()
+    assert np.allclose(s["hole_log_f_err"].sel(hole_radius=2.0).values[every], err[every])
+    # the fit over the default range, done by hand
+    r = ds["r_bin"].values
+    half = 0.5 * float(np.minimum(ds["box_width"], ds["box_depth"]).min())
+    lo, hi = 2.0 + 6.0, 0.8 * half
+    inside = every & (r >= lo) & (r <= hi)
+    if inside.sum() >= 3:
+        laws = fit_decay_laws(r[inside], np.exp(mean[inside]), log_err=err[inside])
+        assert s["hole_f_alpha"].sel(hole_radius=2.0) == pytest.approx(laws.alpha, rel=1e-12)
+        assert str(s["hole_f_verdict"].sel(hole_radius=2.0).values) == laws.verdict
+    else:
+        assert str(s["hole_f_verdict"].sel(hole_radius=2.0).values) == "no fit"
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (("[geometry]\n", "[nothing]\n"), r"unknown table \[nothing\]"),
+        (("hole_radius = [2.0, 4.0]\n", ""), r"analyses.hole needs geometry.hole_radius"),
+        (("hole = true", "hole = false"), r"geometry.hole_radius is given but analyses.hole"),
+        (("[2.0, 4.0]\nbonds_k", "[2.0, 14.0]\nbonds_k"), r"hole_radius 14 does not fit"),
+        (("bonds_k = [2, 3]", "bonds_k = [2, 9]"), r"bonds_k must be a list of integers"),
+        (("bonds_separation = [2.0, 4.0]", "bonds_separation = [2.0, 9.0]"), r"span more than"),
+        (("hole_radius = [2.0, 4.0]", "hole_radius = [-2.0]"), r"geometry.hole_radius must be"),
+    ],
+)
+def test_bad_geometry_is_a_one_line_error(edit, message):
+    with pytest.raises(SpecError, match=message) as err:
+        parse_spec(LOCAL.replace(*edit))
+    assert "\n" not in str(err.value)
+
+
+def test_a_geometry_table_needs_a_local_analysis():
+    text = LOCAL.replace("hole = true\ncut_bonds = true", "basis = true")
+    with pytest.raises(SpecError, match=r"a \[geometry\] table needs analyses.hole"):
+        parse_spec(text)
+    with pytest.raises(SpecError, match=r"analyses.hole needs a \[geometry\] table"):
+        parse_spec(LOCAL.split("[geometry]")[0] + "[analyses]\nhole = true\n")
+
+
+def test_the_shipped_local_specs_hit_the_packing_sizes_they_name():
+    spec = load_spec("local_cuts")
+    assert [spec.n_particles(w, 1.0) for w in spec.width] == [16384, 65536]
+    assert load_spec("local_cuts_4096").n_particles(94.42, 1.0) == 4096

@@ -1,0 +1,279 @@
+"""Ensemble results of a study of local cuts: means over realisations, errors, laws of decay.
+
+:func:`local_summary` reduces a store with the ``hole`` and/or ``cut_bonds`` analyses
+to a small dataset (the one ``notebooks/local_cuts.ipynb`` reads and the figures draw):
+
+- per grid shape and hole radius, on the common r grid: the ensemble mean of ln f(r) and
+  its standard error; the mean of ln sigma_k(r) at each rank k of the radial spectrum;
+  the mean free-mode count of the annuli cut out on their own; the counts;
+- fits of both laws of decay (:func:`transfer.fit_decay_laws`, weighted by the ensemble
+  standard error of the mean of the logarithm) to f(r) and to each sigma_k(r) over
+  :func:`transfer.default_fit_range`, with their verdicts;
+- per grid shape, k and separation s: the mean ln intensity of the most localised mode
+  about the cut bonds, and both laws fitted to it (decay length xi and exponent alpha).
+
+Only annuli every realisation of a shape reaches with a positive value enter a mean
+(``n_realisations`` says how many); a fit needs three such annuli in its range.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["LAWS", "local_summary"]
+
+LAWS = ("exponential", "power")
+_VERDICTS = ("exponential", "power", "both", "neither", "unknown", "no fit")
+
+
+def _log_mean(a: np.ndarray, axis: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mean and standard error of ln a over ``axis``, where every entry is positive."""
+    ok = np.isfinite(a) & (a > 0)
+    n = a.shape[axis]
+    every = ok.all(axis=axis)
+    la = np.log(np.where(ok, a, 1.0))  # 0 where not ok: those means are masked below
+    mean = la.mean(axis=axis)
+    sd = la.std(axis=axis, ddof=1) if n > 1 else np.full(mean.shape, np.nan)
+    return np.where(every, mean, np.nan), np.where(every, sd / np.sqrt(n), np.nan), every
+
+
+def _range(fit_range, r_rim: float, half: float) -> tuple[float, float]:
+    """The fit range, or an empty one when the box leaves none past the rim."""
+    try:
+        return fit_range(r_rim, half)
+    except ValueError:
+        return (np.inf, -np.inf)
+
+
+def _fit(r, log_mean, log_err, r_min, r_max) -> dict:
+    """Both laws over [r_min, r_max], or NaN when fewer than three annuli qualify."""
+    from transfer import fit_decay_laws
+
+    ok = np.isfinite(log_mean) & np.isfinite(log_err) & (log_err > 0)
+    inside = ok & (r >= r_min) & (r <= r_max)
+    nan = {"rate": np.nan, "rate_stderr": np.nan, "alpha": np.nan, "alpha_stderr": np.nan}
+    if inside.sum() < 3:
+        return {**nan, "p_exp": np.nan, "p_pow": np.nan, "verdict": "no fit"}
+    laws = fit_decay_laws(r[inside], np.exp(log_mean[inside]), log_err=log_err[inside])
+    return {
+        "rate": laws.rate,
+        "rate_stderr": laws.rate_stderr,
+        "alpha": laws.alpha,
+        "alpha_stderr": laws.alpha_stderr,
+        "p_exp": laws.exponential.p_value,
+        "p_pow": laws.power.p_value,
+        "verdict": laws.verdict,
+    }
+
+
+_FIT_FIELDS = ("rate", "rate_stderr", "alpha", "alpha_stderr", "p_exp", "p_pow")
+_FIT_ATTRS = {
+    "rate": ("exponential: rate 1/xi of ln y = c - r/xi", "1 / largest radius"),
+    "rate_stderr": ("its standard error", "1 / largest radius"),
+    "alpha": ("power law: alpha of ln y = c - alpha ln r", "1"),
+    "alpha_stderr": ("its standard error", "1"),
+    "p_exp": ("p-value of the exponential's chi2", "1"),
+    "p_pow": ("p-value of the power law's chi2", "1"),
+}
+
+
+def _shapes(ds):
+    depth = "aspect" if "aspect" in ds.dims else "depth"
+    for w in ds["width"].values:
+        for d in ds[depth].values:
+            yield depth, w, d
+
+
+def local_summary(ds):
+    """The ensemble summary of a local-cuts study (module docstring).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A study store's dataset (:func:`transmissibility.study.open_study`) with the
+        ``hole`` and/or ``cut_bonds`` analyses.
+
+    Returns
+    -------
+    xarray.Dataset
+        Dims ``width``, the depth dim, ``r_bin`` and, as the study has them,
+        ``hole_radius``, ``hole_rank``, ``count_bin``, ``bonds_k``, ``bonds_separation``.
+
+    Raises
+    ------
+    ValueError
+        If the store has no local analysis.
+    """
+    import xarray as xr
+
+    from transfer import default_fit_range
+
+    analyses = set(ds.attrs.get("analyses", "").split(","))
+    if not analyses & {"hole", "cut_bonds"}:
+        raise ValueError("the study has no local cuts (analyses hole or cut_bonds)")
+    done = ds["status"] == 1
+    depth = "aspect" if "aspect" in ds.dims else "depth"
+    r = ds["r_bin"].values
+    shape = (ds.sizes["width"], ds.sizes[depth])
+    out = {}
+    coords = {"width": ds["width"], depth: ds[depth], "r_bin": ds["r_bin"]}
+    half = (
+        0.5 * np.minimum(ds["box_width"], ds["box_depth"]).where(done).min("seed").values
+    )  # (width, depth): the smallest half box of the shape's realisations
+    out["n_realisations"] = (("width", depth), done.sum("seed").values.astype(np.int32))
+    out["half_box"] = (
+        ("width", depth),
+        half,
+        {"long_name": "half the smallest box side of the shape", "units": "largest radius"},
+    )
+    if "hole" in analyses:
+        out.update(_holes(ds, done, depth, r, half, shape, default_fit_range))
+        coords.update(
+            hole_radius=ds["hole_radius"], hole_rank=ds["hole_rank"], count_bin=ds["count_bin"]
+        )
+    if "cut_bonds" in analyses:
+        out.update(_bonds(ds, done, depth, r, half, shape, default_fit_range))
+        coords.update(bonds_k=ds["bonds_k"], bonds_separation=ds["bonds_separation"])
+    summary = xr.Dataset(
+        {k: (v[0], v[1], v[2] if len(v) > 2 else {}) for k, v in out.items()}, coords=coords
+    )
+    summary.attrs = {
+        "study": ds.attrs.get("study", ""),
+        "protocol": ds.attrs.get("protocol", ""),
+        "convention": ds.attrs.get("convention", ""),
+        "protocol_fingerprint": ds.attrs.get("protocol_fingerprint", ""),
+        "fit_range": "transfer.default_fit_range: r_rim + 3 layers of 2 to 0.8 x half box",
+        **{k: v for k, v in ds.attrs.items() if k.startswith("version_")},
+    }
+    return summary
+
+
+def _holes(ds, done, depth, r, half, shape, fit_range) -> dict:
+    radii = ds["hole_radius"].values
+    n_rank = ds.sizes["hole_rank"]
+    dims = ("width", depth, "hole_radius")
+    log_f = np.full((*shape, len(radii), len(r)), np.nan)
+    log_f_err = np.full_like(log_f, np.nan)
+    log_s = np.full((*shape, len(radii), len(r), n_rank), np.nan)
+    log_s_err = np.full_like(log_s, np.nan)
+    fits_f = {k: np.full((*shape, len(radii)), np.nan) for k in _FIT_FIELDS}
+    verdict_f = np.full((*shape, len(radii)), "", dtype=object)
+    fits_s = {k: np.full((*shape, len(radii), n_rank), np.nan) for k in _FIT_FIELDS}
+    verdict_s = np.full((*shape, len(radii), n_rank), "", dtype=object)
+    counts = {
+        name: np.full((*shape, len(radii)), np.nan)
+        for name in ("n_free_modes", "n_removed", "n_pruned", "n_local_modes", "n_rim")
+    }
+    count_free = np.full((*shape, len(radii), ds.sizes["count_bin"]), np.nan)
+    count_r = np.full_like(count_free, np.nan)
+    for iw in range(shape[0]):
+        for idp in range(shape[1]):
+            seeds = done.isel(width=iw, **{depth: idp}).values
+            if not seeds.any():
+                continue
+            sub = ds.isel(width=iw, **{depth: idp}).isel(seed=np.flatnonzero(seeds))
+            for ir, R in enumerate(radii):
+                f = sub["hole_f"].isel(hole_radius=ir).transpose("seed", "r_bin").values
+                m, e, _ = _log_mean(f, 0)
+                log_f[iw, idp, ir], log_f_err[iw, idp, ir] = m, e
+                lo, hi = _range(fit_range, float(R), float(half[iw, idp]))
+                fit = _fit(r, m, e, lo, hi)
+                for k in _FIT_FIELDS:
+                    fits_f[k][iw, idp, ir] = fit[k]
+                verdict_f[iw, idp, ir] = fit["verdict"]
+                s = sub["hole_sigma"].isel(hole_radius=ir).transpose("seed", "r_bin", "hole_rank")
+                ms, es, _ = _log_mean(s.values, 0)
+                log_s[iw, idp, ir], log_s_err[iw, idp, ir] = ms, es
+                for k_rank in range(n_rank):
+                    if not np.isfinite(ms[:, k_rank]).any():
+                        continue
+                    fk = _fit(r, ms[:, k_rank], es[:, k_rank], lo, hi)
+                    for k in _FIT_FIELDS:
+                        fits_s[k][iw, idp, ir, k_rank] = fk[k]
+                    verdict_s[iw, idp, ir, k_rank] = fk["verdict"]
+                for name in counts:
+                    counts[name][iw, idp, ir] = float(
+                        sub[f"hole_{name}"].isel(hole_radius=ir).mean("seed")
+                    )
+                cf = sub["hole_count_free"].isel(hole_radius=ir).astype(float)
+                count_free[iw, idp, ir] = cf.where(cf >= 0).mean("seed").values
+                count_r[iw, idp, ir] = sub["hole_count_r"].isel(hole_radius=ir).mean("seed").values
+    out = {
+        "hole_log_f": ((*dims, "r_bin"), log_f, {"long_name": "ensemble mean of ln f(r)"}),
+        "hole_log_f_err": ((*dims, "r_bin"), log_f_err, {"long_name": "its standard error"}),
+        "hole_log_sigma": (
+            (*dims, "r_bin", "hole_rank"),
+            log_s,
+            {"long_name": "ensemble mean of ln sigma_k(r), the radial spectrum at rank k"},
+        ),
+        "hole_log_sigma_err": ((*dims, "r_bin", "hole_rank"), log_s_err),
+        "hole_f_verdict": (dims, verdict_f.astype(str), {"long_name": "law of f(r)"}),
+        "hole_sigma_verdict": (
+            (*dims, "hole_rank"),
+            verdict_s.astype(str),
+            {"long_name": "law of sigma_k(r)"},
+        ),
+        "hole_count_free": ((*dims, "count_bin"), count_free),
+        "hole_count_r": ((*dims, "count_bin"), count_r),
+    }
+    for k in _FIT_FIELDS:
+        ln, units = _FIT_ATTRS[k]
+        out[f"hole_f_{k}"] = (dims, fits_f[k], {"long_name": f"f(r): {ln}", "units": units})
+        out[f"hole_sigma_{k}"] = (
+            (*dims, "hole_rank"),
+            fits_s[k],
+            {"long_name": f"sigma_k(r): {ln}", "units": units},
+        )
+    for name, v in counts.items():
+        out[f"hole_{name}"] = (dims, v, {"long_name": f"ensemble mean of hole_{name}"})
+    return out
+
+
+def _bonds(ds, done, depth, r, half, shape, fit_range) -> dict:
+    ks, ss = ds["bonds_k"].values, ds["bonds_separation"].values
+    dims = ("width", depth, "bonds_k", "bonds_separation")
+    base = (*shape, len(ks), len(ss))
+    log_i = np.full((*base, len(r)), np.nan)
+    log_i_err = np.full_like(log_i, np.nan)
+    fits = {k: np.full(base, np.nan) for k in _FIT_FIELDS}
+    verdict = np.full(base, "", dtype=object)
+    spacing = np.full(base, np.nan)
+    n_free = np.full(base, np.nan)
+    refused = np.zeros(base)
+    for iw in range(shape[0]):
+        for idp in range(shape[1]):
+            seeds = done.isel(width=iw, **{depth: idp}).values
+            if not seeds.any():
+                continue
+            sub = ds.isel(width=iw, **{depth: idp}).isel(seed=np.flatnonzero(seeds))
+            for ik in range(len(ks)):
+                for js, s in enumerate(ss):
+                    at = dict(bonds_k=ik, bonds_separation=js)
+                    a = sub["bonds_intensity"].isel(**at).transpose("seed", "r_bin").values
+                    m, e, _ = _log_mean(a, 0)
+                    log_i[iw, idp, ik, js], log_i_err[iw, idp, ik, js] = m, e
+                    # from two layers past the farthest cut point, short of the far field
+                    lo, hi = _range(fit_range, 0.5 * (ks[ik] - 1) * float(s), float(half[iw, idp]))
+                    fit = _fit(r, m, e, lo, hi)
+                    for k in _FIT_FIELDS:
+                        fits[k][iw, idp, ik, js] = fit[k]
+                    verdict[iw, idp, ik, js] = fit["verdict"]
+                    spacing[iw, idp, ik, js] = float(sub["bonds_spacing"].isel(**at).mean())
+                    n_free[iw, idp, ik, js] = float(sub["bonds_n_free_modes"].isel(**at).mean())
+                    refused[iw, idp, ik, js] = float((sub["bonds_refused"].isel(**at) == 1).sum())
+    out = {
+        "bonds_log_intensity": (
+            (*dims, "r_bin"),
+            log_i,
+            {"long_name": "ensemble mean of ln intensity of the most localised mode"},
+        ),
+        "bonds_log_intensity_err": ((*dims, "r_bin"), log_i_err),
+        "bonds_verdict": (dims, verdict.astype(str), {"long_name": "law of its decay"}),
+        "bonds_spacing": (dims, spacing, {"long_name": "mean distance between cut bonds"}),
+        "bonds_n_free_modes": (dims, n_free, {"long_name": "mean free modes"}),
+        "bonds_refused": (dims, refused, {"long_name": "realisations whose cut was refused"}),
+    }
+    for k in _FIT_FIELDS:
+        ln, units = _FIT_ATTRS[k]
+        out[f"bonds_{k}"] = (dims, fits[k], {"long_name": ln, "units": units})
+    return out
