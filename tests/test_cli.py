@@ -34,7 +34,7 @@ def test_bad_file_is_a_one_line_error(tmp_path, capsys):
 
 def test_demo_writes_packing_modes_figures_and_summary(tmp_path):
     assert main(["demo", "--out-dir", str(tmp_path), "--n-particles", "64", "--no-study"]) == 0
-    for name in ("packing.nc", "packing.png", "summary.json", "modes.nc", "spectrum.nc"):
+    for name in ("packing.nc", "packing.png", "summary.json", "modes.nc", "spectrum.nc", "cut.nc"):
         assert (tmp_path / name).stat().st_size > 0
     for name in (
         "packing.png",

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 from packings import write_packing
+from transmissibility.runs import LOCAL_FIGURES
 
 SHIPPED_STUDY = Path(__file__).parents[1] / "notebooks" / "data" / "paper_study.nc"
 
@@ -66,11 +67,23 @@ def written(packings_by_kind, tmp_path_factory):
     spectrum = ["--method", "both", "--out", str(root / "s.nc")]
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(saving, "save_figure", keep)
+        # every figure stays open for the checks: more than pyplot's default warning count
+        mp.setitem(matplotlib.rcParams, "figure.max_open_warning", 2 * len(NAMES))
         for argv in (
             ["modes", str(path), "--out", str(root / "m.nc"), "--out-dir", str(root / "modes")],
             ["spectrum", str(path), *spectrum, "--out-dir", str(root / "spectrum")],
             ["theory", "--out-dir", str(root / "theory")],
             ["diagnose", str(path), "--out-dir", str(root / "diagnose")],
+            [
+                "cut",
+                str(path),
+                "--hole",
+                "2",
+                "--out",
+                str(root / "c.nc"),
+                "--out-dir",
+                str(root / "cut"),
+            ],
             ["study", "plot", str(study), "--out-dir", str(root / "study")],
         ):
             assert main(argv) == 0, argv
@@ -108,6 +121,7 @@ NAMES = [
     "study/chi_estimators.png",
     "demo/packing.png",
     "demo/fig_theory.png",
+    *(f"cut/{name}" for name in LOCAL_FIGURES),
 ]
 
 

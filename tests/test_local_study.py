@@ -136,3 +136,24 @@ def test_the_shipped_local_specs_hit_the_packing_sizes_they_name():
     spec = load_spec("local_cuts")
     assert [spec.n_particles(w, 1.0) for w in spec.width] == [16384, 65536]
     assert load_spec("local_cuts_4096").n_particles(94.42, 1.0) == 4096
+
+
+def test_a_spectrum_rank_is_finite_exactly_when_it_falls_to_rounding_in_the_range():
+    """A rank below transfer's FINITE_FLOOR in the fit range is 'finite' and unfitted;
+    a power law beside it is fitted and recovered."""
+    from transfer import FINITE_FLOOR
+    from transmissibility.study.local_summary import spectrum_fits
+
+    r = np.arange(1.0, 40.0, 2.0)
+    rng = np.random.default_rng(5)
+    err = np.full(len(r), 0.05)
+    power = -1.5 * np.log(r) + rng.normal(0, 0.05, len(r))
+    finite = np.where(r < 12, -np.log(r), np.log(FINITE_FLOOR) - 2.0)  # to rounding at 12
+    missing = np.full(len(r), np.nan)
+    m = np.column_stack([power, finite, missing])
+    fits = spectrum_fits(r, m, np.column_stack([err, err, err]), 10.0, 35.0)
+    assert fits[2] is None
+    assert fits[1]["verdict"] == "finite" and np.isnan(fits[1]["alpha"])
+    assert fits[0]["verdict"] in ("power", "both")
+    # the injected noise is 0.05 in ln y: alpha to a few standard errors
+    assert abs(fits[0]["alpha"] - 1.5) < 4 * fits[0]["alpha_stderr"]

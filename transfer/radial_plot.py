@@ -333,7 +333,11 @@ def plot_localised_modes(result: LocalAnalysis, *, ax=None, modes=None):
 
 def _check_range(fit_range, result: LocalAnalysis) -> tuple[float, float]:
     if fit_range is None:
-        return default_fit_range(_inner_radius(result), _half_box(result))
+        try:
+            return default_fit_range(_inner_radius(result), _half_box(result))
+        except ValueError:
+            # a box too small for a range past the rim: nothing is fitted, the title says so
+            return _inner_radius(result), _inner_radius(result)
     try:
         lo, hi = (float(v) for v in fit_range)
     except (TypeError, ValueError):

@@ -62,6 +62,22 @@ def _demo_lattice(out: Path, call: str) -> str:
     )
 
 
+# the demo's hole: an eighth of the box's shorter side (R = 2.9 at the demo's N = 256),
+# room for a few annuli between its rim and half the box
+_HOLE_FRACTION = 0.125
+
+
+def _demo_hole(packing, out: Path, call: str) -> str:
+    """A hole at the box centre: cut.nc and the radial figures in ``out/cut``."""
+    from transfer import Hole
+
+    from .runs import run_local
+
+    R = round(_HOLE_FRACTION * float(min(packing.box_length)), 1)
+    summary, _ = run_local(packing, Hole(R), out=out / "cut.nc", out_dir=out / "cut", call=call)
+    return summary
+
+
 def run_demo(
     *,
     out_dir: str | os.PathLike,
@@ -116,6 +132,7 @@ def run_demo(
     print("strip decay rates kappa W: " + " ".join(f"{v * W:.3f}" for v in strips))
     print(f"theory: {theory}")
     print(f"lattice: {_demo_lattice(out, call)}")
+    print(f"hole: {_demo_hole(packing, out, call)}")
     if study:
         from .study import load_spec, run_study, save_study_figures
 

@@ -121,8 +121,8 @@ def projection(s, ds) -> None:
 
 def spectrum(s, ds) -> None:
     print(
-        "| N | R | ranks | alpha at k = 0, n/4, n/2, 3n/4 | verdicts (power / exp / both / "
-        "neither) |"
+        "| N | R | ranks fitted | alpha at k = 0, n/4, n/2, 3n/4 | verdicts (power / exp / "
+        "both / neither / finite) |"
     )
     print("|---|---|---|---|---|")
     for sub in _shapes(s):
@@ -137,7 +137,8 @@ def spectrum(s, ds) -> None:
             picks = [fitted[int(q * (n - 1))] for q in (0, 0.25, 0.5, 0.75)]
             alphas = ", ".join(_pm(a[k], e[k]) for k in picks)
             tally = " / ".join(
-                str(int(np.sum(v == w))) for w in ("power", "exponential", "both", "neither")
+                str(int(np.sum(v == w)))
+                for w in ("power", "exponential", "both", "neither", "finite")
             )
             print(f"| {_n(sub, ds)} | {R:g} | {n} | {alphas} | {tally} |")
 

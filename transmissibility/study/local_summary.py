@@ -23,7 +23,10 @@ import numpy as np
 __all__ = ["LAWS", "local_summary"]
 
 LAWS = ("exponential", "power")
-_VERDICTS = ("exponential", "power", "both", "neither", "unknown", "no fit")
+# a rank of the radial spectrum whose ensemble mean falls below transfer's FINITE_FLOOR
+# in the fit range is zero to rounding there: finite, not fitted
+_FINITE_LOG = float(np.log(1e-10))
+_VERDICTS = ("exponential", "power", "both", "neither", "unknown", "no fit", "finite")
 
 
 def _log_mean(a: np.ndarray, axis: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -64,6 +67,39 @@ def _fit(r, log_mean, log_err, r_min, r_max) -> dict:
         "p_pow": laws.power.p_value,
         "verdict": laws.verdict,
     }
+
+
+def spectrum_fits(r, log_mean, log_err, r_min, r_max) -> list[dict | None]:
+    """Both laws for each rank of a radial spectrum, or ``finite`` where it falls to rounding.
+
+    Parameters
+    ----------
+    r : ndarray, shape (n_r,)
+    log_mean, log_err : ndarray, shape (n_r, n_rank)
+        Ensemble mean of ln sigma_k(r) and its standard error.
+    r_min, r_max : float
+        The fit range.
+
+    Returns
+    -------
+    list of dict or None
+        Per rank: None for a rank no realisation has; a rank whose mean falls below
+        transfer's ``FINITE_FLOOR`` in the range is zero to rounding there (a finite
+        mode): verdict ``"finite"`` and NaN fits; the others as :func:`_fit`.
+    """
+    out = []
+    nan = dict.fromkeys(_FIT_FIELDS, np.nan)
+    for k in range(log_mean.shape[1]):
+        m = log_mean[:, k]
+        if not np.isfinite(m).any():
+            out.append(None)
+            continue
+        in_range = (r >= r_min) & (r <= r_max) & np.isfinite(m)
+        if in_range.any() and m[in_range].min() < _FINITE_LOG:
+            out.append({**nan, "verdict": "finite"})
+            continue
+        out.append(_fit(r, m, log_err[:, k], r_min, r_max))
+    return out
 
 
 _FIT_FIELDS = ("rate", "rate_stderr", "alpha", "alpha_stderr", "p_exp", "p_pow")
@@ -184,10 +220,9 @@ def _holes(ds, done, depth, r, half, shape, fit_range) -> dict:
                 s = sub["hole_sigma"].isel(hole_radius=ir).transpose("seed", "r_bin", "hole_rank")
                 ms, es, _ = _log_mean(s.values, 0)
                 log_s[iw, idp, ir], log_s_err[iw, idp, ir] = ms, es
-                for k_rank in range(n_rank):
-                    if not np.isfinite(ms[:, k_rank]).any():
+                for k_rank, fk in enumerate(spectrum_fits(r, ms, es, lo, hi)):
+                    if fk is None:
                         continue
-                    fk = _fit(r, ms[:, k_rank], es[:, k_rank], lo, hi)
                     for k in _FIT_FIELDS:
                         fits_s[k][iw, idp, ir, k_rank] = fk[k]
                     verdict_s[iw, idp, ir, k_rank] = fk["verdict"]
