@@ -15,8 +15,11 @@ N = 16384 in 10 s, at N = 65536 in 60 s. Then the choices that trade time agains
 Packings: the soft protocol's jammed square packings, seed 0, read from ``--cache``
 (the study's packing cache, made by ``transmissibility study run``) or generated.
 
-    python tests/benchmarks/bench_local.py [--sizes 1024 4096 16384 65536] [--radii 4 8 16]
+    python tests/benchmarks/bench_local.py [--sizes 1024 4096 16384] [--radii 4 8 16]
         [--cache DIR]
+
+``--sizes 65536`` times the largest packing (its soft-protocol packing takes about an
+hour to make the first time; make bench runs it as ``local_65536``).
 """
 
 from __future__ import annotations
@@ -93,7 +96,7 @@ print(json.dumps(dict(n_modes=s.n_modes, sparse=t1 - t0, dense=t2 - t1, gap=s.ga
 
 def packing_file(n: int, cache: Path) -> Path:
     """The soft protocol's jammed square packing of seed 0, from the cache or made."""
-    from transmissibility.study.tasks import Task, cached_packing
+    from transmissibility.study.tasks import Task, _cache_file, cached_packing, packing_seed
 
     task = Task(
         index=(0, 0, 0),
@@ -110,7 +113,7 @@ def packing_file(n: int, cache: Path) -> Path:
         call="bench_local",
     )
     cached_packing(task)
-    return next(cache.glob(f"soft_jammed_n{n}_aspect1_seed*.nc"))
+    return _cache_file(cache, "soft", "jammed", n, 1.0, packing_seed(0, n, 1.0))
 
 
 def _child(code: str, *args) -> dict | list:
@@ -129,7 +132,7 @@ def _child(code: str, *args) -> dict | list:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--sizes", type=int, nargs="*", default=[1024, 4096, 16384, 65536])
+    ap.add_argument("--sizes", type=int, nargs="*", default=[1024, 4096, 16384])
     ap.add_argument("--radii", type=float, nargs="*", default=[4.0, 8.0, 16.0])
     ap.add_argument("--cache", type=Path, default=CACHE / "local_packings")
     args = ap.parse_args()
