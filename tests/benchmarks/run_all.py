@@ -64,6 +64,10 @@ BENCHMARKS = {
     "strips": (["bench_strips.py"], "the strip product against depth, time against error"),
     "lattice": (["bench_lattice.py"], "the strip product on a twisted kagome against Bloch"),
     "local": (["bench_local.py"], "a hole in large packings: time and memory, time against error"),
+    "local_cuts": (
+        ["bench_local_cuts.py", "--only", "local_cuts_4096"],
+        "the local-cuts study: laws of decay about a hole and cut bonds, as tables",
+    ),
     "local_65536": (
         ["bench_local.py", "--sizes", "65536"],
         "a hole at N = 65536 (an hour to make the packing the first time)",
