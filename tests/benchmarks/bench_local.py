@@ -139,7 +139,7 @@ def main() -> None:
     args.cache.mkdir(parents=True, exist_ok=True)
     files = {n: packing_file(n, args.cache) for n in args.sizes}
 
-    print("### The hole analysis against N and R (one core)\n")
+    print("# The hole analysis against N and R (one core)\n")
     print(
         "| N | R | removed (pruned, local modes) | n_cut | free modes | cut s | free modes s "
         "| whole analysis s | peak MB | rank gap | cond |"
@@ -157,7 +157,7 @@ def main() -> None:
                 f"| {r['whole']:.2f} | {r['peak_mb']:.0f} | {r['gap']:.1e} | {r['cond']:.1e} |"
             )
     n_mid = sorted(files)[len(files) // 2]
-    print(f"\n### Annulus width: time against noise (N = {n_mid}, R = 8)\n")
+    print(f"\n# Annulus width: time against noise (N = {n_mid}, R = 8)\n")
     print("| width | annuli | fewest particles | measures s | scatter of ln f(r) |")
     print("|---|---|---|---|---|")
     rows = _child(_WIDTHS, files[n_mid], 8.0)
@@ -167,7 +167,7 @@ def main() -> None:
             f"| {row['seconds']:.3f} | {row['scatter']:.3f} |"
         )
     n_small = min(files)
-    print(f"\n### Sparse against dense free modes (N = {n_small})\n")
+    print(f"\n# Sparse against dense free modes (N = {n_small})\n")
     print("| R | modes | sparse s | dense s | sparse rank gap | dense gap | largest angle |")
     print("|---|---|---|---|---|---|---|")
     for R in args.radii:

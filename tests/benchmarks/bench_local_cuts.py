@@ -206,7 +206,7 @@ def _sections(ds: dict) -> dict[str, str]:
             lines = buf.getvalue().splitlines()
             rows += lines if not rows else lines[2:]
         text = "\n".join(rows)
-        print(f"\n### {name}\n\n{text}")
+        print(f"\n# {name}\n\n{text}")
         blocks[name] = text
     return blocks
 
