@@ -229,13 +229,13 @@ def _midline_a(ds) -> None:
     print(f"f(0) W: the projection theory's a fitted to {n} realisations: {a:.3f} ± {err:.3f}")
 
 
-def _provenance_block(ds: dict) -> str:
+def _provenance_block(ds: dict, *, script: str = "bench_answer.py") -> str:
     """What made the page's numbers: the code, its protocol fingerprint, the date."""
     attrs = next(iter(ds.values())).attrs
     fingerprints = {str(d.attrs.get("protocol_fingerprint", "")) for d in ds.values()}
     return (
         f"Tables generated {datetime.date.today().isoformat()} by "
-        f"`tests/benchmarks/bench_answer.py` (`make shipped`) from studies made by "
+        f"`tests/benchmarks/{script}` (`make shipped`) from studies made by "
         f"transmissibility {attrs.get('version_transmissibility')}, protocol fingerprint "
         f"`{' '.join(sorted(fingerprints))}` (numpy {attrs.get('version_numpy')}, scipy "
         f"{attrs.get('version_scipy')}, highspy {attrs.get('version_highspy')}, numba "

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import datetime
 import io
 from pathlib import Path
 
@@ -176,19 +175,6 @@ def bonds(s, ds) -> None:
                 )
 
 
-def _provenance(ds: dict) -> str:
-    attrs = next(iter(ds.values())).attrs
-    prints = {str(d.attrs.get("protocol_fingerprint", "")) for d in ds.values()}
-    return (
-        f"Tables generated {datetime.date.today().isoformat()} by "
-        f"`tests/benchmarks/bench_local_cuts.py` from the studies {', '.join(ds)}, made by "
-        f"transmissibility {attrs.get('version_transmissibility')}, protocol fingerprint "
-        f"`{' '.join(sorted(prints))}` (numpy {attrs.get('version_numpy')}, scipy "
-        f"{attrs.get('version_scipy')}, highspy {attrs.get('version_highspy')}, Python "
-        f"{attrs.get('version_python')})."
-    )
-
-
 def _sections(ds: dict) -> dict[str, str]:
     blocks = {}
     for name, table in (
@@ -237,9 +223,9 @@ def main() -> None:
     if args.export is not None:
         print(f"\nexported {_export(ds, args.export)}")
     if args.page is not None:
-        from bench_answer import fill_page
+        from bench_answer import _provenance_block, fill_page
 
-        blocks["local-provenance"] = _provenance(ds)
+        blocks["local-provenance"] = _provenance_block(ds, script="bench_local_cuts.py")
         fill_page(args.page, blocks)
 
 
