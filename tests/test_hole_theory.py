@@ -326,3 +326,41 @@ def test_kappa_is_one_over_gamma():
     for plane in ("strain", "stress"):
         kappa = 1 / elastic_gamma(nu, plane=plane)
         assert sp.simplify(lam.subs(sym.kappa, kappa) - _lam(nu, plane)) == 0
+
+
+# --- the conformal medium (theory.conformal): a twisted kagome lattice's continuum ---
+
+
+@pytest.mark.parametrize("power", [sym.m, 2, 3, 5])
+def test_a_conformal_mode_has_no_shear_and_falls_as_r_to_the_minus_m(power):
+    """z^-m: zero shear strain, harmonic m + 1 on a circle, amplitude r^-m, and no stress
+    in the medium without bulk modulus (lambda = -mu, the limit kappa -> oo)."""
+    u_r, u_t = sym.conformal_hole_expr(power)
+    assert all(sp.simplify(e) == 0 for e in sym.polar_shear_strain(u_r, u_t))
+    assert sp.simplify(u_r**2 + u_t**2 - sym.r ** (-2 * power)) == 0
+    assert sp.simplify(u_r - sp.cos((power + 1) * sym.theta) / sym.r**power) == 0
+    for f in sym.polar_stress_divergence(u_r, u_t):
+        assert sp.limit(sp.simplify(f), sym.kappa, sp.oo) == 0
+
+
+def test_a_field_that_is_not_conformal_has_shear():
+    """The check can fail: the anti-analytic conj(z)^-2 and the isotropic medium's
+    decaying m = 3 field both have shear strain."""
+    u_r, u_t = sym.conformal_hole_expr(2)
+    assert any(sp.simplify(e) != 0 for e in sym.polar_shear_strain(u_r, -u_t))
+    elastic = sym.hole_solutions_expr(3)[2]  # s = 1 - m
+    assert any(sp.simplify(e) != 0 for e in sym.polar_shear_strain(*elastic))
+
+
+def test_the_conformal_hole_has_two_modes_per_power_from_two():
+    from theory import conformal_hole
+
+    c = conformal_hole(7)
+    np.testing.assert_array_equal(c.power, [2, 2, 3, 3, 4, 4, 5])
+    np.testing.assert_array_equal(c.harmonic, c.power + 1)
+    t = c.transmission(np.array([2.0, 4.0]), R=2.0)
+    np.testing.assert_array_equal(t[1], 0.5**c.power)
+    with pytest.raises(ValueError, match="n_modes"):
+        conformal_hole(0)
+    with pytest.raises(ValueError, match="at least R"):
+        c.transmission([1.0], R=2.0)

@@ -252,6 +252,30 @@ def test_a_kagome_lattice_with_a_hole_takes_the_dense_path():
     assert _dense_rank(cut) + free.n_modes + 2 == 2 * cut.n_backbone
 
 
+def test_a_twisted_kagome_hole_spectrum_falls_as_the_conformal_medium_predicts():
+    """The twisted kagome's continuum has no bulk modulus, so its free modes around a
+    hole are z^-m, m >= 2, two per m (theory.conformal): the radial spectrum's ranks
+    fall as r^-2, r^-2, r^-3, r^-3. Each fitted power must round to its prediction:
+    lattice corrections at r = 4 to 7 spacings shift it by about 0.1 (0.04 at twice the
+    size), while the isotropic elastic hole's slowest harmonic (m = 2, r^-1) and a
+    packing's top rank (no decay) are an integer or more away."""
+    from theory import conformal_hole
+    from transfer.radial import annuli, radial_spectrum
+
+    net = kagome_lattice(kagome_cell(0.1, 0.1, 0.1), width=16, rows=18)
+    R = 3.0
+    cut = cut_system(net, Hole(R))
+    free = free_modes(cut, solver="dense")
+    spectrum = radial_spectrum(cut, free.Z, edges=annuli(cut, width=1.0))
+    # beyond the rim's first annulus and short of the box's last
+    far = (spectrum.r > R + 1.0) & (spectrum.r < 0.5 * cut.network.box_length.min() - 1.0)
+    assert far.sum() >= 3
+    ranks = 4
+    log_sigma = np.log(spectrum.sigma[far, :ranks])
+    power = -np.polyfit(np.log(spectrum.r[far]), log_sigma, 1)[0]
+    np.testing.assert_array_equal(np.rint(power), conformal_hole(ranks).power)
+
+
 def test_analyze_local_runs_every_measure(jammed):
     res = analyze_local(jammed, Hole(3.0), annulus_width=2.0)
     assert res.profile.f.shape == res.profile.r.shape

@@ -157,3 +157,50 @@ def test_a_spectrum_rank_is_finite_exactly_when_it_falls_to_rounding_in_the_rang
     assert fits[0]["verdict"] in ("power", "both")
     # the injected noise is 0.05 in ln y: alpha to a few standard errors
     assert abs(fits[0]["alpha"] - 1.5) < 4 * fits[0]["alpha_stderr"]
+
+
+def test_the_decay_by_harmonic_averages_modes_then_realisations():
+    """Modes of one rim harmonic, each an exact power law, are fitted one by one, averaged
+    within a realisation and then over realisations; a mode that falls to rounding in
+    the range is counted but not fitted, and a harmonic no mode has stays NaN."""
+    import xarray as xr
+
+    from transmissibility.study.local_summary import _harmonic_decay
+
+    r = 2.0 * (np.arange(20) + 0.5)
+    lo, hi = 8.0, 30.0
+    seeds = np.arange(3)
+    harmonic = np.array([2, 2, 3, 3])
+    power = np.array([3.0, 5.0, 4.0, 4.0])
+    alpha = power[None, :] + 0.1 * seeds[:, None]  # (seed, mode)
+    intensity = r[None, :, None] ** -alpha[:, None, :]
+    intensity[:, (r >= lo) & (r <= hi), 3] = 1e-25  # the second m = 3 mode is finite
+    ds = xr.Dataset(
+        {
+            "hole_intensity": (
+                ("width", "aspect", "seed", "hole_radius", "r_bin", "hole_rank"),
+                intensity[None, None, :, None],
+            ),
+            "hole_harmonic": (
+                ("width", "aspect", "seed", "hole_radius", "hole_rank"),
+                np.broadcast_to(harmonic, (1, 1, 3, 1, 4)).copy(),
+            ),
+        },
+        coords={"hole_radius": [4.0], "r_bin": r},
+    )
+    done = xr.DataArray(np.ones((1, 1, 3), bool), dims=("width", "aspect", "seed"))
+    out = _harmonic_decay(
+        ds, done, "aspect", r, np.array([[40.0]]), (1, 1), lambda rim, half: (lo, hi)
+    )
+    a = out["hole_harmonic_alpha"][1][0, 0, 0]
+    e = out["hole_harmonic_alpha_stderr"][1][0, 0, 0]
+    per_m2 = 0.5 * (alpha[:, 0] + alpha[:, 1])
+    # exact power laws: the fits recover them to rounding (polyfit in ln r, ~1e-14)
+    assert a[2] == pytest.approx(per_m2.mean(), abs=1e-12)
+    assert a[3] == pytest.approx(alpha[:, 2].mean(), abs=1e-12)
+    assert e[2] == pytest.approx(per_m2.std(ddof=1) / np.sqrt(3), abs=1e-12)
+    assert np.isnan(a[[0, 1, 4]]).all()
+    np.testing.assert_array_equal(out["hole_harmonic_modes"][1][0, 0, 0, :5], [0, 0, 2, 2, 0])
+    np.testing.assert_array_equal(
+        out["hole_harmonic_realisations"][1][0, 0, 0, :5], [0, 0, 3, 3, 0]
+    )

@@ -43,7 +43,13 @@ bonds_separation = [2.0, 4.0]
 hole = true
 cut_bonds = true
 """
-PLOTS = ("plot_hole_projection", "plot_hole_spectrum", "plot_hole_counts", "plot_bonds_decay")
+PLOTS = (
+    "plot_hole_projection",
+    "plot_hole_spectrum",
+    "plot_hole_counts",
+    "plot_hole_harmonics",
+    "plot_bonds_decay",
+)
 LENGTH_SYMBOLS = ("$r$", "$x$", "$y$", r"$\xi$", "spacing")
 GREY = (0.55, 0.55, 0.55, 1.0)  # the elastic references' colour, "0.55"
 
@@ -82,6 +88,7 @@ ALPHA, RATE = 1.7, 0.08
 # weights, so that a fit line weighted wrongly shows
 LOG_ERR = 0.02 * (1.0 + R_GRID / 10.0)
 N_RANKS, N_FREE = 12, 11.0
+HARMONICS = np.arange(7)
 
 
 def _fit_fields(r, log_y, err, r_rim):
@@ -166,6 +173,19 @@ def _synthetic():
             1.02 * ss * np.ones((1, 1, 2, 1)),
         ),
         "bonds_refused": ((*shape, "bonds_k", "bonds_separation"), np.zeros((1, 1, 2, 3))),
+        # alpha = m + 1 (and 2 + m at the larger hole); harmonic 6 in two realisations only
+        "hole_harmonic_alpha": (
+            (*shape, "hole_radius", "harmonic"),
+            (HARMONICS[None, :] + 1.0 + np.arange(2)[:, None])[None, None],
+        ),
+        "hole_harmonic_alpha_stderr": (
+            (*shape, "hole_radius", "harmonic"),
+            np.full((1, 1, 2, len(HARMONICS)), 0.2),
+        ),
+        "hole_harmonic_realisations": (
+            (*shape, "hole_radius", "harmonic"),
+            np.where(HARMONICS == 6, 2, 5)[None, None, None].repeat(2, axis=2),
+        ),
     }
     fits_f = np.array(fits_f, dtype=object)
     for name in ("rate", "rate_stderr", "alpha", "alpha_stderr", "p_exp", "p_pow", "verdict"):
@@ -185,6 +205,7 @@ def _synthetic():
         "count_bin": np.arange(3),
         "bonds_k": ks,
         "bonds_separation": ss,
+        "harmonic": HARMONICS,
     }
     return xr.Dataset(data, coords=coords), laws_f, fits_b
 
@@ -315,6 +336,21 @@ def test_the_counts_are_the_summarys(plt, summary):
             ln for ln in ax.lines if ln.get_label().startswith(f"whole cut system, $R = {R:g}$")
         ]
         assert set(whole.get_ydata()) == {float(summary["hole_n_free_modes"].isel(**at))}
+    plt.close(ax.figure)
+
+
+def test_the_harmonics_drawn_are_the_summarys_with_the_elastic_line(plt, synthetic):
+    """Harmonics with three realisations or more, at the summary's alpha; the elastic
+    medium's 2(m - 1) from m = 2 to the largest drawn."""
+    ax = lp.plot_hole_harmonics(synthetic[0])
+    drawn = [c.lines[0] for c in ax.containers]  # each errorbar's data line
+    assert len(drawn) == 2  # one per hole radius
+    for ir, line in enumerate(drawn):
+        np.testing.assert_array_equal(line.get_xdata(), HARMONICS[HARMONICS != 6])
+        np.testing.assert_array_equal(line.get_ydata(), HARMONICS[HARMONICS != 6] + 1.0 + ir)
+    (elastic,) = [ln for ln in ax.lines if ln.get_linestyle() == "--"]
+    np.testing.assert_array_equal(elastic.get_xdata(), [2, 3, 4, 5])
+    np.testing.assert_array_equal(elastic.get_ydata(), [2.0, 4.0, 6.0, 8.0])
     plt.close(ax.figure)
 
 

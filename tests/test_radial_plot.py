@@ -134,6 +134,21 @@ def test_the_spectrum_draws_each_rank_and_the_elastic_lines(plt, result):
     plt.close(ax.figure)
 
 
+def test_a_lattice_is_drawn_in_lattice_spacings_with_its_reference_named(plt, result):
+    """A kagome lattice's lengths are lattice spacings, not disk radii; another
+    reference than the elastic medium carries its own name."""
+    from packings import kagome_cell, kagome_lattice
+
+    lattice = kagome_lattice(kagome_cell(0.1, 0.1, 0.1), width=8, rows=8)
+    res = analyze_local(lattice, Hole(2.0), annulus_width=1.0, solver="dense")
+    r = res.spectrum.r
+    ax = rp.plot_radial_spectrum(res, elastic=(r, r**-2.0), reference_label="conformal")
+    assert "lattice spacings" in ax.get_xlabel()
+    assert [ln.get_label() for ln in ax.lines if ln.get_linestyle() == "--"] == ["conformal"]
+    assert LENGTH_UNIT in rp.plot_radial_spectrum(result).get_xlabel()
+    plt.close("all")
+
+
 def test_localised_modes_are_labelled_by_their_harmonic(plt, result):
     ax = rp.plot_localised_modes(result, modes=[result.n_modes - 1, 0])
     drawn = [ln for ln in ax.lines if ln.get_label().startswith("mode ")]

@@ -13,6 +13,8 @@ in :mod:`theory.symbolic` (sympy; never in a hot path); the rest is numeric::
     hole_field, hole_transmission, hole_projection, hole_decay_exponent
                                           -- elastic plane outside a circular hole,
                                              per angular harmonic (theory.hole)
+    conformal_hole        -- a medium without bulk modulus (the twisted kagome's
+                             continuum) outside a hole: conformal free modes
     signal_capacity, elastic_capacity, mode_capacity, precision_needed
                                           -- docs/physics.md, "Signal capacity"
     fit_projection, compare_a_chi         -- a from a profile against chi W
@@ -33,7 +35,9 @@ __getattr__, __dir__, __all__ = attach(
         "BlochRoots": "bloch",
         "ChiPrediction": "bloch",
         "FreeModeRates": "bloch",
+        "ConformalHole": "conformal",
         "HoleTransmission": "hole",
+        "conformal_hole": "conformal",
         "bloch_coefficients": "bloch",
         "bloch_eigenvalues": "bloch",
         "bloch_matrix": "bloch",

@@ -269,6 +269,14 @@ _exponent = sp.Symbol("s")
 _log_r = sp.Symbol("log_r")
 
 
+def _polar_strains(u_r: sp.Expr, u_theta: sp.Expr) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
+    """``e_rr, e_tt, e_rt`` of a displacement field in polar coordinates."""
+    e_rr = sp.diff(u_r, r)
+    e_tt = (u_r + sp.diff(u_theta, theta)) / r
+    e_rt = (sp.diff(u_r, theta) / r + sp.diff(u_theta, r) - u_theta / r) / 2
+    return e_rr, e_tt, e_rt
+
+
 def polar_stress_divergence(u_r: sp.Expr, u_theta: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
     """``(div sigma)_r`` and ``(div sigma)_theta`` of a displacement field, per unit ``mu``.
 
@@ -290,9 +298,7 @@ def polar_stress_divergence(u_r: sp.Expr, u_theta: sp.Expr) -> tuple[sp.Expr, sp
         Not simplified.
     """
     lam = (3 - kappa) / (kappa - 1)
-    e_rr = sp.diff(u_r, r)
-    e_tt = (u_r + sp.diff(u_theta, theta)) / r
-    e_rt = (sp.diff(u_r, theta) / r + sp.diff(u_theta, r) - u_theta / r) / 2
+    e_rr, e_tt, e_rt = _polar_strains(u_r, u_theta)
     s_rr = lam * (e_rr + e_tt) + 2 * e_rr
     s_tt = lam * (e_rr + e_tt) + 2 * e_tt
     s_rt = 2 * e_rt
@@ -461,6 +467,47 @@ def hole_solutions_expr(m: int | sp.Expr = m) -> list[tuple[sp.Expr, sp.Expr]]:
     return [(f_r * c, f_theta * s_) for _, f_r, f_theta in hole_radial_expr(m)]
 
 
+def polar_shear_strain(u_r: sp.Expr, u_theta: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
+    """The two shear strains ``e_rr - e_tt`` and ``2 e_rt`` of a displacement field.
+
+    The strains of :func:`polar_stress_divergence`; a medium without bulk modulus
+    stores energy in these alone (:mod:`theory.conformal`).
+
+    Parameters
+    ----------
+    u_r, u_theta : sympy.Expr
+        The displacement components as functions of :data:`r` and :data:`theta`.
+
+    Returns
+    -------
+    (sympy.Expr, sympy.Expr)
+        Not simplified.
+    """
+    e_rr, e_tt, e_rt = _polar_strains(u_r, u_theta)
+    return e_rr - e_tt, 2 * e_rt
+
+
+def conformal_hole_expr(m: int | sp.Expr = m) -> tuple[sp.Expr, sp.Expr]:
+    """``(u_r, u_theta)`` of the conformal free mode ``u_x + i u_y = z^-m``.
+
+    ``u_r + i u_theta = e^{-i theta} z^-m = r^-m e^{-i (m + 1) theta}``: harmonic
+    ``m + 1`` on a circle, falling as ``r^-m``; :func:`polar_shear_strain` of it
+    vanishes identically (:mod:`theory.conformal`).
+
+    Parameters
+    ----------
+    m : int or sympy.Expr, optional
+        The power (default the symbol :data:`m`).
+
+    Returns
+    -------
+    (sympy.Expr, sympy.Expr)
+    """
+    z = (r * sp.exp(sp.I * theta)) ** -m
+    polar = sp.expand_complex(sp.exp(-sp.I * theta) * z)
+    return sp.simplify(sp.re(polar)), sp.simplify(sp.im(polar))
+
+
 def hole_field_mp(
     m: int,
     rs: Iterable[float],
@@ -534,6 +581,7 @@ def hole_field_mp(
 
 
 __all__ += [
+    "conformal_hole_expr",
     "hole_exponent_matrix",
     "hole_exponents",
     "hole_field_mp",
@@ -541,6 +589,7 @@ __all__ += [
     "hole_solutions_expr",
     "kappa",
     "m",
+    "polar_shear_strain",
     "polar_stress_divergence",
     "r",
     "theta",

@@ -23,6 +23,7 @@ import numpy as np
 
 from packings._support.style import (
     COLORS,
+    LENGTH_UNIT,
     MARKERS,
     length_label,
     place_legend,
@@ -69,8 +70,8 @@ _FLOOR_MARGIN = 100.0
 _X_PAD = 0.03
 _HEADROOM = 1.45
 
-_R_LABEL = length_label("$r$")
-_PER_AREA = "per unit area (largest radii$^{-2}$)"
+# a lattice's lengths are in lattice spacings, a packing's in largest radii
+_LATTICE_UNIT = "lattice spacings"
 _ELASTIC = "elastic medium"
 _UNIFORM = r"uniform over the box, $1/A$"
 
@@ -85,6 +86,18 @@ def _require(result, what: str) -> LocalAnalysis:
             f"got {type(result).__name__}"
         )
     return result
+
+
+def _unit(result: LocalAnalysis) -> str:
+    return _LATTICE_UNIT if result.cut.network.attrs.get("kind") == "kagome" else LENGTH_UNIT
+
+
+def _r_label(result: LocalAnalysis) -> str:
+    return length_label("$r$", _unit(result))
+
+
+def _per_area(result: LocalAnalysis) -> str:
+    return f"per unit area ({_unit(result)}$^{{-2}}$)"
 
 
 def _inner_radius(result: LocalAnalysis) -> float:
@@ -180,8 +193,8 @@ def plot_radial_projection(result: LocalAnalysis, *, ax=None, elastic=None):
         ax.loglog(r_el, _positive(f_el), "k-", lw=1.2, label=_ELASTIC)
     _uniform_line(ax, result)
     _log_ylim(ax, prof.f, 1.0 / _area(result))
-    ax.set_xlabel(_R_LABEL)
-    ax.set_ylabel(f"$f(r)$ {_PER_AREA}")
+    ax.set_xlabel(_r_label(result))
+    ax.set_ylabel(f"$f(r)$ {_per_area(result)}")
     ax.set_title(_title(result), loc="left")
     readable_log_ticks(ax)
     place_legend(ax)
@@ -189,7 +202,9 @@ def plot_radial_projection(result: LocalAnalysis, *, ax=None, elastic=None):
 
 
 @styled
-def plot_radial_spectrum(result: LocalAnalysis, *, ax=None, elastic=None, n_show=None):
+def plot_radial_spectrum(
+    result: LocalAnalysis, *, ax=None, elastic=None, n_show=None, reference_label=None
+):
     """The radial transmission spectrum sigma_k(r) against r, on log-log axes.
 
     One line per rank k (k = 0 the largest value at each r, as the ``rank`` coordinate
@@ -211,6 +226,9 @@ def plot_radial_spectrum(result: LocalAnalysis, *, ax=None, elastic=None, n_show
         r of shape (n_r,), sigma of shape (n_r, n_el) or (n_r,), drawn grey dashed.
     n_show : int, optional
         Draw the ``n_show`` largest ranks only (default all).
+    reference_label : str, optional
+        The legend's name for ``elastic`` (default the elastic medium's), for another
+        reference such as :func:`theory.conformal_hole`.
 
     Returns
     -------
@@ -248,7 +266,12 @@ def plot_radial_spectrum(result: LocalAnalysis, *, ax=None, elastic=None, n_show
         s_el = _positive(s_el.reshape(len(r_el), -1))
         for j in range(s_el.shape[1]):
             ax.loglog(
-                r_el, s_el[:, j], "--", color="0.55", lw=1.0, label=_ELASTIC if j == 0 else None
+                r_el,
+                s_el[:, j],
+                "--",
+                color="0.55",
+                lw=1.0,
+                label=(reference_label or _ELASTIC) if j == 0 else None,
             )
     floor = np.finfo(float).eps * spec.rim_cond * _positive(spec.sigma[:, 0])
     shown = [sigma]
@@ -256,7 +279,7 @@ def plot_radial_spectrum(result: LocalAnalysis, *, ax=None, elastic=None, n_show
         ax.loglog(spec.r, floor, "k:", lw=1.2, label="rounding floor")
         shown.append(floor)
     _log_ylim(ax, *shown)
-    ax.set_xlabel(_R_LABEL)
+    ax.set_xlabel(_r_label(result))
     ax.set_ylabel(r"$\sigma_k(r)$, annulus over rim")
     ax.set_title(_title(result), loc="left")
     readable_log_ticks(ax)
@@ -320,8 +343,8 @@ def plot_localised_modes(result: LocalAnalysis, *, ax=None, modes=None):
         )
     _uniform_line(ax, result)
     ax.axvline(basis.r_far, color="0.5", ls="--", lw=1.0, label=r"$r_\mathrm{far}$")
-    ax.set_xlabel(_R_LABEL)
-    ax.set_ylabel(rf"$|\mathbf{{u}}|^2$ {_PER_AREA}")
+    ax.set_xlabel(_r_label(result))
+    ax.set_ylabel(rf"$|\mathbf{{u}}|^2$ {_per_area(result)}")
     ax.set_title(
         rf"least intensity at $r \geq r_\mathrm{{far}} = {basis.r_far:.3g}$ first",
         loc="left",
@@ -456,7 +479,7 @@ def plot_annulus_counts(result: LocalAnalysis, *, ax=None):
     if len(c.edges) < 2:
         # the system is too small for one counted annulus between the rim and half the box
         ax.axhline(c.whole, color=COLORS[1], lw=1.6, label=f"whole cut system ({c.whole})")
-        ax.set_xlabel(_R_LABEL)
+        ax.set_xlabel(_r_label(result))
         ax.set_ylabel("free modes")
         ax.set_title("no counted annulus fits between the rim and half the box", loc="left")
         place_legend(ax)
@@ -476,7 +499,7 @@ def plot_annulus_counts(result: LocalAnalysis, *, ax=None):
     ax.set_xlim(c.edges[0] - _X_PAD * span, c.edges[-1] + _X_PAD * span)
     # headroom above the counts: room for the legend inside
     ax.set_ylim(0, _HEADROOM * max(int(c.free.max(initial=0)), c.whole, 1))
-    ax.set_xlabel(_R_LABEL)
+    ax.set_xlabel(_r_label(result))
     ax.set_ylabel("free modes")
     width = float(np.diff(c.edges[:2])[0])
     ax.set_title(f"annuli {width:.3g} wide (bars: each annulus' extent)", loc="left")
@@ -526,7 +549,7 @@ def plot_local_cut(result: LocalAnalysis, *, axes=None, mode=0):
     R = _inner_radius(result)
     if R > 0:
         bx.axvline(R, color="k", ls="--", lw=1.2)
-    bx.set_xlabel(_R_LABEL)
+    bx.set_xlabel(_r_label(result))
     bx.set_ylabel(r"$|\mathbf{u}_i|$ (unit-norm mode)")
     bx.set_title(f"mode {k}, $m = {m}$ (the picture's colour scale)", loc="left")
     readable_log_ticks(bx)

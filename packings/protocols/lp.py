@@ -49,8 +49,12 @@ assert set(_HIGHS_SOLVER) == set(LP_SOLVERS)
 
 INF = highspy.kHighsInf
 _STATUS = {int(v): v for v in highspy.HighsBasisStatus.__members__.values()}
-# Shortest time a warm-started solve is allowed before it is started over (s).
-_MIN_WARM_LIMIT = 0.5
+# A warm-started simplex may take this many times the iterations of the slowest
+# solve from scratch so far (and at least _MIN_WARM_ITERATIONS) before it is
+# started over. A count, not a time, so that a protocol's result does not depend
+# on the machine's load.
+_WARM_ITERATION_FACTOR = 3
+_MIN_WARM_ITERATIONS = 1000
 
 
 class LPError(RuntimeError):
@@ -187,7 +191,7 @@ class LPSolver:
         self.n_solved = 0
         self.seconds = 0.0
         self.n_restarted = 0  # warm starts abandoned for a solve from scratch
-        self._cold_seconds = 0.0
+        self._cold_iterations = 0
 
     def _retry(self):
         """Re-solve an LP whose status is "Unknown" (the interior-point solver
@@ -267,12 +271,15 @@ class LPSolver:
         basis.alien = True
         h.setBasis(basis)
         # a repaired start can leave the simplex stalling (seen: ten minutes on an LP
-        # solved from scratch in half a second); past a few cold solves' time, start over
-        h.setOptionValue("time_limit", max(_MIN_WARM_LIMIT, 3.0 * self._cold_seconds))
+        # solved from scratch in half a second); past a few cold solves' iterations,
+        # start over
+        limit = max(_MIN_WARM_ITERATIONS, _WARM_ITERATION_FACTOR * self._cold_iterations)
+        _, no_limit = h.getOptionValue("simplex_iteration_limit")
+        h.setOptionValue("simplex_iteration_limit", int(limit))
         try:
-            solution = self._run(context, stop_on_time=True)
+            solution = self._run(context, stop_on_limit=True)
         finally:
-            h.setOptionValue("time_limit", INF)
+            h.setOptionValue("simplex_iteration_limit", no_limit)
         if solution is not None:
             return solution
         h.clearSolver()
@@ -323,7 +330,7 @@ class LPSolver:
         finally:
             h.setOptionValue("solver", solver)
 
-    def _run(self, context: str, *, cold: bool = False, stop_on_time: bool = False):
+    def _run(self, context: str, *, cold: bool = False, stop_on_limit: bool = False):
         h = self._h
         t0 = time.perf_counter()
         h.run()
@@ -333,15 +340,15 @@ class LPSolver:
         seconds = time.perf_counter() - t0
         self.n_solved += 1
         self.seconds += seconds
+        info = h.getInfo()
         if cold:
-            self._cold_seconds = max(self._cold_seconds, seconds)
-        if stop_on_time and model_status == highspy.HighsModelStatus.kTimeLimit:
+            self._cold_iterations = max(self._cold_iterations, _iterations(info))
+        if stop_on_limit and model_status == highspy.HighsModelStatus.kIterationLimit:
             self.n_restarted += 1
             return None
         if model_status != highspy.HighsModelStatus.kOptimal:
             raise LPError(h.modelStatusToString(model_status), context)
         sol = h.getSolution()
-        info = h.getInfo()
         return LPSolution(
             x=np.asarray(sol.col_value),
             row_value=np.asarray(sol.row_value),
@@ -349,7 +356,12 @@ class LPSolver:
             col_dual=np.asarray(sol.col_dual),
             objective=float(info.objective_function_value),
             seconds=seconds,
-            iterations=int(info.simplex_iteration_count) + int(info.ipm_iteration_count),
+            iterations=_iterations(info),
             # a retry by simplex (see _retry) leaves a vertex even for "hipo"
             vertex=info.basis_validity == 1,
         )
+
+
+def _iterations(info) -> int:
+    """Simplex plus interior-point iterations of the last run."""
+    return int(info.simplex_iteration_count) + int(info.ipm_iteration_count)

@@ -4,11 +4,12 @@ Runs (or resumes) the local-cuts studies on two local workers with one packing c
 reduces each to its ensemble summary (:func:`transmissibility.study.local_summary`) and
 prints Markdown tables: the counts; the law of f(r) against the elastic medium's; the
 radial spectrum's laws by rank; the annuli's own free modes against the whole system's;
-the most localised mode about k cut bonds against their separation.
+the most localised mode about k cut bonds against their separation; and a twisted kagome
+lattice with a hole against the conformal medium its continuum is (``--kagome``).
 
     python tests/benchmarks/bench_local_cuts.py [--out DIR] [--cache DIR]
         [--only local_cuts_4096 local_cuts] [--page docs/local_cuts.md]
-        [--export notebooks/data/local_cuts.nc]
+        [--export notebooks/data/local_cuts.nc] [--kagome 26] [--as-is]
 
 With ``--page`` the tables fill the page's ``<!-- answer:NAME -->`` blocks (as
 bench_answer.py fills docs/answer.md); ``--export`` writes the summaries the notebook
@@ -32,11 +33,19 @@ CACHE = HERE / ".cache" / "local"
 STUDIES = ("local_cuts_4096", "local_cuts")
 
 
-def _run(name: str, out: Path, cache: Path):
+def _run(name: str, out: Path, cache: Path, *, compute: bool = True):
+    """The study's store, run or resumed first (``compute``), or as it is."""
     store = out / f"{name}.zarr"
-    summary = run_study(load_spec(name), store, cache=cache, workers=2)
-    print(f"<!-- {summary.line()} -->")
-    return open_study(store)
+    if compute:
+        summary = run_study(load_spec(name), store, cache=cache, workers=2)
+        print(f"<!-- {summary.line()} -->")
+    elif not store.exists():
+        raise SystemExit(f"{store} does not exist: run the study first (without --as-is)")
+    ds = open_study(store)
+    if not compute:
+        done = int((ds["status"] == 1).sum())
+        print(f"<!-- {store}: {done} of {ds['status'].size} realisations done (read as is) -->")
+    return ds
 
 
 def _pm(v, e, digits=2) -> str:
@@ -156,6 +165,30 @@ def annuli(s, ds) -> None:
             )
 
 
+# the harmonics the table shows (the summary has 0 to 24)
+_HARMONICS = (0, 1, 2, 3, 4, 6, 8, 12)
+
+
+def harmonics(s, ds) -> None:
+    cells = " | ".join(f"m = {m}" for m in _HARMONICS)
+    print(f"| N | R | {cells} |")
+    print("|---|---|" + "---|" * len(_HARMONICS))
+    for sub in _shapes(s):
+        for i, R in enumerate(sub["hole_radius"].values):
+            at = sub.isel(hole_radius=i).sel(harmonic=list(_HARMONICS))
+            a, e = at["hole_harmonic_alpha"].values, at["hole_harmonic_alpha_stderr"].values
+            n = at["hole_harmonic_modes"].values
+            row = " | ".join(
+                f"{_pm(a[j], e[j], 1)} ({n[j]:.1f})" if np.isfinite(e[j]) else "-"
+                for j in range(len(_HARMONICS))
+            )
+            print(f"| {_n(sub, ds)} | {R:g} | {row} |")
+    elastic = " | ".join(
+        "2" if m == 0 else "-" if m == 1 else f"{2 * (m - 1)}" for m in _HARMONICS
+    )
+    print(f"| elastic | any | {elastic} |")
+
+
 def bonds(s, ds) -> None:
     print("| N | k | s | spacing | free modes | alpha (power) | xi = 1/rate | verdict | refused |")
     print("|---|---|---|---|---|---|---|---|---|")
@@ -175,6 +208,54 @@ def bonds(s, ds) -> None:
                 )
 
 
+# the twisted kagome reference: its twist, hole radius and annulus width (lattice spacings)
+_KAGOME_TWIST = 0.1
+_KAGOME_R = 4.0
+_KAGOME_ANNULUS = 1.0
+_KAGOME_RANKS = 10
+
+
+def kagome(width: int) -> None:
+    """The twisted kagome lattice with a hole against the conformal medium (theory.conformal).
+
+    One lattice, no ensemble: it has no disorder. The fitted power of each rank of the
+    radial spectrum over the annuli beyond the rim's first and short of the box's last,
+    the range of the local powers between neighbouring annuli, and the prediction."""
+    import time
+
+    from packings import kagome_cell, kagome_lattice
+    from theory import conformal_hole
+    from transfer import Hole, cut_system, free_modes
+    from transfer.radial import annuli, radial_spectrum
+
+    x = _KAGOME_TWIST
+    net = kagome_lattice(kagome_cell(x, x, x), width=width, rows=2 * round(width / np.sqrt(3)))
+    t0 = time.perf_counter()
+    cut = cut_system(net, Hole(_KAGOME_R))
+    free = free_modes(cut, solver="dense")
+    spec = radial_spectrum(cut, free.Z, edges=annuli(cut, width=_KAGOME_ANNULUS))
+    seconds = time.perf_counter() - t0
+    half = 0.5 * float(net.box_length.min())
+    far = (spec.r > _KAGOME_R + _KAGOME_ANNULUS) & (spec.r < half - _KAGOME_ANNULUS)
+    ranks = min(_KAGOME_RANKS, free.n_modes)
+    log_r, log_s = np.log(spec.r[far]), np.log(spec.sigma[far, :ranks])
+    power = -np.polyfit(log_r, log_s, 1)[0]
+    local = -np.diff(log_s, axis=0) / np.diff(log_r)[:, None]
+    predicted = conformal_hole(ranks).power
+    print(
+        f"<!-- twist x = {x}, {len(net.position)} sites ({width} cells wide), hole R = "
+        f"{_KAGOME_R:g}: {free.n_modes} free modes, r = {spec.r[far].min():.1f} to "
+        f"{spec.r[far].max():.1f}, {seconds:.0f} s (dense SVD) -->"
+    )
+    print("| rank k | fitted power | local powers | conformal prediction |")
+    print("|---|---|---|---|")
+    for k in range(ranks):
+        print(
+            f"| {k} | {power[k]:.2f} | {local[:, k].min():.2f} to {local[:, k].max():.2f} "
+            f"| {predicted[k]} |"
+        )
+
+
 def _sections(ds: dict) -> dict[str, str]:
     blocks = {}
     for name, table in (
@@ -182,6 +263,7 @@ def _sections(ds: dict) -> dict[str, str]:
         ("local-projection", projection),
         ("local-spectrum", spectrum),
         ("local-annuli", annuli),
+        ("local-harmonics", harmonics),
         ("local-bonds", bonds),
     ):
         rows = []
@@ -215,11 +297,30 @@ def main() -> None:
     parser.add_argument("--only", nargs="*", default=list(STUDIES))
     parser.add_argument("--page", type=Path, default=None)
     parser.add_argument("--export", type=Path, default=None)
+    parser.add_argument(
+        "--as-is",
+        action="store_true",
+        help="read the stores as they are, without computing what is missing (a shape "
+        "with no realisation done is left out of the tables)",
+    )
+    parser.add_argument(
+        "--kagome", type=int, default=26, help="twisted kagome cells across (0: skip it)"
+    )
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     cache = args.cache or args.out / "packings.cache"
-    ds = {name: _run(name, args.out, cache) for name in STUDIES if name in args.only}
+    ds = {
+        name: _run(name, args.out, cache, compute=not args.as_is)
+        for name in STUDIES
+        if name in args.only
+    }
     blocks = _sections(ds)
+    if args.kagome:
+        buf = io.StringIO()
+        with contextlib.redirect_stdout(buf):
+            kagome(args.kagome)
+        blocks["local-kagome"] = buf.getvalue().rstrip("\n")
+        print(f"\n# local-kagome\n\n{blocks['local-kagome']}")
     if args.export is not None:
         print(f"\nexported {_export(ds, args.export)}")
     if args.page is not None:

@@ -7,6 +7,7 @@ drew on; :func:`save_local_study_figures` writes those the study's analyses allo
     plot_hole_projection  -- hole_projection.png: ensemble f(r), the fitted laws, elastic f(r)
     plot_hole_spectrum    -- hole_spectrum.png: sigma_k(r) of every rank, elastic spectrum
     plot_hole_counts      -- hole_counts.png: annuli cut out on their own against the whole
+    plot_hole_harmonics   -- hole_harmonics.png: decay of the localised modes against m
     plot_bonds_decay      -- bonds_decay.png: the cut bonds' mode against r, its decay length
 
 The ensemble values are means of logarithms (``exp`` of the mean of ``ln f`` is the
@@ -45,6 +46,7 @@ __all__ = [
     "LOCAL_STUDY_FIGURES",
     "plot_bonds_decay",
     "plot_hole_counts",
+    "plot_hole_harmonics",
     "plot_hole_projection",
     "plot_hole_spectrum",
     "save_local_study_figures",
@@ -52,7 +54,7 @@ __all__ = [
 
 # the files save_local_study_figures writes, by the analysis that allows them
 LOCAL_STUDY_FIGURES = {
-    "hole": ("hole_projection.png", "hole_spectrum.png", "hole_counts.png"),
+    "hole": ("hole_projection.png", "hole_spectrum.png", "hole_counts.png", "hole_harmonics.png"),
     "cut_bonds": ("bonds_decay.png",),
 }
 
@@ -606,6 +608,73 @@ def plot_hole_counts(summary, *, ax=None):
     return ax
 
 
+# a harmonic is drawn where at least this many realisations have a fitted mode of it
+# (fewer give an error bar from two or so values, which the eye takes for a measurement)
+_MIN_HARMONIC_REALISATIONS = 3
+_ELASTIC_HARMONIC = r"elastic medium: $2(m-1)$, and $2$ at $m = 0$"
+
+
+def plot_hole_harmonics(summary, *, ax=None):
+    """How fast the localised modes fall off, against their rim harmonic m.
+
+    The power alpha of each localised-basis mode's intensity, ``I ~ r^-alpha`` over the
+    fit range, averaged over the modes of the same dominant rim harmonic m in a
+    realisation and then over realisations (standard errors), one colour per hole
+    radius; only harmonics that at least three realisations have are drawn. The elastic
+    medium's intensity of harmonic m falls as ``r^-2(m-1)`` (m >= 2; ``r^-2`` for m = 0):
+    the hole's counterpart of the strip's kappa_p against p.
+
+    Parameters
+    ----------
+    summary : xarray.Dataset
+        From :func:`~transmissibility.study.local_summary.local_summary`, with holes.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    summary = _require(summary, "plot_hole_harmonics", "hole", "hole_harmonic_alpha")
+    (ax,) = subplots(ax, legend_outside=True)
+    shapes = _shapes(summary)
+    m = summary["harmonic"].values
+    top, drawn = 0.0, 0.0
+    for ish, (iw, idp, shape) in enumerate(shapes):
+        for ir, R in enumerate(summary["hole_radius"].values):
+            at = dict(hole_radius=ir)
+            a = _at(summary, "hole_harmonic_alpha", iw, idp).isel(**at).values
+            e = _at(summary, "hole_harmonic_alpha_stderr", iw, idp).isel(**at).values
+            n = _at(summary, "hole_harmonic_realisations", iw, idp).isel(**at).values
+            ok = np.isfinite(a) & np.isfinite(e) & (n >= _MIN_HARMONIC_REALISATIONS)
+            if not ok.any():
+                continue
+            name = rf"$R = {R:g}$" + (f", {shape}" if len(shapes) > 1 else "")
+            ax.errorbar(
+                m[ok],
+                a[ok],
+                yerr=e[ok],
+                fmt=_SHAPE_STYLE[ish % len(_SHAPE_STYLE)],
+                marker=MARKERS[ir % len(MARKERS)],
+                color=COLORS[ir % len(COLORS)],
+                capsize=2.5,
+                label=name,
+            )
+            top = max(top, float(np.max(a[ok] + e[ok])))
+            drawn = max(drawn, float(m[ok].max()))
+    # the elastic line over the harmonics drawn (the exponent does not depend on nu);
+    # m = 1 has no decaying field (a net force)
+    shown = m[(m >= 2) & (m <= max(2.0, drawn))]
+    ax.plot(shown, 2.0 * (shown - 1.0), "--", color="0.45", lw=1.2, label=_ELASTIC_HARMONIC)
+    ax.plot([0], [2.0], "x", color="0.45", ms=7, mew=1.5)  # m = 0: Lame's 1/r field
+    ax.set_ylim(bottom=min(0.0, ax.get_ylim()[0]), top=max(top, 1.0) * _HEADROOM)
+    ax.set_xlabel(r"dominant rim harmonic $m$")
+    ax.set_ylabel(r"$\alpha$ of $I(r) \sim r^{-\alpha}$ (modes of harmonic $m$)")
+    ax.set_title("the localised basis: decay against angular content", loc="left")
+    place_legend(ax, outside=True)
+    return ax
+
+
 def _pick_law(verdicts: np.ndarray) -> str:
     """The law the verdicts favour: the one accepted more often; the exponential on a tie."""
     v = verdicts[verdicts != "no fit"]
@@ -872,6 +941,7 @@ def save_local_study_figures(ds, out_dir) -> list[Path]:
         "hole_projection.png": plot_hole_projection,
         "hole_spectrum.png": plot_hole_spectrum,
         "hole_counts.png": plot_hole_counts,
+        "hole_harmonics.png": plot_hole_harmonics,
         "bonds_decay.png": plot_bonds_decay,
     }
     paths = []

@@ -9,6 +9,10 @@ to a small dataset (the one ``notebooks/local_cuts.ipynb`` reads and the figures
 - fits of both laws of decay (:func:`transfer.fit_decay_laws`, weighted by the ensemble
   standard error of the mean of the logarithm) to f(r) and to each sigma_k(r) over
   :func:`transfer.default_fit_range`, with their verdicts;
+- per grid shape, hole radius and rim harmonic m: the power alpha of the intensity
+  of the localised basis's modes whose rim harmonic is m, fitted mode by mode over the
+  same range and averaged within each realisation, then over realisations (the
+  hole's analogue of the strip's kappa_p against p; an elastic medium's is 2(m - 1));
 - per grid shape, k and separation s: the mean ln intensity of the most localised mode
   about the cut bonds, and both laws fitted to it (decay length xi and exponent alpha).
 
@@ -165,7 +169,10 @@ def local_summary(ds):
     if "hole" in analyses:
         out.update(_holes(ds, done, depth, r, half, shape, default_fit_range))
         coords.update(
-            hole_radius=ds["hole_radius"], hole_rank=ds["hole_rank"], count_bin=ds["count_bin"]
+            hole_radius=ds["hole_radius"],
+            hole_rank=ds["hole_rank"],
+            count_bin=ds["count_bin"],
+            harmonic=np.arange(_HARMONIC_MAX + 1),
         )
     if "cut_bonds" in analyses:
         out.update(_bonds(ds, done, depth, r, half, shape, default_fit_range))
@@ -261,7 +268,96 @@ def _holes(ds, done, depth, r, half, shape, fit_range) -> dict:
         )
     for name, v in counts.items():
         out[f"hole_{name}"] = (dims, v, {"long_name": f"ensemble mean of hole_{name}"})
+    out.update(_harmonic_decay(ds, done, depth, r, half, shape, fit_range))
     return out
+
+
+# a mode whose intensity falls this low in the fit range is zero there to rounding (the
+# square of transfer's FINITE_FLOOR on amplitudes): finite, not fitted
+_FINITE_INTENSITY = 1e-20
+# the summary's harmonics stop here (the rim of R = 16 resolves about 50, but beyond
+# m ~ 20 a harmonic dominates fewer than one mode in five realisations)
+_HARMONIC_MAX = 24
+
+
+def _mode_powers(intensity, r, lo, hi) -> np.ndarray:
+    """The power alpha of ``I ~ r^-alpha`` of each mode, NaN where it is finite or
+    unreached; ``intensity`` of shape (r_bin, mode)."""
+    inside = (r >= lo) & (r <= hi)
+    alpha = np.full(intensity.shape[1], np.nan)
+    if inside.sum() < 3:
+        return alpha
+    y = intensity[inside]
+    ok = np.all(np.isfinite(y), axis=0) & np.all(y > _FINITE_INTENSITY, axis=0)
+    if ok.any():
+        slope = np.polyfit(np.log(r[inside]), np.log(y[:, ok]), 1)[0]
+        alpha[ok] = -slope
+    return alpha
+
+
+def _mean_stderr(a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mean, standard error and count over axis 0 of the finite entries of ``a``
+    (NaN where fewer than one, resp. two, are finite)."""
+    ok = np.isfinite(a)
+    n = ok.sum(axis=0)
+    mean = np.where(ok, a, 0.0).sum(axis=0) / np.maximum(n, 1)
+    var = np.where(ok, (a - mean) ** 2, 0.0).sum(axis=0) / np.maximum(n - 1, 1)
+    mean = np.where(n > 0, mean, np.nan)
+    return mean, np.where(n > 1, np.sqrt(var / np.maximum(n, 1)), np.nan), n
+
+
+def _harmonic_decay(ds, done, depth, r, half, shape, fit_range) -> dict:
+    radii = ds["hole_radius"].values
+    harmonics = np.arange(_HARMONIC_MAX + 1)
+    dims = ("width", depth, "hole_radius", "harmonic")
+    size = (*shape, len(radii), len(harmonics))
+    alpha, err = np.full(size, np.nan), np.full(size, np.nan)
+    modes, reals = np.zeros(size), np.zeros(size, dtype=np.int32)
+    for iw in range(shape[0]):
+        for idp in range(shape[1]):
+            seeds = np.flatnonzero(done.isel(width=iw, **{depth: idp}).values)
+            if len(seeds) == 0:
+                continue
+            sub = ds.isel(width=iw, **{depth: idp}).isel(seed=seeds)
+            for ir, R in enumerate(radii):
+                lo, hi = _range(fit_range, float(R), float(half[iw, idp]))
+                at = sub.isel(hole_radius=ir)
+                intensity = at["hole_intensity"].transpose("seed", "r_bin", "hole_rank").values
+                m_of = at["hole_harmonic"].transpose("seed", "hole_rank").values
+                per = np.full((len(seeds), len(harmonics)), np.nan)  # realisation means
+                for i in range(len(seeds)):
+                    a = _mode_powers(intensity[i], r, lo, hi)
+                    for m in harmonics:
+                        mine = m_of[i] == m
+                        modes[iw, idp, ir, m] += mine.sum() / len(seeds)
+                        if np.isfinite(a[mine]).any():
+                            per[i, m] = np.nanmean(a[mine])
+                alpha[iw, idp, ir], err[iw, idp, ir], reals[iw, idp, ir] = _mean_stderr(per)
+    return {
+        "hole_harmonic_alpha": (
+            dims,
+            alpha,
+            {
+                "long_name": "power alpha of I ~ r^-alpha of the modes of rim harmonic m",
+                "units": "1",
+            },
+        ),
+        "hole_harmonic_alpha_stderr": (
+            dims,
+            err,
+            {"long_name": "its standard error", "units": "1"},
+        ),
+        "hole_harmonic_modes": (
+            dims,
+            modes,
+            {"long_name": "localised-basis modes of rim harmonic m per realisation"},
+        ),
+        "hole_harmonic_realisations": (
+            dims,
+            reals,
+            {"long_name": "realisations with a fitted mode of rim harmonic m"},
+        ),
+    }
 
 
 def _bonds(ds, done, depth, r, half, shape, fit_range) -> dict:
