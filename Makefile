@@ -9,7 +9,7 @@ LOCK := requirements/constraints.txt
 STAMP := $(VENV)/.installed
 DOCS_STAMP := $(VENV)/.installed-docs
 
-.PHONY: demo test bench shipped docs lint format lock clean
+.PHONY: demo test bench shipped local-large docs lint format lock clean
 
 $(STAMP): pyproject.toml $(LOCK)
 	$(PYTHON) -m venv $(VENV)
@@ -35,15 +35,26 @@ bench: $(STAMP)
 # current code (about 45 minutes on two cores): docs/answer.md's tables, the notebooks'
 # study (notebooks/data/paper_study.nc), the README's figure (docs/images/overview.png),
 # and docs/local_cuts.md's tables with their notebook's data (notebooks/data/local_cuts.nc);
-# tests/test_shipped.py fails when they were made by other protocol code
+# tests/test_shipped.py fails when they were made by other protocol code. The large
+# local-cuts studies (N = 16384 and 65536, hours on two cores) are not redone: `make
+# local-large` runs or resumes them, and `make shipped` reads their stores as they are
 SHIPPED_CACHE := tests/benchmarks/.cache/shipped
+LARGE_CACHE := tests/benchmarks/.cache/local_large
 shipped: $(STAMP)
 	rm -rf $(SHIPPED_CACHE)
 	$(BIN)/python tests/benchmarks/bench_answer.py --out $(SHIPPED_CACHE) \
 		--export notebooks/data/paper_study.nc --page docs/answer.md \
 		--overview docs/images/overview.png
 	$(BIN)/python tests/benchmarks/bench_local_cuts.py --out $(SHIPPED_CACHE) \
-		--only local_cuts_4096 --page docs/local_cuts.md --export notebooks/data/local_cuts.nc
+		--only local_cuts_4096 --large $(LARGE_CACHE) \
+		--page docs/local_cuts.md --export notebooks/data/local_cuts.nc
+
+# the large local-cuts studies (resumable: an interrupt keeps what is done)
+local-large: $(STAMP)
+	$(BIN)/transmissibility study run local_cuts --out $(LARGE_CACHE)/local_cuts.zarr \
+		--cache $(LARGE_CACHE)/packings --workers 2
+	$(BIN)/transmissibility study run local_cuts_65536 \
+		--out $(LARGE_CACHE)/local_cuts_65536.zarr --cache $(LARGE_CACHE)/packings --workers 2
 
 # the documentation, warnings as errors
 docs: $(DOCS_STAMP)

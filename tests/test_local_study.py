@@ -133,8 +133,9 @@ def test_a_geometry_table_needs_a_local_analysis():
 
 
 def test_the_shipped_local_specs_hit_the_packing_sizes_they_name():
-    spec = load_spec("local_cuts")
-    assert [spec.n_particles(w, 1.0) for w in spec.width] == [16384, 65536]
+    for name, n in (("local_cuts", 16384), ("local_cuts_65536", 65536)):
+        spec = load_spec(name)
+        assert [spec.n_particles(w, 1.0) for w in spec.width] == [n]
     assert load_spec("local_cuts_4096").n_particles(94.42, 1.0) == 4096
 
 

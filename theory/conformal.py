@@ -10,10 +10,10 @@ mode is then any displacement without shear strain, ``d_x u_x = d_y u_y`` and
 
 Outside a hole of radius ``R`` in a periodic box they are the functions analytic in the
 torus less a disk: near the hole, ``f = sum_m c_m z^-m``, and periodicity decides which
-``m`` occur. A constant (``m = 0``) is a translation. ``m = 1`` would make ``f`` an
-elliptic function (doubly periodic, analytic but at the hole) with a single simple
-pole, which does not exist: the residues of an elliptic function in one cell sum to
-zero (integrate ``f`` around the cell's boundary). Every ``m >= 2`` occurs, through
+``m`` occur. A constant (``m = 0``) is a translation. ``m = 1`` cannot occur: by
+Cauchy's theorem the integral of ``f`` around the hole, ``2 pi i c_1``, equals that
+around the cell's boundary, which periodicity makes zero (an elliptic function has no
+single simple pole). Every ``m >= 2`` occurs, through
 the Weierstrass function ``wp(z)`` (``~ z^-2``) and its derivatives (``~ z^-m``), each
 with a complex coefficient: two free modes per ``m``, related by a rotation of ``f``
 by ``i``. In polar components ``u_r + i u_theta = e^{-i theta} f``, so the mode of

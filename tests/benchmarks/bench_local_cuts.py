@@ -8,8 +8,8 @@ the most localised mode about k cut bonds against their separation; and a twiste
 lattice with a hole against the conformal medium its continuum is (``--kagome``).
 
     python tests/benchmarks/bench_local_cuts.py [--out DIR] [--cache DIR]
-        [--only local_cuts_4096 local_cuts] [--page docs/local_cuts.md]
-        [--export notebooks/data/local_cuts.nc] [--kagome 26] [--as-is]
+        [--only local_cuts_4096] [--page docs/local_cuts.md]
+        [--export notebooks/data/local_cuts.nc] [--kagome 26] [--large DIR]
 
 With ``--page`` the tables fill the page's ``<!-- answer:NAME -->`` blocks (as
 bench_answer.py fills docs/answer.md); ``--export`` writes the summaries the notebook
@@ -30,21 +30,23 @@ from transmissibility.study.local_summary import local_summary
 
 HERE = Path(__file__).parent
 CACHE = HERE / ".cache" / "local"
-STUDIES = ("local_cuts_4096", "local_cuts")
+STUDIES = ("local_cuts_4096",)
+# hours on two workers (make local-large): read as they are (--large), never run here
+LARGE_STUDIES = ("local_cuts", "local_cuts_65536")
 
 
-def _run(name: str, out: Path, cache: Path, *, compute: bool = True):
-    """The study's store, run or resumed first (``compute``), or as it is."""
+def _run(name: str, out: Path, cache: Path):
     store = out / f"{name}.zarr"
-    if compute:
-        summary = run_study(load_spec(name), store, cache=cache, workers=2)
-        print(f"<!-- {summary.line()} -->")
-    elif not store.exists():
-        raise SystemExit(f"{store} does not exist: run the study first (without --as-is)")
+    summary = run_study(load_spec(name), store, cache=cache, workers=2)
+    print(f"<!-- {summary.line()} -->")
+    return open_study(store)
+
+
+def _read(store: Path):
+    """A store as it is, computing nothing: the realisations done so far."""
     ds = open_study(store)
-    if not compute:
-        done = int((ds["status"] == 1).sum())
-        print(f"<!-- {store}: {done} of {ds['status'].size} realisations done (read as is) -->")
+    done = int((ds["status"] == 1).sum())
+    print(f"<!-- {store}: {done} of {ds['status'].size} realisations done (read as is) -->")
     return ds
 
 
@@ -298,10 +300,12 @@ def main() -> None:
     parser.add_argument("--page", type=Path, default=None)
     parser.add_argument("--export", type=Path, default=None)
     parser.add_argument(
-        "--as-is",
-        action="store_true",
-        help="read the stores as they are, without computing what is missing (a shape "
-        "with no realisation done is left out of the tables)",
+        "--large",
+        type=Path,
+        default=None,
+        help="the directory of the large studies' stores (local_cuts.zarr, "
+        "local_cuts_65536.zarr: make local-large), read as they are after the others; "
+        "a store absent leaves its rows out",
     )
     parser.add_argument(
         "--kagome", type=int, default=26, help="twisted kagome cells across (0: skip it)"
@@ -309,11 +313,13 @@ def main() -> None:
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     cache = args.cache or args.out / "packings.cache"
-    ds = {
-        name: _run(name, args.out, cache, compute=not args.as_is)
-        for name in STUDIES
-        if name in args.only
-    }
+    ds = {name: _run(name, args.out, cache) for name in STUDIES if name in args.only}
+    for name in LARGE_STUDIES if args.large is not None else ():
+        store = args.large / f"{name}.zarr"
+        if store.exists():
+            ds[name] = _read(store)
+        else:
+            print(f"<!-- {store} does not exist: its rows are left out -->")
     blocks = _sections(ds)
     if args.kagome:
         buf = io.StringIO()

@@ -100,6 +100,7 @@ SHIPPED_SPECS = (
     "kagome",
     "local_cuts",
     "local_cuts_4096",
+    "local_cuts_65536",
 )
 
 
