@@ -191,6 +191,16 @@ def local_summary(ds):
     return summary
 
 
+def _done_shapes(ds, done, depth: str, shape: tuple[int, int]):
+    """``(i_width, i_depth, sub)`` for every grid shape with a realisation done, ``sub``
+    the store's dataset at that shape restricted to the done realisations."""
+    for iw in range(shape[0]):
+        for idp in range(shape[1]):
+            seeds = np.flatnonzero(done.isel(width=iw, **{depth: idp}).values)
+            if len(seeds):
+                yield iw, idp, ds.isel(width=iw, **{depth: idp}).isel(seed=seeds)
+
+
 def _holes(ds, done, depth, r, half, shape, fit_range) -> dict:
     radii = ds["hole_radius"].values
     n_rank = ds.sizes["hole_rank"]
@@ -209,37 +219,32 @@ def _holes(ds, done, depth, r, half, shape, fit_range) -> dict:
     }
     count_free = np.full((*shape, len(radii), ds.sizes["count_bin"]), np.nan)
     count_r = np.full_like(count_free, np.nan)
-    for iw in range(shape[0]):
-        for idp in range(shape[1]):
-            seeds = done.isel(width=iw, **{depth: idp}).values
-            if not seeds.any():
-                continue
-            sub = ds.isel(width=iw, **{depth: idp}).isel(seed=np.flatnonzero(seeds))
-            for ir, R in enumerate(radii):
-                f = sub["hole_f"].isel(hole_radius=ir).transpose("seed", "r_bin").values
-                m, e, _ = _log_mean(f, 0)
-                log_f[iw, idp, ir], log_f_err[iw, idp, ir] = m, e
-                lo, hi = _range(fit_range, float(R), float(half[iw, idp]))
-                fit = _fit(r, m, e, lo, hi)
+    for iw, idp, sub in _done_shapes(ds, done, depth, shape):
+        for ir, R in enumerate(radii):
+            f = sub["hole_f"].isel(hole_radius=ir).transpose("seed", "r_bin").values
+            m, e, _ = _log_mean(f, 0)
+            log_f[iw, idp, ir], log_f_err[iw, idp, ir] = m, e
+            lo, hi = _range(fit_range, float(R), float(half[iw, idp]))
+            fit = _fit(r, m, e, lo, hi)
+            for k in _FIT_FIELDS:
+                fits_f[k][iw, idp, ir] = fit[k]
+            verdict_f[iw, idp, ir] = fit["verdict"]
+            s = sub["hole_sigma"].isel(hole_radius=ir).transpose("seed", "r_bin", "hole_rank")
+            ms, es, _ = _log_mean(s.values, 0)
+            log_s[iw, idp, ir], log_s_err[iw, idp, ir] = ms, es
+            for k_rank, fk in enumerate(spectrum_fits(r, ms, es, lo, hi)):
+                if fk is None:
+                    continue
                 for k in _FIT_FIELDS:
-                    fits_f[k][iw, idp, ir] = fit[k]
-                verdict_f[iw, idp, ir] = fit["verdict"]
-                s = sub["hole_sigma"].isel(hole_radius=ir).transpose("seed", "r_bin", "hole_rank")
-                ms, es, _ = _log_mean(s.values, 0)
-                log_s[iw, idp, ir], log_s_err[iw, idp, ir] = ms, es
-                for k_rank, fk in enumerate(spectrum_fits(r, ms, es, lo, hi)):
-                    if fk is None:
-                        continue
-                    for k in _FIT_FIELDS:
-                        fits_s[k][iw, idp, ir, k_rank] = fk[k]
-                    verdict_s[iw, idp, ir, k_rank] = fk["verdict"]
-                for name in counts:
-                    counts[name][iw, idp, ir] = float(
-                        sub[f"hole_{name}"].isel(hole_radius=ir).mean("seed")
-                    )
-                cf = sub["hole_count_free"].isel(hole_radius=ir).astype(float)
-                count_free[iw, idp, ir] = cf.where(cf >= 0).mean("seed").values
-                count_r[iw, idp, ir] = sub["hole_count_r"].isel(hole_radius=ir).mean("seed").values
+                    fits_s[k][iw, idp, ir, k_rank] = fk[k]
+                verdict_s[iw, idp, ir, k_rank] = fk["verdict"]
+            for name in counts:
+                counts[name][iw, idp, ir] = float(
+                    sub[f"hole_{name}"].isel(hole_radius=ir).mean("seed")
+                )
+            cf = sub["hole_count_free"].isel(hole_radius=ir).astype(float)
+            count_free[iw, idp, ir] = cf.where(cf >= 0).mean("seed").values
+            count_r[iw, idp, ir] = sub["hole_count_r"].isel(hole_radius=ir).mean("seed").values
     out = {
         "hole_log_f": ((*dims, "r_bin"), log_f, {"long_name": "ensemble mean of ln f(r)"}),
         "hole_log_f_err": ((*dims, "r_bin"), log_f_err, {"long_name": "its standard error"}),
@@ -313,26 +318,22 @@ def _harmonic_decay(ds, done, depth, r, half, shape, fit_range) -> dict:
     size = (*shape, len(radii), len(harmonics))
     alpha, err = np.full(size, np.nan), np.full(size, np.nan)
     modes, reals = np.zeros(size), np.zeros(size, dtype=np.int32)
-    for iw in range(shape[0]):
-        for idp in range(shape[1]):
-            seeds = np.flatnonzero(done.isel(width=iw, **{depth: idp}).values)
-            if len(seeds) == 0:
-                continue
-            sub = ds.isel(width=iw, **{depth: idp}).isel(seed=seeds)
-            for ir, R in enumerate(radii):
-                lo, hi = _range(fit_range, float(R), float(half[iw, idp]))
-                at = sub.isel(hole_radius=ir)
-                intensity = at["hole_intensity"].transpose("seed", "r_bin", "hole_rank").values
-                m_of = at["hole_harmonic"].transpose("seed", "hole_rank").values
-                per = np.full((len(seeds), len(harmonics)), np.nan)  # realisation means
-                for i in range(len(seeds)):
-                    a = _mode_powers(intensity[i], r, lo, hi)
-                    for m in harmonics:
-                        mine = m_of[i] == m
-                        modes[iw, idp, ir, m] += mine.sum() / len(seeds)
-                        if np.isfinite(a[mine]).any():
-                            per[i, m] = np.nanmean(a[mine])
-                alpha[iw, idp, ir], err[iw, idp, ir], reals[iw, idp, ir] = _mean_stderr(per)
+    for iw, idp, sub in _done_shapes(ds, done, depth, shape):
+        n_done = sub.sizes["seed"]
+        for ir, R in enumerate(radii):
+            lo, hi = _range(fit_range, float(R), float(half[iw, idp]))
+            at = sub.isel(hole_radius=ir)
+            intensity = at["hole_intensity"].transpose("seed", "r_bin", "hole_rank").values
+            m_of = at["hole_harmonic"].transpose("seed", "hole_rank").values
+            per = np.full((n_done, len(harmonics)), np.nan)  # realisation means
+            for i in range(n_done):
+                a = _mode_powers(intensity[i], r, lo, hi)
+                for m in harmonics:
+                    mine = m_of[i] == m
+                    modes[iw, idp, ir, m] += mine.sum() / n_done
+                    if np.isfinite(a[mine]).any():
+                        per[i, m] = np.nanmean(a[mine])
+            alpha[iw, idp, ir], err[iw, idp, ir], reals[iw, idp, ir] = _mean_stderr(per)
     return {
         "hole_harmonic_alpha": (
             dims,
@@ -371,27 +372,22 @@ def _bonds(ds, done, depth, r, half, shape, fit_range) -> dict:
     spacing = np.full(base, np.nan)
     n_free = np.full(base, np.nan)
     refused = np.zeros(base)
-    for iw in range(shape[0]):
-        for idp in range(shape[1]):
-            seeds = done.isel(width=iw, **{depth: idp}).values
-            if not seeds.any():
-                continue
-            sub = ds.isel(width=iw, **{depth: idp}).isel(seed=np.flatnonzero(seeds))
-            for ik in range(len(ks)):
-                for js, s in enumerate(ss):
-                    at = dict(bonds_k=ik, bonds_separation=js)
-                    a = sub["bonds_intensity"].isel(**at).transpose("seed", "r_bin").values
-                    m, e, _ = _log_mean(a, 0)
-                    log_i[iw, idp, ik, js], log_i_err[iw, idp, ik, js] = m, e
-                    # from two layers past the farthest cut point, short of the far field
-                    lo, hi = _range(fit_range, 0.5 * (ks[ik] - 1) * float(s), float(half[iw, idp]))
-                    fit = _fit(r, m, e, lo, hi)
-                    for k in _FIT_FIELDS:
-                        fits[k][iw, idp, ik, js] = fit[k]
-                    verdict[iw, idp, ik, js] = fit["verdict"]
-                    spacing[iw, idp, ik, js] = float(sub["bonds_spacing"].isel(**at).mean())
-                    n_free[iw, idp, ik, js] = float(sub["bonds_n_free_modes"].isel(**at).mean())
-                    refused[iw, idp, ik, js] = float((sub["bonds_refused"].isel(**at) == 1).sum())
+    for iw, idp, sub in _done_shapes(ds, done, depth, shape):
+        for ik in range(len(ks)):
+            for js, s in enumerate(ss):
+                at = dict(bonds_k=ik, bonds_separation=js)
+                a = sub["bonds_intensity"].isel(**at).transpose("seed", "r_bin").values
+                m, e, _ = _log_mean(a, 0)
+                log_i[iw, idp, ik, js], log_i_err[iw, idp, ik, js] = m, e
+                # from two layers past the farthest cut point, short of the far field
+                lo, hi = _range(fit_range, 0.5 * (ks[ik] - 1) * float(s), float(half[iw, idp]))
+                fit = _fit(r, m, e, lo, hi)
+                for k in _FIT_FIELDS:
+                    fits[k][iw, idp, ik, js] = fit[k]
+                verdict[iw, idp, ik, js] = fit["verdict"]
+                spacing[iw, idp, ik, js] = float(sub["bonds_spacing"].isel(**at).mean())
+                n_free[iw, idp, ik, js] = float(sub["bonds_n_free_modes"].isel(**at).mean())
+                refused[iw, idp, ik, js] = float((sub["bonds_refused"].isel(**at) == 1).sum())
     out = {
         "bonds_log_intensity": (
             (*dims, "r_bin"),
