@@ -127,3 +127,31 @@ def test_ctrl_c_during_an_in_process_study_writes_no_half_record(tmp_path):
         "this run); run the same command again to resume\n"
     )
     assert not np.any(status == 2)
+
+
+_LEAK = """
+import multiprocessing as mp, os, sys
+from multiprocessing import resource_tracker
+from transmissibility.study import engine
+if sys.argv[1] == "quiet":
+    engine._start_resource_tracker(resource_tracker)
+else:
+    resource_tracker.ensure_running()
+lock = mp.get_context("spawn").Lock()  # a named semaphore, registered with the tracker
+os._exit(0)  # as a terminated worker's nanny queue: never closed
+"""
+
+
+@pytest.mark.parametrize("start", ["quiet", "plain"])
+def test_the_tracker_of_an_interrupted_study_cleans_up_quietly(start):
+    """A cluster closed mid-task (``kill -INT PID``) leaves semaphores of the
+    terminated workers' queues to the resource tracker, which unlinks them and, as
+    started by Python, warns below the run's one-line interrupt; the study's tracker
+    does not (the plain start shows that the check can fail)."""
+    err = subprocess.run(
+        [sys.executable, "-c", _LEAK, start], capture_output=True, text=True
+    ).stderr
+    if start == "quiet":
+        assert err == "", err
+    else:
+        assert "leaked semaphore" in err, err

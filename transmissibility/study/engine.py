@@ -25,6 +25,7 @@ import json
 import logging
 import os
 import signal
+import sys
 import threading
 import time
 import traceback
@@ -472,7 +473,7 @@ def _sigint_blocked():
     from multiprocessing import resource_tracker
 
     # started now, not meanwhile: starting it unblocks SIGINT in the thread that does
-    resource_tracker.ensure_running()
+    _start_resource_tracker(resource_tracker)
     main = threading.current_thread() is threading.main_thread()
     deferred = []
     handler = signal.signal(signal.SIGINT, lambda *_: deferred.append(1)) if main else None
@@ -485,6 +486,24 @@ def _sigint_blocked():
             signal.signal(signal.SIGINT, handler)
         if deferred:
             raise KeyboardInterrupt
+
+
+def _start_resource_tracker(resource_tracker) -> None:
+    """Start multiprocessing's resource tracker, quiet about leaked semaphores.
+
+    A cluster closed mid-task (Ctrl-C during a long task) terminates its worker
+    processes, and the queues their nannies opened for them are never closed: the
+    tracker unlinks their semaphores at exit, as it should, but warns about each, a
+    traceback-like line below the run's one-line interrupt. The tracker is a process
+    of its own that takes this interpreter's ``-W`` options: the filter, last, wins
+    over an inherited ``-W error`` for that warning only.
+    """
+    quiet = f"ignore::UserWarning:{resource_tracker.__name__}"
+    sys.warnoptions.append(quiet)
+    try:
+        resource_tracker.ensure_running()
+    finally:
+        sys.warnoptions.remove(quiet)
 
 
 def _local_cluster(n_workers: int, *, security=None):
