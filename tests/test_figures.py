@@ -352,3 +352,27 @@ def test_chi_table_says_its_numbers_are_chi_w(written):
     assert lines[0].startswith("# chi W")
     assert any(line.startswith("Every number is chi W") for line in lines[1:4])
     assert any(line.startswith("| W | depth | N | fit |") for line in lines)
+
+
+def test_a_lattice_strip_is_drawn_in_lattice_spacings(packings_by_kind):
+    """The strip figures take their length unit from the network: a kagome lattice's
+    in lattice spacings, a packing's in largest radii (the same functions)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from packings import kagome_cell, kagome_lattice
+    from transfer import analyze_modes
+    from transfer.plot import plot_basis_modes, plot_cut_mode
+
+    lattice = kagome_lattice(kagome_cell(0.1, 0.1, 0.1), width=6, rows=6)
+    for network, unit in (
+        (lattice, "lattice spacings"),
+        (packings_by_kind("slp", "jammed"), LENGTH_UNIT),
+    ):
+        res = analyze_modes(network)
+        axes = [*plot_cut_mode(res), *plot_basis_modes(res)]
+        labels = [ax.get_xlabel() for ax in axes]
+        assert all(unit in label for label in labels), labels
+        plt.close("all")

@@ -11,6 +11,7 @@ from packings._support.style import (
     COLORS,
     MARKERS,
     length_label,
+    length_unit,
     place_legend,
     readable_log_ticks,
     styled,
@@ -42,8 +43,6 @@ _ARROW_LENGTH = 1.0
 # the colour scale of a mode field spans at most this many decades below its largest value
 _FIELD_DECADES = 4.0
 
-_X_LABEL = length_label("$x$")
-_Y_LABEL = length_label("$y$")
 _ELASTIC = r"elastic medium, $\kappa W = \pi p / 2$"
 _KAPPA_W = r"decay rate $\kappa_p W$"
 _P_LABEL = r"mode label $p$"
@@ -69,9 +68,14 @@ def _positions(res: ModeAnalysis) -> np.ndarray:
     return pos
 
 
+def _x_label(res: ModeAnalysis, symbol: str = "$x$") -> str:
+    """A length axis in the unit of the analysed network (lattice or packing)."""
+    return length_label(symbol, length_unit(res.cut.network))
+
+
 def _shape_title(cut) -> str:
     return (
-        rf"$W = {cut.width:.1f}$, $D = {cut.depth:.1f}$ (largest radii), "
+        rf"$W = {cut.width:.1f}$, $D = {cut.depth:.1f}$ ({length_unit(cut.network)}), "
         rf"$n_\mathrm{{cut}} = {cut.n_cut}$"
     )
 
@@ -106,8 +110,8 @@ def _mode_field(ax, res: ModeAnalysis, mode: np.ndarray):
     ax.set_xlim(cut.cut_x - _ARROW_LENGTH, cut.cut_x + cut.depth + _ARROW_LENGTH)
     ax.set_ylim(-_ARROW_LENGTH, cut.width + _ARROW_LENGTH)
     ax.set_aspect("equal")
-    ax.set_xlabel(_X_LABEL)
-    ax.set_ylabel(_Y_LABEL)
+    ax.set_xlabel(_x_label(res))
+    ax.set_ylabel(_x_label(res, "$y$"))
     return q
 
 
@@ -145,7 +149,7 @@ def plot_cut_mode(res: ModeAnalysis, *, axes=None):
     amp = _amplitude(mode)
     bx.scatter(pos[:, 0], amp, c=amp, s=14, cmap=q.get_cmap(), norm=q.norm, edgecolors="none")
     bx.set_yscale("log")
-    bx.set_xlabel(_X_LABEL)
+    bx.set_xlabel(_x_label(res))
     bx.set_ylabel(r"$|\delta\mathbf{r}_i| \,/\, \delta l_\mathrm{cut}$")
     bx.set_title("magnitudes (the arrows' colour scale)", loc="left")
     readable_log_ticks(bx)
@@ -157,7 +161,9 @@ def _require_basis(res: ModeAnalysis, what: str) -> None:
         raise ValueError(f"{what} needs the pessimistic basis: run analyze_modes(basis=True)")
 
 
-def _mode_profile(ax, x: np.ndarray, amp: np.ndarray, *, kappa: float, W: float, color: str):
+def _mode_profile(
+    ax, x: np.ndarray, amp: np.ndarray, *, kappa: float, W: float, color: str, x_label: str
+):
     """``|dr_i|`` against x on a log scale; with the least-squares line of
     ``ln|dr_i| = c - kappa x`` over the particles above the finite floor, unless finite."""
     ax.semilogy(x, amp, "o", ms=3.5, color=color, mec="none")
@@ -171,7 +177,7 @@ def _mode_profile(ax, x: np.ndarray, amp: np.ndarray, *, kappa: float, W: float,
         )
     else:
         ax.axhline(FINITE_FLOOR * amp.max(), color="k", ls=":", label=r"$10^{-10}$ of the largest")
-    ax.set_xlabel(_X_LABEL)
+    ax.set_xlabel(x_label)
     ax.set_ylabel(r"$|\delta\mathbf{r}_i|$ (unit-norm mode)")
 
 
@@ -212,12 +218,12 @@ def plot_basis_modes(res: ModeAnalysis, *, axes=None):
     ]
     for axx, (what, k), color in zip(axes, picks, COLORS, strict=False):
         if k is None:
-            axx.set_xlabel(_X_LABEL)
+            axx.set_xlabel(_x_label(res))
             axx.set_ylabel(r"$|\delta\mathbf{r}_i|$ (unit-norm mode)")
             axx.set_title(f"no {what}", loc="left")
             continue
         amp = _amplitude(b.modes[:, k])
-        _mode_profile(axx, xb, amp, kappa=dec.kappa[k], W=W, color=color)
+        _mode_profile(axx, xb, amp, kappa=dec.kappa[k], W=W, color=color, x_label=_x_label(res))
         axx.set_title(rf"{what}, $p = {b.p[k]}$", loc="left")
         readable_log_ticks(axx)
     for axx in axes:

@@ -23,9 +23,9 @@ import numpy as np
 
 from packings._support.style import (
     COLORS,
-    LENGTH_UNIT,
     MARKERS,
     length_label,
+    length_unit,
     place_legend,
     readable_log_ticks,
     styled,
@@ -70,8 +70,6 @@ _FLOOR_MARGIN = 100.0
 _X_PAD = 0.03
 _HEADROOM = 1.45
 
-# a lattice's lengths are in lattice spacings, a packing's in largest radii
-_LATTICE_UNIT = "lattice spacings"
 _ELASTIC = "elastic medium"
 _UNIFORM = r"uniform over the box, $1/A$"
 
@@ -89,7 +87,7 @@ def _require(result, what: str) -> LocalAnalysis:
 
 
 def _unit(result: LocalAnalysis) -> str:
-    return _LATTICE_UNIT if result.cut.network.attrs.get("kind") == "kagome" else LENGTH_UNIT
+    return length_unit(result.cut.network)
 
 
 def _r_label(result: LocalAnalysis) -> str:
@@ -607,8 +605,8 @@ def _cut_picture(ax, result: LocalAnalysis, amp: np.ndarray, norm) -> None:
     ax.set_xlim(centre[0] - box[0] / 2, centre[0] + box[0] / 2)
     ax.set_ylim(centre[1] - box[1] / 2, centre[1] + box[1] / 2)
     ax.set_aspect("equal")
-    ax.set_xlabel(length_label("$x$"))
-    ax.set_ylabel(length_label("$y$"))
+    ax.set_xlabel(length_label("$x$", _unit(result)))
+    ax.set_ylabel(length_label("$y$", _unit(result)))
     # below the axes: the picture is full
     place_legend(ax, outside="below", handles=handles, ncols=2)
 

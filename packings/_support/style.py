@@ -21,10 +21,12 @@ __all__ = [
     "COLORS",
     "DPI",
     "INVERSE_LENGTH_UNIT",
+    "LATTICE_LENGTH_UNIT",
     "LENGTH_UNIT",
     "MARKERS",
     "PANEL_SIZE",
     "length_label",
+    "length_unit",
     "place_legend",
     "readable_log_ticks",
     "styled",
@@ -51,6 +53,9 @@ MARKERS = ("o", "s", "D", "^", "v", "<", ">")
 # the unit of length of the whole toolkit: the largest disk radius
 LENGTH_UNIT = "largest radii"
 INVERSE_LENGTH_UNIT = "per largest radius"
+# a lattice's lengths are in lattice constants (the builders' unit)
+LATTICE_LENGTH_UNIT = "lattice spacings"
+_LATTICE_KINDS = frozenset({"kagome"})
 
 _RC = {
     "font.size": FONT_SIZE,
@@ -86,6 +91,13 @@ _INSIDE = (
 _NEW_FIGURES: weakref.WeakSet = weakref.WeakSet()
 # a log axis spanning fewer decades than this gets 1-2-5 ticks with plain labels
 _FEW_DECADES = 2.0
+
+
+def length_unit(network) -> str:
+    """The unit of a network's lengths, in words: lattice spacings for a lattice (its
+    ``kind`` attribute), the largest disk radius otherwise."""
+    kind = getattr(network, "attrs", {}).get("kind")
+    return LATTICE_LENGTH_UNIT if kind in _LATTICE_KINDS else LENGTH_UNIT
 
 
 def length_label(symbol: str, unit: str = LENGTH_UNIT) -> str:
