@@ -28,6 +28,7 @@ convention = "jammed"
 basis = true
 direct_spectrum = true
 strips = true
+basis_extended = true
 """
 SHIPPED_STUDY = Path(__file__).parents[1] / "notebooks" / "data" / "paper_study.nc"
 # the worked example of docs/estimators.md
@@ -108,7 +109,9 @@ def test_the_study_and_the_api_read_one_registry():
 
 
 def test_the_registry_keeps_the_order_of_the_stores_written_so_far():
-    """The store's coordinates follow the registry: the shipped study must still line up."""
+    """The store's coordinates follow the registry: the shipped study must still line up
+    (its estimator axis is the registry's first entries: estimators are appended, and a
+    store written before the last ones were added resumes with its own axis)."""
     from transmissibility.study import open_study
 
     ds = open_study(SHIPPED_STUDY)
@@ -117,7 +120,8 @@ def test_the_registry_keeps_the_order_of_the_stores_written_so_far():
     assert [str(q) for q in ds["quotient"].values] == list(QUOTIENTS)
     # the built-in estimators (this module registers its example for a while)
     builtin = [name for name, est in CHI_ESTIMATORS.items() if est is not EXAMPLE]
-    assert [str(e) for e in ds["estimator"].values] == builtin
+    stored = [str(e) for e in ds["estimator"].values]
+    assert len(stored) >= 7 and stored == builtin[: len(stored)]
 
 
 def test_every_registered_estimator_reaches_the_store_the_table_and_the_legend(study):
@@ -165,7 +169,9 @@ def test_the_api_gives_the_studys_numbers(study):
     packing, _, cached = cached_packing(task)
     assert cached
     spectra = [(m, q) for m in SPECTRUM_METHODS for q in QUOTIENTS]
-    res = analyze_modes(packing, spectrum=False, projection=False, spectra=spectra)
+    res = analyze_modes(
+        packing, spectrum=False, projection=False, spectra=spectra, basis_extended=True
+    )
     # the analysis holds all that the registry reads of it (by name: a renamed field fails)
     read = [name for name in vars(AnalysisResults) if not name.startswith("_")]
     assert read and all(hasattr(res, name) for name in read), read

@@ -336,13 +336,15 @@ def test_mode_counts_series_do_not_overlap(figures):
 
 
 def test_chi_estimators_show_display_names(figures):
-    from transmissibility.study import ESTIMATORS
+    from transmissibility.study import ESTIMATORS, open_study
 
     fig = figures["study/chi_estimators.png"]
     shown = {t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().texts}
     shown |= {t.get_text() for leg in fig.legends for t in leg.texts}
-    # the registry's display names (the shipped study holds every estimator)
-    assert {e.label for e in ESTIMATORS.values()} <= shown
+    # the display names of every estimator the shipped study holds (the registry's first
+    # ones: a store keeps the estimator axis it was written with)
+    held = [str(e) for e in open_study(SHIPPED_STUDY)["estimator"].values]
+    assert {ESTIMATORS[e].label for e in held} <= shown
     assert not shown & set(ESTIMATORS)
 
 

@@ -607,3 +607,26 @@ def test_an_interrupted_store_creation_leaves_no_store(tmp_path, monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         store.create_store(path, spec, engine._attrs(spec, "pytest"))
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_store_written_before_the_last_estimators_resumes_with_its_own_axis(tmp_path):
+    """Estimators are appended to the registry, never reordered: a store made before the
+    last ones were added keeps its shorter estimator axis and resumes into it, its
+    estimators' values the same as a new store's."""
+    from transfer import CHI_ESTIMATORS
+    from transmissibility.study import engine
+
+    spec = parse_spec(ONE.replace("seeds = 3", "seeds = 1"))
+    path = tmp_path / "old.zarr"
+    new = list(CHI_ESTIMATORS)[-2:]
+    with pytest.MonkeyPatch.context() as mp:
+        for name in new:
+            mp.delitem(CHI_ESTIMATORS, name)
+        engine._prepare(spec, path, "pytest")
+    assert run_study(spec, path, workers=0).n_done == 1
+    old = open_study(path)
+    assert [str(e) for e in old["estimator"].values] == list(CHI_ESTIMATORS)[:-2]
+    fresh = open_study(run_study(spec, tmp_path / "new.zarr", workers=0).store)
+    kept = old["estimator"].values
+    np.testing.assert_array_equal(old["chi"].values, fresh["chi"].sel(estimator=kept).values)
+    assert np.isfinite(old["chi"].sel(estimator="fit")).all()

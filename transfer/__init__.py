@@ -11,6 +11,11 @@ The direct method, each step callable on its own::
     projection, projection_profile -- f_i and f(x)
     analyze_modes, modes_dataset   -- all of it, and the modes.nc dataset
 
+The basis at a chosen precision (:mod:`transfer.precision`)::
+
+    basis_fits, BasisFits -- the basis and its fits in double, in N digits, or "auto"
+    extended_free_modes, ExtendedFreeModes -- the free modes refined to N digits
+
 The registries every layer above reads (:mod:`transfer.estimators`)::
 
     ANALYSES, Analysis             -- the analyses, what each needs, the spectra's methods
@@ -94,6 +99,10 @@ __getattr__, __dir__, __all__ = attach(
         "DecaySpectrum": "decay",
         "END_LAYER": "spectrum",
         "FINITE_FLOOR": "fits",
+        "BasisFits": "precision",
+        "ExtendedFreeModes": "extended_modes",
+        "basis_fits": "precision",
+        "extended_free_modes": "extended_modes",
         "FreeModeError": "free_modes",
         "FreeModes": "free_modes",
         "LawFit": "decay_laws",

@@ -5,8 +5,10 @@ hundred or so rows whose columns span many decades. mpmath's matrices do this
 with Python-level indexing per element; here every operation is a numpy
 vectorised loop over gmpy2 ``mpfr`` numbers (GNU MPFR, C arithmetic), about an
 order of magnitude faster for the same precision. Only what the end problem
-needs: Householder QR (optionally column-pivoted, with the full Q),
-singular values by one-sided Jacobi, and conversions.
+and the extended pessimistic basis need: Householder QR (optionally
+column-pivoted, with the full Q), singular values by bisection, right singular
+vectors by one-sided Jacobi, Cholesky with its triangular solves, and
+conversions.
 
 All functions work at the precision of the gmpy2 context that is current when
 they are called; :func:`precision` sets it for a block.
@@ -22,13 +24,21 @@ import numpy as np
 
 __all__ = [
     "bidiagonal",
+    "cholesky",
     "from_float",
     "householder_qr",
     "identity",
     "log_singular_values",
     "precision",
+    "right_singular",
+    "solve_lower",
+    "solve_upper",
     "to_float",
 ]
+
+# One-sided Jacobi sweeps before giving up (quadratic convergence: a handful suffice
+# from a double-precision start, about log2 of the digits from scratch).
+_MAX_SWEEPS = 40
 
 
 @contextlib.contextmanager
@@ -39,13 +49,14 @@ def precision(digits: int):
 
 
 def from_float(a) -> np.ndarray:
-    """A float array as an object array of exact ``mpfr`` copies (same shape)."""
+    """A float array as an object array of exact ``mpfr`` copies (same shape).
+
+    ``mpfr(0) + v`` rounds the double v to the working precision (at least its 53
+    bits: exactly); numpy's object loop makes that seven times faster than calling
+    ``mpfr(v)`` element by element.
+    """
     a = np.asarray(a, dtype=float)
-    out = np.empty(a.shape, dtype=object)
-    flat = out.reshape(-1)
-    for i, v in enumerate(a.reshape(-1)):
-        flat[i] = gmpy2.mpfr(float(v))
-    return out
+    return np.asarray(np.full(a.shape, gmpy2.mpfr(0), dtype=object) + a, dtype=object)
 
 
 def to_float(a) -> np.ndarray:
@@ -209,3 +220,92 @@ def log_singular_values(A: np.ndarray) -> np.ndarray:
         hi = np.where(more, mid, hi)
         lo = np.where(more, lo, mid)
     return np.where(zero, -np.inf, 0.5 * (lo + hi))
+
+
+def cholesky(G: np.ndarray) -> np.ndarray:
+    """Lower Cholesky factor L of a symmetric positive definite object array, G = L L^T."""
+    G = np.asarray(G, dtype=object)
+    n = G.shape[0]
+    L = np.empty((n, n), dtype=object)
+    L[:] = _zero()
+    for j in range(n):
+        d = G[j, j] - np.dot(L[j, :j], L[j, :j])
+        if d <= 0:
+            raise np.linalg.LinAlgError("the Gram matrix is not positive definite")
+        L[j, j] = gmpy2.sqrt(d)
+        if j + 1 < n:
+            L[j + 1 :, j] = (G[j + 1 :, j] - L[j + 1 :, :j] @ L[j, :j]) / L[j, j]
+    return L
+
+
+def solve_lower(L: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """X with L X = B, L lower triangular (n, n), B (n, k): forward substitution."""
+    B = np.asarray(B, dtype=object)
+    X = np.empty(B.shape, dtype=object)
+    for i in range(L.shape[0]):
+        X[i] = (B[i] - L[i, :i] @ X[:i]) / L[i, i]
+    return X
+
+
+def solve_upper(U: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """X with U X = B, U upper triangular (n, n), B (n, k): back substitution."""
+    B = np.asarray(B, dtype=object)
+    X = np.empty(B.shape, dtype=object)
+    for i in range(U.shape[0] - 1, -1, -1):
+        X[i] = (B[i] - U[i, i + 1 :] @ X[i + 1 :]) / U[i, i]
+    return X
+
+
+def right_singular(A: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Singular values (ascending) and right singular vectors of an (m, r) object array.
+
+    One-sided Jacobi (Hestenes) on the columns of ``A V0``, where V0 is the double
+    SVD's right vectors made exactly orthogonal in the working precision: columns
+    that double already separates need one sweep to confirm, and the rotations go
+    where double cannot see (values below ``eps`` times the largest). Column pairs
+    are rotated until their cosine is below the working precision, so every value,
+    however small against the largest, comes with its own relative accuracy when the
+    columns are well scaled (Demmel & Veselic 1992).
+
+    Returns
+    -------
+    sigma : ndarray of object, shape (r,)
+        Ascending.
+    V : ndarray of object, shape (r, r)
+        Orthonormal to the working precision; column k belongs to ``sigma[k]``.
+    converged : bool
+        Whether the sweeps converged within the limit.
+    """
+    A = np.asarray(A, dtype=object)
+    r = A.shape[1]
+    if r == 0:
+        return np.zeros(0, dtype=object), np.empty((0, 0), dtype=object), True
+    _, _, vt = np.linalg.svd(to_float(A), full_matrices=False)
+    V, _, _ = householder_qr(from_float(vt.T))
+    U = A @ V
+    tol = gmpy2.mpfr(2) ** (8 - gmpy2.get_context().precision)
+    converged = False
+    for _ in range(_MAX_SWEEPS):
+        rotated = False
+        norms = [np.dot(U[:, j], U[:, j]) for j in range(r)]
+        for i in range(r - 1):
+            for j in range(i + 1, r):
+                g = np.dot(U[:, i], U[:, j])
+                if g == 0 or abs(g) <= tol * gmpy2.sqrt(norms[i] * norms[j]):
+                    continue
+                rotated = True
+                zeta = (norms[j] - norms[i]) / (2 * g)
+                t = (1 if zeta >= 0 else -1) / (abs(zeta) + gmpy2.sqrt(1 + zeta * zeta))
+                c = 1 / gmpy2.sqrt(1 + t * t)
+                sn = c * t
+                ui, uj = U[:, i].copy(), U[:, j].copy()
+                U[:, i], U[:, j] = c * ui - sn * uj, sn * ui + c * uj
+                vi, vj = V[:, i].copy(), V[:, j].copy()
+                V[:, i], V[:, j] = c * vi - sn * vj, sn * vi + c * vj
+                norms[i], norms[j] = norms[i] - t * g, norms[j] + t * g
+        if not rotated:
+            converged = True
+            break
+    sigma = np.array([gmpy2.sqrt(np.dot(U[:, j], U[:, j])) for j in range(r)], dtype=object)
+    order = sorted(range(r), key=sigma.__getitem__)
+    return sigma[order], V[:, order], converged

@@ -19,7 +19,7 @@ from packings import Packing
 from packings.networks.network import Network
 from packings.provenance import provenance
 
-from .basis import PessimisticBasis, pessimistic_basis, side_decay_rates
+from .basis import PessimisticBasis, side_decay_rates
 from .cut import CutSystem, cut_packing
 from .decay import DecaySpectrum, compare_decay_rates, decay_spectra
 from .estimators import (
@@ -31,8 +31,9 @@ from .estimators import (
     chi_fit,
     spectrum_analysis,
 )
-from .fits import DecayFit, LineFit, fit_decay
+from .fits import DecayFit, LineFit
 from .free_modes import FreeModes, free_modes
+from .precision import BasisFits, basis_fits, parse_precision
 from .projection import ProjectionProfile, projection_profile
 from .projection import projection as _projection
 from .spectrum import TransmissionSpectrum, transmission_spectrum
@@ -78,6 +79,11 @@ class ModeAnalysis:
         By quotient, where both methods' spectra were computed: strips minus direct
         below the direct floor (:func:`~transfer.compare_decay_rates`); None where the
         methods disagree on the count.
+    digits : int
+        Decimal digits of :attr:`basis` (16: double precision).
+    extended : BasisFits or None
+        The basis again in extended precision, the digits chosen and checked
+        (analysis ``basis_extended``, :func:`transfer.basis_fits` with ``"auto"``).
     """
 
     cut: CutSystem
@@ -91,6 +97,8 @@ class ModeAnalysis:
     p_max: int = P_FIT
     spectra: dict[tuple[str, str], DecaySpectrum] = field(default_factory=dict)
     comparison: dict[str, np.ndarray | None] = field(default_factory=dict)
+    digits: int = 16
+    extended: BasisFits | None = None
 
     @property
     def analyses(self) -> frozenset[str]:
@@ -101,6 +109,7 @@ class ModeAnalysis:
             "projection": self.profile is not None,
             "direct_spectrum": self.spectrum is not None,
             "comparison": bool(self.comparison),
+            "basis_extended": self.extended is not None,
         }
         return frozenset(out | {name for name, ran in done.items() if ran})
 
@@ -109,6 +118,11 @@ class ModeAnalysis:
         """The basis's decay rates from the side intensities, shape (n,)
         (:func:`~transfer.side_decay_rates`); None without the basis."""
         return None if self.basis is None else side_decay_rates(self.cut, self.basis)
+
+    @cached_property
+    def kappa_side_extended(self) -> np.ndarray | None:
+        """The extended basis's side-intensity rates, shape (n,); None without it."""
+        return None if self.extended is None else side_decay_rates(self.cut, self.extended.basis)
 
     def decay_rates(self, method: str, quotient: str = "translations") -> np.ndarray | None:
         """The trusted decay rates of one spectrum, or None if it was not computed.
@@ -167,6 +181,8 @@ def analyze_modes(
     p_max: int = P_FIT,
     fit_all: bool = True,
     bin_width: float = 2.0,
+    precision: str | int = "double",
+    basis_extended: bool = False,
 ) -> ModeAnalysis:
     """Run the direct method, and any decay spectra, on a packing or a rigid network.
 
@@ -204,6 +220,13 @@ def analyze_modes(
         (enough for chi and kappa_0), the others are NaN.
     bin_width : float
         Bin width of the projection profile.
+    precision : {"double", "auto"} or int
+        Precision of the pessimistic basis: double, a number of decimal digits, or
+        the fewest digits a second precision confirms (:func:`transfer.basis_fits`).
+    basis_extended : bool
+        Build the basis once more at ``"auto"`` precision beside the one of
+        ``basis`` (analysis ``basis_extended``; the estimators ``fit_extended`` and
+        ``side_extended``).
 
     Returns
     -------
@@ -212,21 +235,24 @@ def analyze_modes(
     Raises
     ------
     ValueError
-        For an unknown spectrum method or quotient, before any work.
+        For an unknown spectrum method or quotient or a bad precision, before any work.
     """
     spectra = _checked_spectra(spectra)
+    precision = parse_precision(precision)
     cut = cut_packing(packing, cut_x=cut_x)
     if end_layer is None:
         end_layer = layer_defaults(cut).end_layer
     direct = any(m == "direct" for m, _ in spectra)
-    needed = basis or spectrum or projection or direct
+    needed = basis or basis_extended or spectrum or projection or direct
     free = free_modes(cut, solver=solver) if needed else None
-    pb = decay = chi = None
+    pb = decay = chi = extended = None
+    fitted = None if fit_all else p_max
     if basis:
-        pb = pessimistic_basis(cut, free)
-        which = None if fit_all else np.abs(pb.p) <= p_max
-        decay = fit_decay(cut.x[cut.particles], pb.modes, min_zero=2 * cut.n_cut, which=which)
+        fits = basis_fits(cut, free, precision=precision, p_max=fitted)
+        pb, decay = fits.basis, fits.decay
         chi = chi_fit(pb.p, decay, p_max=p_max)
+    if basis_extended:
+        extended = basis_fits(cut, free, precision="auto", p_max=fitted)
     spec = transmission_spectrum(cut, free, end_layer=end_layer) if spectrum else None
     f = prof = None
     if projection:
@@ -255,6 +281,8 @@ def analyze_modes(
         p_max,
         spectra=decay_specs,
         comparison=_comparison(decay_specs),
+        digits=pb.digits if pb is not None else 16,
+        extended=extended,
     )
 
 
@@ -368,6 +396,7 @@ def modes_dataset(result: ModeAnalysis, *, call: str | None = None):
             finite=(("p",), d.finite.astype(np.int8)),
             kappa=(("p",), d.kappa),
             kappa_stderr=(("p",), d.kappa_stderr),
+            kappa_rounding=(("p",), d.kappa_rounding),
         )
     if result.spectrum is not None:
         data["transmission_kappa"] = (("mode",), result.spectrum.kappa)
@@ -401,6 +430,14 @@ def modes_dataset(result: ModeAnalysis, *, call: str | None = None):
             **units,
         }
         ds["kappa_stderr"].attrs = {"long_name": "standard error of kappa", **units}
+        ds["kappa_rounding"].attrs = {
+            "long_name": "bound on kappa's rounding error (the basis's precision)",
+            **units,
+        }
+        ds["basis"].attrs["digits"] = result.basis.digits
+        ds["basis"].attrs["precision"] = (
+            "double" if result.basis.digits == 16 else f"{result.basis.digits} decimal digits"
+        )
     if result.spectrum is not None:
         spec = result.spectrum
         ds["transmission_kappa"].attrs = {

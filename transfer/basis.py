@@ -26,12 +26,23 @@ import numpy as np
 
 from packings.compatibility import dof_indices
 
+from . import _extended as X
 from .cut import CutSystem
+from .extended_modes import DOUBLE_DIGITS, ExtendedFreeModes
+from .fits import FINITE_FLOOR
 from .free_modes import FreeModes
 
-__all__ = ["PessimisticBasis", "pessimistic_basis", "side_decay_rates", "side_intensity"]
+__all__ = [
+    "PessimisticBasis",
+    "extended_floor",
+    "pessimistic_basis",
+    "side_decay_rates",
+    "side_intensity",
+]
 
 _EPS = np.finfo(float).eps
+# The extended basis's finite floor above its resolution (decades: 4).
+_FLOOR_MARGIN = 1e4
 
 
 @dataclass(frozen=True)
@@ -51,6 +62,17 @@ class PessimisticBasis:
         The side ("L" or "R") whose intensity each mode minimises.
     n_side : int
         Particles per side used for the intensities (``2 n_cut`` by default).
+    digits : int
+        Decimal digits it was built in (16: double precision).
+    floor : float
+        Its finite floor: an amplitude below this fraction of a mode's largest is
+        zero (``FINITE_FLOOR`` in double, :func:`extended_floor` in extended).
+    converged : bool
+        Whether every extended-precision decomposition converged (True in double).
+    resolution : ndarray, shape (n,)
+        Each mode's rounding error: the absolute error of its components relative to
+        a unit mode, from the free modes' (``eps cond``, or the extended ones') and the
+        greedy steps' (first-order perturbation over each step's gap).
     """
 
     p: np.ndarray
@@ -60,6 +82,10 @@ class PessimisticBasis:
     order: np.ndarray
     minimised: np.ndarray
     n_side: int
+    digits: int = DOUBLE_DIGITS
+    floor: float = FINITE_FLOOR
+    converged: bool = True
+    resolution: np.ndarray | None = None
 
 
 def side_intensity(
@@ -84,56 +110,43 @@ def side_intensity(
     return np.sum(modes[lr] ** 2, axis=0), np.sum(modes[rr] ** 2, axis=0)
 
 
-def _least_on(B: np.ndarray, H: np.ndarray, H_other: np.ndarray) -> np.ndarray:
-    """Orthonormal eigenvectors (r, r) of ``B^T H B``, least intensity first.
+def _least_on(B: np.ndarray, H: np.ndarray, H_other: np.ndarray) -> tuple[np.ndarray, float]:
+    """Orthonormal eigenvectors (r, r) of ``B^T H B``, least intensity first, and the
+    first one's rounding error.
 
     Finite modes make the smallest intensity degenerate (several modes exactly
     zero on a side); eigenvalues within ``100 eps ||G||`` of the smallest cannot
     be told apart, and among them the mode with the *largest* intensity on the
     other side comes first, so that the basis does not depend on the input basis.
+    The error of the first eigenvector is first-order perturbation theory's
+    ``eps ||G|| / gap`` (Davis & Kahan), the gap to the next distinct eigenvalue
+    (of the other side's matrix, among tied ones).
     """
     G = B.T @ H @ B
     w, A = np.linalg.eigh(0.5 * (G + G.T))
-    tied = np.flatnonzero(w <= w[0] + 100 * _EPS * max(abs(w[-1]), 1e-300))
+    top = max(abs(w[-1]), 1e-300)
+    tied = np.flatnonzero(w <= w[0] + 100 * _EPS * top)
+    error = _EPS * top / (w[len(tied)] - w[0]) if len(tied) < len(w) else 0.0
     if len(tied) > 1:
         At = A[:, tied]
         Go = At.T @ (B.T @ H_other @ B) @ At
-        _, V = np.linalg.eigh(0.5 * (Go + Go.T))
+        wo, V = np.linalg.eigh(0.5 * (Go + Go.T))
         A = np.hstack([At @ V[:, ::-1], A[:, len(tied) :]])
-    return A
+        error += _EPS * max(abs(wo[-1]), 1e-300) / max(wo[-1] - wo[-2], 1e-300)
+    return A, min(float(error), 1.0)
 
 
-def pessimistic_basis(
-    cut: CutSystem, free: FreeModes, *, n_side: int | None = None
-) -> PessimisticBasis:
-    """Build the pessimistic basis from orthonormal free modes.
-
-    Parameters
-    ----------
-    cut : CutSystem
-    free : FreeModes
-        Orthonormal free modes (any basis of the space; the result does not depend on it).
-    n_side : int, optional
-        Particles per side in the intensity (default ``2 n_cut``, the paper's 2m).
-
-    Returns
-    -------
-    PessimisticBasis
-    """
-    cut.require_strip("the pessimistic basis")
-    n_side = n_side or 2 * cut.n_cut
-    Z = free.Z
-    n = Z.shape[1]
-    left, right = cut.side_particles(n_side)
-    H = {
-        "L": Z[dof_indices(left)].T @ Z[dof_indices(left)],
-        "R": Z[dof_indices(right)].T @ Z[dof_indices(right)],
-    }
+def _greedy_double(H: dict[str, np.ndarray], n: int) -> tuple[np.ndarray, list[str], np.ndarray]:
+    """The greedy construction on the side Gram matrices ``H_s = Z_s^T Z_s`` (n, n):
+    the coefficient columns (n, n) in construction order, the side each minimised, and
+    each one's rounding error (its own step's and those of the steps before, which
+    tilt the space it is chosen from)."""
     B = np.eye(n)
-    coeffs, minimised = [], []
+    coeffs, minimised, errors = [], [], []
     side = "R"  # mode 1L minimises the right side
     for k in range(n):
-        A = _least_on(B, H[side], H["L" if side == "R" else "R"])
+        A, error = _least_on(B, H[side], H["L" if side == "R" else "R"])
+        errors.append(error)
         a = B @ A[:, 0]
         coeffs.append(a)
         minimised.append(side)
@@ -143,9 +156,63 @@ def pessimistic_basis(
         else:
             il, ir = a @ H["L"] @ a, a @ H["R"] @ a
             side = "L" if il < ir else "R"
-    A = np.stack(coeffs, axis=1)
-    # labels: the last mode is p = 0; the modes found by minimising the right
-    # side are left-concentrated and count up from the end of construction
+    A = np.stack(coeffs, axis=1) if coeffs else np.zeros((n, 0))
+    return A, minimised, np.cumsum(errors)
+
+
+def _greedy_extended(Q: dict[str, np.ndarray], n: int, floor: float, unit: float):
+    """The same construction in the working precision on the side rows ``Q_s`` of an
+    orthonormal basis (object arrays, (rows_s, n)).
+
+    The least intensity on side s over the remaining space ``B`` is the smallest
+    right singular vector of ``Q_s B``, from one-sided Jacobi (its values keep their
+    relative accuracy however small, where the Gram matrix's eigenvalues would lose
+    everything below the working precision). After a step, the remaining space's
+    singular vectors on the same side are the ones already found, so a new
+    decomposition is needed only when the side changes (twice per basis, typically).
+    Values within ``floor`` (an amplitude) of the smallest are tied, as the double
+    path's eigenvalues within rounding: among them the largest intensity on the
+    other side comes first. Each step's rounding error is ``unit sigma_max / gap``
+    (the singular vector's first-order perturbation, ``unit`` the working precision),
+    accumulated over the steps. Returns (coefficients, sides, converged, errors).
+    """
+    B = X.identity(n)
+    coeffs, minimised, errors = [], [], []
+    side, cached, converged = "R", None, True
+    for k in range(n):
+        other = "L" if side == "R" else "R"
+        if cached is not None and cached[0] == side:
+            sigma, V = cached[1], X.identity(B.shape[1])
+        else:
+            sigma, V, ok = X.right_singular(Q[side] @ B)
+            converged &= ok
+        tied = int(np.count_nonzero([s <= sigma[0] + floor for s in sigma]))
+        gap = float(sigma[tied] - sigma[0]) if tied < len(sigma) else np.inf
+        errors.append(min(unit * float(sigma[-1]) / gap, 1.0) if gap > 0 else 1.0)
+        if tied > 1:
+            _, W, ok = X.right_singular(Q[other] @ (B @ V[:, :tied]))
+            converged &= ok
+            V = V.copy()
+            V[:, :tied] = V[:, :tied] @ W[:, ::-1]
+        a = B @ V[:, 0]
+        coeffs.append(a)
+        minimised.append(side)
+        B = B @ V[:, 1:]
+        cached = (side, sigma[1:])
+        if k == 0:
+            side = "L"
+        else:
+            ql, qr = Q["L"] @ a, Q["R"] @ a
+            side = "L" if np.dot(ql, ql) < np.dot(qr, qr) else "R"
+    A = np.stack(coeffs, axis=1) if coeffs else np.empty((n, 0), dtype=object)
+    return A, minimised, converged, np.cumsum(errors)
+
+
+def _labels(minimised: list[str]) -> np.ndarray:
+    """The paper's labels in construction order: the last mode is p = 0; the modes
+    found by minimising the right side are left-concentrated and count up from the
+    end of construction, the others down."""
+    n = len(minimised)
     p = np.zeros(n, dtype=int)
     n_left = n_right = 0
     for k in range(n - 2, -1, -1):
@@ -155,8 +222,49 @@ def pessimistic_basis(
         else:
             n_right += 1
             p[k] = -n_right
+    return p
+
+
+def pessimistic_basis(
+    cut: CutSystem, free: FreeModes | ExtendedFreeModes, *, n_side: int | None = None
+) -> PessimisticBasis:
+    """Build the pessimistic basis from orthonormal free modes.
+
+    Parameters
+    ----------
+    cut : CutSystem
+    free : FreeModes or ExtendedFreeModes
+        Orthonormal free modes (any basis of the space; the result does not depend
+        on it), or the free modes in extended precision
+        (:func:`transfer.extended_free_modes`): then the construction runs in their
+        working precision and the modes are rounded to double componentwise.
+    n_side : int, optional
+        Particles per side in the intensity (default ``2 n_cut``, the paper's 2m).
+
+    Returns
+    -------
+    PessimisticBasis
+    """
+    cut.require_strip("the pessimistic basis")
+    n_side = n_side or 2 * cut.n_cut
+    left, right = cut.side_particles(n_side)
+    rows = {"L": dof_indices(left), "R": dof_indices(right)}
+    n = free.n_modes
+    if isinstance(free, ExtendedFreeModes):
+        floor = extended_floor(free)
+        with X.precision(free.digits):
+            Q = {s: free.orthonormal_rows(r) for s, r in rows.items()}
+            unit = 10.0 ** -(free.digits - 1)
+            A, minimised, converged, errors = _greedy_extended(Q, n, floor, unit)
+        digits, resolution = free.digits, free.resolution
+    else:
+        Z = free.Z
+        A, minimised, errors = _greedy_double({s: Z[r].T @ Z[r] for s, r in rows.items()}, n)
+        floor, digits, converged = FINITE_FLOOR, DOUBLE_DIGITS, True
+        resolution = _EPS * max(free.cond, 1.0)
+    p = _labels(minimised)
     order = np.argsort(p, kind="stable")
-    modes = Z @ A[:, order]
+    modes = free.modes(A[:, order]) if digits > DOUBLE_DIGITS else free.Z @ A[:, order]
     il, ir = side_intensity(cut, modes, n_side=n_side)
     return PessimisticBasis(
         p=p[order],
@@ -166,7 +274,18 @@ def pessimistic_basis(
         order=order,
         minimised=np.array(minimised)[order],
         n_side=n_side,
+        digits=digits,
+        floor=floor,
+        converged=converged,
+        resolution=resolution + errors[order] if n else np.zeros(0),
     )
+
+
+def extended_floor(free: ExtendedFreeModes) -> float:
+    """The finite floor of an extended basis: an amplitude, relative to a mode's
+    largest, ``10^4`` above the working precision's resolution (the double path's
+    ``FINITE_FLOOR = 1e-10`` sits four decades above its rounding, too)."""
+    return _FLOOR_MARGIN * free.resolution
 
 
 def side_decay_rates(cut: CutSystem, basis: PessimisticBasis) -> np.ndarray:

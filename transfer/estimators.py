@@ -45,6 +45,7 @@ from .fits import DecayFit, LineFit, fit_line, fit_rank_slope, scaled_p_max
 if TYPE_CHECKING:  # annotations only (neither module imports this one: no circle)
     from .basis import PessimisticBasis
     from .free_modes import FreeModes
+    from .precision import BasisFits
 
 __all__ = [
     "ANALYSES",
@@ -109,6 +110,10 @@ ANALYSES = {
         "free modes about a few cut bonds: f(r) and the most localised mode against r",
         geometry="bonds",
     ),
+    "basis_extended": Analysis(
+        "the pessimistic basis again in extended precision (digits chosen and checked), "
+        "its decay fits"
+    ),
 }
 # the spectrum methods in the registry's order: a study's spectrum coordinate
 SPECTRUM_METHODS = tuple(a.method for a in ANALYSES.values() if a.method)
@@ -164,6 +169,14 @@ class AnalysisResults(Protocol):
     @property
     def kappa_side(self) -> np.ndarray | None:
         """The basis's decay rates from the side intensities (None without the basis)."""
+
+    @property
+    def extended(self) -> BasisFits | None:
+        """The basis again in extended precision (None when skipped)."""
+
+    @property
+    def kappa_side_extended(self) -> np.ndarray | None:
+        """Its side-intensity rates (None without it)."""
 
     @property
     def analyses(self) -> frozenset[str]:
@@ -270,6 +283,15 @@ def _side_fit(res: AnalysisResults) -> LineFit | None:
     return chi_fit(res.basis.p, res.decay, p_max=P_FIT, kappa=res.kappa_side)
 
 
+def _extended_fit(res: AnalysisResults) -> LineFit | None:
+    return chi_fit(res.extended.basis.p, res.extended.decay, p_max=P_FIT)
+
+
+def _extended_side_fit(res: AnalysisResults) -> LineFit | None:
+    ext = res.extended
+    return chi_fit(ext.basis.p, ext.decay, p_max=P_FIT, kappa=res.kappa_side_extended)
+
+
 def _spectrum_estimator(method: str, quotient: str, label: str, description: str) -> Estimator:
     """The slope at zero of a sorted spectrum, its rates rank-labelled, ``|p| <= P_FIT``."""
 
@@ -324,6 +346,19 @@ CHI_ESTIMATORS = {
     ),
     "strips_finite": _spectrum_estimator(
         "strips", "finite", f"{_STRIPS}, vanishing modes removed", _VANISHING
+    ),
+    "fit_extended": Estimator(
+        label=rf"basis fit, extended precision, $|p| \leq {P_FIT}$",
+        description=f"the paper's fit, |p| <= {P_FIT}, on the basis built in extended precision",
+        needs="basis_extended",
+        compute=_extended_fit,
+    ),
+    "side_extended": Estimator(
+        label=rf"side intensities, extended precision, $|p| \leq {P_FIT}$",
+        description=f"side-intensity rates, |p| <= {P_FIT}, of the basis built in "
+        "extended precision",
+        needs="basis_extended",
+        compute=_extended_side_fit,
     ),
 }
 

@@ -50,11 +50,17 @@ class DecayFit:
         Decay rate (1/length); NaN for finite modes.
     kappa_stderr : ndarray, shape (n,)
     finite : ndarray of bool, shape (n,)
+    kappa_rounding : ndarray, shape (n,)
+        Bound on each rate's rounding error, 1/length: every component of a mode
+        known to ``resolution`` of its largest moves ``ln |dr_i|`` by at most
+        ``resolution / |dr_i|``, and the least-squares slope by the sum of those
+        times its weights. NaN where not fitted or no resolution was given.
     """
 
     kappa: np.ndarray
     kappa_stderr: np.ndarray
     finite: np.ndarray
+    kappa_rounding: np.ndarray | None = None
 
 
 def fit_decay(
@@ -64,6 +70,7 @@ def fit_decay(
     min_zero: int,
     floor: float = FINITE_FLOOR,
     which: np.ndarray | None = None,
+    resolution: float | np.ndarray | None = None,
 ) -> DecayFit:
     """Classify modes as finite or exponential and fit the exponential ones.
 
@@ -81,6 +88,10 @@ def fit_decay(
     which : ndarray of bool, shape (n,), optional
         Fit only these modes (the others get NaN and ``finite`` False); for
         example ``|p| <= 5`` when only chi and kappa_0 are wanted.
+    resolution : float or ndarray of shape (n,), optional
+        Absolute error of the modes' components relative to each mode's largest
+        (:attr:`transfer.PessimisticBasis.resolution`); gives
+        :attr:`DecayFit.kappa_rounding`.
 
     Returns
     -------
@@ -94,11 +105,16 @@ def fit_decay(
     finite = which & (np.count_nonzero(rel <= floor, axis=0) >= min_zero)
     kappa = np.full(n, np.nan)
     err = np.full(n, np.nan)
+    rounding = np.full(n, np.nan)
+    res = None if resolution is None else np.broadcast_to(np.asarray(resolution, float), (n,))
     for k in np.flatnonzero(which & ~finite):
         ok = rel[:, k] > floor
         line = fit_line(x[ok], np.log(rel[ok, k]))
         kappa[k], err[k] = -line.slope, line.slope_stderr
-    return DecayFit(kappa=kappa, kappa_stderr=err, finite=finite)
+        if res is not None:
+            dx = x[ok] - x[ok].mean()
+            rounding[k] = np.sum(np.abs(dx) / np.dot(dx, dx) * res[k] / rel[ok, k])
+    return DecayFit(kappa=kappa, kappa_stderr=err, finite=finite, kappa_rounding=rounding)
 
 
 def rank_labels(kappa: np.ndarray) -> np.ndarray:

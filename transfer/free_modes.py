@@ -260,6 +260,28 @@ def _restricted(cut: CutSystem, Y: np.ndarray, cond: float) -> tuple[np.ndarray,
     return Q @ U[:, :n], gap
 
 
+@dataclass(frozen=True)
+class _SingleBond:
+    """The sparse path's square system ``S Y = E`` and its double-precision solution:
+    column ``j`` of Y stretches cut contact ``cols[j]`` by one and no other kept one."""
+
+    S: sp.csc_matrix
+    lu: object
+    cols: np.ndarray
+    Y: np.ndarray
+    cond: float
+
+
+def _single_bond(cut: CutSystem, C: sp.csr_matrix, convention: str) -> _SingleBond:
+    S, lu, cols = _solved_rows(cut, C, convention)
+    rhs = np.zeros((C.shape[1], len(cols)))
+    rhs[cols, np.arange(len(cols))] = 1.0
+    Y = lu.solve(rhs)
+    if not np.all(np.isfinite(Y)):
+        raise FreeModeError("the square compatibility matrix is numerically singular")
+    return _SingleBond(S=S, lu=lu, cols=cols, Y=Y, cond=condition_1norm(S, lu))
+
+
 def _sparse(cut: CutSystem) -> FreeModes:
     C = cut.compatibility(which="all").tocsr()
     nc, m2 = C.shape
@@ -277,13 +299,8 @@ def _sparse(cut: CutSystem) -> FreeModes:
             gap=np.inf,
             cond=1.0,
         )
-    S, lu, cols = _solved_rows(cut, C, convention)
-    rhs = np.zeros((m2, len(cols)))
-    rhs[cols, np.arange(len(cols))] = 1.0
-    Y = lu.solve(rhs)
-    if not np.all(np.isfinite(Y)):
-        raise FreeModeError("the square compatibility matrix is numerically singular")
-    cond = condition_1norm(S, lu)
+    single = _single_bond(cut, C, convention)
+    Y, cond = single.Y.copy(), single.cond
     if cut.n_removed:
         Q, gap = _restricted(cut, Y, cond)
     else:

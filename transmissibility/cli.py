@@ -82,7 +82,14 @@ def _cmd_modes(args) -> int:
 
     out = require_output_directory(args.out)
     packing = read_packing_or_network(args.file)
-    summary, res = run_modes(packing, out=out, cut_x=args.cut_x, solver=args.solver, call=_call())
+    summary, res = run_modes(
+        packing,
+        out=out,
+        cut_x=args.cut_x,
+        solver=args.solver,
+        precision=args.precision,
+        call=_call(),
+    )
     created = []
     if args.out_dir is not None:
         created = make_output_directory(args.out_dir)
@@ -385,6 +392,14 @@ def _add_modes(sub) -> None:
         choices=("sparse", "dense"),
         default="sparse",
         help="the free modes' linear algebra: one sparse LU or a dense SVD (default %(default)s)",
+    )
+    md.add_argument(
+        "--precision",
+        default="double",
+        metavar="DIGITS",
+        help="the pessimistic basis's precision: 'double' (default), a number of decimal "
+        "digits, or 'auto' (the fewest a second precision confirms); extended precision "
+        "refines the sparse path's modes (docs/methods.md)",
     )
     _add_optional_out_dir(md, f"the paper's figures 4 to 6 ({', '.join(MODE_FIGURES)})")
 

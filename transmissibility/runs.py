@@ -64,11 +64,12 @@ def _modes_summary(ds: xr.Dataset) -> str:
     """One line of a ``modes.nc`` dataset: counts and its stored chi W, kappa_0 W, f(0) W."""
     names = ("chi_W", "chi_W_stderr", "kappa_0_W", "kappa_0_W_stderr", "f_mid_W")
     v = {name: float(ds[name]) for name in names}
+    digits = int(ds["basis"].attrs.get("digits", 16)) if "basis" in ds else 16
     return (
         f"n_cut={ds.attrs['n_cut']} free modes={ds.attrs['n_free_modes']} "
         f"chi W={v['chi_W']:.3f}+-{v['chi_W_stderr']:.3f} "
         f"kappa_0 W={v['kappa_0_W']:.3f}+-{v['kappa_0_W_stderr']:.3f} "
-        f"f(0) W={v['f_mid_W']:.3f}"
+        f"f(0) W={v['f_mid_W']:.3f}" + (f" (basis in {digits} digits)" if digits != 16 else "")
     )
 
 
@@ -108,6 +109,7 @@ def run_modes(
     out: str | os.PathLike,
     cut_x: float | None = None,
     solver: str = "sparse",
+    precision: str | int = "double",
     out_dir: str | os.PathLike | None = None,
     call: str | None = None,
 ) -> tuple[str, ModeAnalysis]:
@@ -123,6 +125,8 @@ def run_modes(
     solver : {"sparse", "dense"}
         The free modes' linear algebra: one sparse LU or a dense SVD
         (:func:`transfer.free_modes`).
+    precision : {"double", "auto"} or int
+        The pessimistic basis's precision (:func:`transfer.basis_fits`).
     out_dir : path-like, optional
         Also write :func:`save_mode_figures` into this directory.
     call : str, optional
@@ -139,7 +143,7 @@ def run_modes(
     from packings import write_dataset
     from transfer import analyze_modes, modes_dataset
 
-    res = analyze_modes(packing, cut_x=cut_x, solver=solver)
+    res = analyze_modes(packing, cut_x=cut_x, solver=solver, precision=precision)
     ds = modes_dataset(res, call=call)
     write_dataset(ds, out)
     if out_dir is not None:

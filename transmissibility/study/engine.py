@@ -281,6 +281,13 @@ def _require_same_protocol(out: Path, attrs: dict) -> None:
         )
 
 
+def _n_estimators(out: Path) -> int:
+    """Length of a store's estimator axis (shorter than the registry in a store
+    written before the last estimators were added; they are appended, never
+    reordered, so its axis is the registry's first entries)."""
+    return int(open_study(out, load=False).sizes["estimator"])
+
+
 def _prepare(spec: StudySpec, out: Path, call: str | None) -> None:
     if out.exists():
         ds = open_study(out, load=False)
@@ -367,7 +374,7 @@ def run_study(
         todo |= status == STATUS["failed"]
     tasks = [t for t in study_tasks(spec, cache=cache, call=call or "") if todo[t.index]]
     n_already = int(status.size - len(tasks))
-    template = empty_record(spec)
+    template = empty_record(spec, n_estimators=_n_estimators(out))
     writer = StoreWriter(out.absolute())
     n_workers = 0 if workers == 0 and scheduler is None else (workers or os.cpu_count() or 1)
     counts = {"done": 0, "failed": 0}

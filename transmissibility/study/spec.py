@@ -101,6 +101,8 @@ SHIPPED_SPECS = (
     "local_cuts",
     "local_cuts_4096",
     "local_cuts_65536",
+    "paper_extended",
+    "deep_extended",
 )
 
 

@@ -85,6 +85,37 @@ _SCALARS = {
 }
 
 
+# The basis in extended precision (analysis basis_extended), beside the double one's
+# kappa, kappa_side and mode_kind: only in the stores of specs that ask for it.
+_EXTENDED_LAYOUT = {
+    "kappa_extended": (
+        ("p",),
+        "float64",
+        np.nan,
+        "least-squares decay rate of mode p of the basis built in extended precision",
+        _UNITS,
+    ),
+    "kappa_side_extended": (
+        ("p",),
+        "float64",
+        np.nan,
+        "its side-intensity rate",
+        _UNITS,
+    ),
+    "kappa_rounding_extended": (
+        ("p",),
+        "float64",
+        np.nan,
+        "bound on the rounding error of kappa_extended",
+        _UNITS,
+    ),
+    "mode_kind_extended": (("p",), "int8", -1, "-1 no mode, 0 exponential, 1 finite", ""),
+    "n_finite_extended": ((), "int32", -1, "extended-basis modes zero over a layer", ""),
+    "digits_extended": ((), "int32", -1, "decimal digits of the extended basis", ""),
+    "checked_digits_extended": ((), "int32", -1, "the digits that confirmed it", ""),
+}
+
+
 def store_sizes(spec: StudySpec) -> dict[str, int]:
     """Lengths of the padded axes, bounds on what any realisation of the spec needs.
 
@@ -166,6 +197,8 @@ def _layout(spec: StudySpec) -> dict:
             "n_compared": (("quotient",), "int32", -1, "rates compared (-1: counts differ)", ""),
         }
     )
+    if spec.analyses.get("basis_extended"):
+        out.update(_EXTENDED_LAYOUT)
     if spec.geometry is not None:
         from .local import local_layout, local_sizes
 
@@ -195,9 +228,16 @@ def _extra_shape(dims, sizes) -> tuple[int, ...]:
     return tuple(axes[d] for d in dims)
 
 
-def empty_record(spec: StudySpec) -> dict[str, np.ndarray]:
-    """One realisation's variables, filled with their fill values (what a task fills in)."""
+def empty_record(spec: StudySpec, *, n_estimators: int | None = None) -> dict[str, np.ndarray]:
+    """One realisation's variables, filled with their fill values (what a task fills in).
+
+    ``n_estimators``: the length of the store's estimator axis, when it was written
+    before the registry's last estimators were added (the axis is a prefix of the
+    registry: estimators are appended, never reordered); default the registry's.
+    """
     layout, sizes = _layout(spec)
+    if n_estimators is not None:
+        sizes = {**sizes, "estimator": n_estimators}
     return {
         name: np.full(_extra_shape(dims, sizes), fill, dtype=dt)
         for name, (dims, dt, fill, _, _) in layout.items()

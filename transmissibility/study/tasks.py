@@ -222,6 +222,8 @@ def _chi(values: dict, name: str, fit) -> None:
     if fit is None:
         return
     k = list(ESTIMATORS).index(name)
+    if k >= len(values["chi"]):
+        return  # a store written before this estimator was added
     values["chi"][k] = fit.slope
     values["chi_stderr"][k] = fit.slope_stderr
     values["kappa_0"][k] = fit.intercept
@@ -269,6 +271,20 @@ def _put_basis(values: dict, res) -> None:
     values["n_exponential_basis"] = int(n - decay.finite.sum())
 
 
+def _put_extended(values: dict, res) -> None:
+    """The extended basis (analysis basis_extended) into its variables."""
+    ext = res.extended
+    decay = ext.decay
+    at = _label_index(values, ext.basis.p)
+    values["kappa_extended"][at] = decay.kappa
+    values["kappa_side_extended"][at] = np.where(decay.finite, np.nan, res.kappa_side_extended)
+    values["kappa_rounding_extended"][at] = decay.kappa_rounding
+    values["mode_kind_extended"][at] = decay.finite.astype(np.int8)
+    values["n_finite_extended"] = int(decay.finite.sum())
+    values["digits_extended"] = ext.digits
+    values["checked_digits_extended"] = ext.checked_digits if ext.verified else -1
+
+
 def _put_spectra(values: dict, res) -> None:
     for (method, quotient), spec in res.spectra.items():
         i, j = METHODS.index(method), QUOTIENTS.index(quotient)
@@ -306,6 +322,7 @@ def _analyse(task: Task, packing, values: dict) -> None:
         packing,
         cut_x=task.cut_x,
         basis="basis" in todo,
+        basis_extended="basis_extended" in todo,
         spectrum=False,
         projection="projection" in todo,
         spectra=spectra,
@@ -316,6 +333,8 @@ def _analyse(task: Task, packing, values: dict) -> None:
         values["n_free_modes"] = res.free.n_modes
     if res.basis is not None:
         _put_basis(values, res)
+    if res.extended is not None:
+        _put_extended(values, res)
     if res.profile is not None:
         values["f_mid_W"] = res.profile.f_mid * res.cut.width
         _put(values, "profile", res.profile.f)
