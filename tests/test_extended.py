@@ -59,3 +59,19 @@ def test_householder_qr_is_orthogonal_and_pivots_to_the_rank():
         residual = B - Qf[:, :4] @ (Qf[:, :4].T @ B)
         assert max(abs(v) for v in residual.ravel()) < eps
         assert max(abs(v) for v in (Qf.T @ Qf - X.identity(25)).ravel()) < eps
+
+
+@pytest.mark.parametrize(("m", "digits"), [(3000, 40), (200, 90)])
+def test_exact_gram_equals_the_mpfr_product(m, digits):
+    """The sliced BLAS Gram matrix equals the object-array product to the working
+    precision, for columns spanning 60 decades with tails below double's rounding."""
+    rng = np.random.default_rng(m)
+    with X.precision(digits):
+        scale = np.exp(-rng.uniform(0, 140, (m, 1)))
+        A = X.from_float(rng.standard_normal((m, 9)) * scale)
+        A = A + X.from_float(rng.standard_normal((m, 9))) * gmpy2.mpfr(10) ** (-digits // 2)
+        direct, sliced = A.T @ A, X.exact_gram(A)
+        err = max(abs(v) for v in (sliced - direct).ravel())
+        top = max(abs(v) for v in direct.ravel())
+        # both carry rounding of m terms at the working precision
+        assert err <= m * gmpy2.mpfr(10) ** (1 - digits) * top

@@ -199,7 +199,7 @@ def extended_free_modes(
     with X.precision(digits):
         Y, steps, residual, converged = _refined(single, digits)
         Y = _without_translations(Y)
-        L = X.cholesky(Y.T @ Y)
+        L = X.cholesky(X.exact_gram(Y))
     resolution = 10.0 ** -(digits - _GUARD_DIGITS) * max(single.cond, 1.0)
     return ExtendedFreeModes(
         Y=Y,

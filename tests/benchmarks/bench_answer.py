@@ -56,6 +56,8 @@ STUDIES = {
     "protocol_paper": "protocol_paper",
     "deep": "deep",
     "widths_local": HERE / "specs" / "widths_local.toml",
+    "paper_extended": "paper_extended",
+    "deep_extended": "deep_extended",
 }
 
 
@@ -163,6 +165,45 @@ def counts(ds, name: str) -> None:
             print(f"| {w:g} | {d:g} | " + " | ".join(cells) + f" |  <!-- {method} -->")
 
 
+def precision(ds) -> None:
+    """The basis in double against extended precision, paired on each realisation:
+    what the extended basis classifies differently and what it does to chi W."""
+    depth = depth_dim(ds)
+    print(
+        f"| W | {depth} | N | digits | finite (double, extended) | realisations with a "
+        "mode reclassified | fastest abs(kappa W) (double, extended) | chi W, fit "
+        "(extended minus double) | chi W, side (extended minus double) |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|")
+
+    def paired_chi(a, b, at):
+        diff = (chi_W(ds, b)["chi_W"] - chi_W(ds, a)["chi_W"]).sel(at)
+        st = ensemble(diff.expand_dims({k: [v] for k, v in at.items()}))
+        return _fmt(float(st["mean"].item()), float(st["stderr"].item()), st["count"].item())
+
+    for w in ds["width"].values:
+        for d in ds[depth].values:
+            at = {"width": w, depth: d}
+            s = ds.sel(at).isel(seed=np.flatnonzero(ds["status"].sel(at).values == 1))
+            if s.sizes["seed"] == 0:
+                continue
+            fastest = [
+                float(np.nanmean(np.nanmax(np.abs(s[k] * s["box_width"]).values, axis=-1)))
+                for k in ("kappa", "kappa_extended")
+            ]
+            changed = int(((s["mode_kind_extended"] != s["mode_kind"]).sum("p") > 0).sum())
+            digits = sorted({int(v) for v in s["digits_extended"].values})
+            print(
+                f"| {w:g} | {d:g} | {float(s['n_particles'].mean()):.0f} "
+                f"| {', '.join(map(str, digits))} "
+                f"| {float(s['n_finite_basis'].mean()):.2f}, "
+                f"{float(s['n_finite_extended'].mean()):.2f} "
+                f"| {changed} of {s.sizes['seed']} | {fastest[0]:.2f}, {fastest[1]:.2f} "
+                f"| {paired_chi('fit', 'fit_extended', at)} "
+                f"| {paired_chi('side', 'side_extended', at)} |"
+            )
+
+
 def _sections(ds: dict) -> dict[str, str]:
     """Every table, as Markdown, by the name of the page block it fills."""
     blocks = {}
@@ -200,6 +241,13 @@ def _sections(ds: dict) -> dict[str, str]:
         block("widths-depth-width", depth_and_width, ds["widths_local"])
         block("widths-counts", counts, ds["widths_local"], "widths 20 to 56")
         block("widths-a", _midline_a, ds["widths_local"])
+    for name in ("paper_extended", "deep_extended"):
+        if name in ds:
+            key = name.replace("_", "-")
+            block(key, lambda n=name: print(estimator_table(ds[n])))
+            block(f"{key}-paired", precision, ds[name])
+    if "paper_extended" in ds:
+        block("paper-extended-depth-width", depth_and_width, ds["paper_extended"])
     block("paired-tally", paired_tally, ds)
     return blocks
 

@@ -39,9 +39,18 @@ free = free_modes(cut)
 t1 = time.perf_counter()
 double = basis_fits(cut, free)
 t2 = time.perf_counter()
-refine_s, steps = float("nan"), -1
+refine_s, steps, faces = float("nan"), -1, ""
 if precision == "auto":
     fits = basis_fits(cut, free, precision="auto")
+    # the modes exactly zero on each end layer against the strips' exact count
+    from packings.compatibility import dof_indices
+    from transfer import decay_rates
+    ext = extended_free_modes(cut, digits=fits.digits, free=free)
+    x = cut.x[cut.particles]
+    ends = [dof_indices(np.flatnonzero(x < x.min() + 3.0)),
+            dof_indices(np.flatnonzero(x > x.max() - 3.0))]
+    strips = decay_rates(cut, method="strips", end_layer=3.0)
+    faces = f"{sum(ext.n_vanishing(e) for e in ends)}, {strips.n_finite}"
 else:
     ext = extended_free_modes(cut, digits=int(precision), free=free)
     refine_s, steps = time.perf_counter() - t2, ext.steps
@@ -54,6 +63,7 @@ chi_d, chi_e = chi_fit(double.basis.p, double.decay), chi_fit(fits.basis.p, fits
 print(json.dumps(dict(
     n=packing.n_particles, W=W, D=cut.depth, n_modes=free.n_modes,
     free_s=t1 - t0, double_s=t2 - t1, extended_s=t3 - t2, refine_s=refine_s, steps=steps,
+    faces=faces,
     digits=fits.digits, checked=fits.checked_digits if fits.verified else -1,
     finite_double=int(double.decay.finite.sum()), finite_ext=int(fits.decay.finite.sum()),
     same_labels=bool(np.array_equal(double.basis.p, fits.basis.p)),

@@ -72,6 +72,10 @@ BENCHMARKS = {
         ["bench_local.py", "--sizes", "65536"],
         "a hole at N = 65536 (an hour to make the packing the first time)",
     ),
+    "extended": (
+        ["bench_extended.py"],
+        "the pessimistic basis in extended precision: time against digits and N",
+    ),
     "theory": (["bench_theory.py"], "the projection function against mpmath"),
     "study": (["bench_study.py"], "the paper study on dask.distributed"),
     "answer": (["bench_answer.py"], "the studies behind the answer (chi W), as tables"),
