@@ -630,3 +630,15 @@ def test_a_store_written_before_the_last_estimators_resumes_with_its_own_axis(tm
     kept = old["estimator"].values
     np.testing.assert_array_equal(old["chi"].values, fresh["chi"].sel(estimator=kept).values)
     assert np.isfinite(old["chi"].sel(estimator="fit")).all()
+
+
+def test_the_shipped_study_still_matches_its_spec():
+    """A store matches its spec by a key of the spec's grid and analyses: an analysis
+    added since (switched off in the spec) must not change it, or every store written
+    before could no longer be resumed."""
+    from pathlib import Path
+
+    from transmissibility.study.engine import _spec_key
+
+    ds = open_study(Path(__file__).parents[1] / "notebooks" / "data" / "paper_study.nc")
+    assert ds.attrs["spec_key"] == _spec_key(load_spec("paper"))

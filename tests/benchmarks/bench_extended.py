@@ -123,16 +123,16 @@ def main() -> None:
     print(
         "| N | W, D | free modes | digits (checked at) | time (s) | finite: double, "
         "extended | max abs(Delta kappa W), abs(p) <= 5 | rounding bound (kappa W) "
-        "| chi W double | chi W extended |"
+        "| chi W double | chi W extended | modes zero on an end layer: extended, strips |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for spec, index, label in shapes:
         r = run(spec, index, "auto")
         print(
             f"| {r['n']} | {label} | {r['n_modes']} | {r['digits']} ({r['checked']}) "
             f"| {r['extended_s']:.1f} | {r['finite_double']}, {r['finite_ext']} "
             f"| {r['max_dkW']:.2g} | {r['bound_kW']:.1g} | {r['chiW_double']:.3f} "
-            f"| {r['chiW_ext']:.3f} |"
+            f"| {r['chiW_ext']:.3f} | {r['faces']} |"
         )
 
 

@@ -151,8 +151,14 @@ class StudySummary:
         return text
 
 
+# Analyses added after stores were first written enter a spec's key only when switched
+# on: the stores written before them never named them, and still resume.
+_LATER_ANALYSES = frozenset({"basis_extended"})
+
+
 def _spec_key(spec: StudySpec) -> str:
     """What must match for a store to hold a spec's results."""
+    analyses = {k: v for k, v in spec.analyses.items() if v or k not in _LATER_ANALYSES}
     key = {
         "width": spec.width,
         spec.depth_kind: spec.depth,
@@ -160,7 +166,7 @@ def _spec_key(spec: StudySpec) -> str:
         "protocol": spec.protocol,
         "convention": spec.convention,
         "cut_x": spec.cut_x,
-        "analyses": spec.analyses,
+        "analyses": analyses,
     }
     if spec.geometry is not None:  # only then: the keys of earlier stores stay as they were
         key["geometry"] = dataclasses.asdict(spec.geometry)
