@@ -32,7 +32,7 @@ import numpy as np
 
 from . import _extended as X
 from .cut import CutSystem
-from .free_modes import FreeModeError, FreeModes, _convention, _single_bond, free_modes
+from .free_modes import FreeModeError, FreeModes, _convention, _single_bond
 
 __all__ = ["DOUBLE_DIGITS", "ExtendedFreeModes", "extended_free_modes"]
 
@@ -68,8 +68,6 @@ class ExtendedFreeModes:
         Final ``max |E - S Y| / (||S||_inf max |Y|)``.
     converged : bool
         Whether the residual reached the working precision.
-    double : FreeModes
-        The double-precision modes, which count the modes and start the refinement.
     """
 
     Y: np.ndarray
@@ -79,7 +77,6 @@ class ExtendedFreeModes:
     steps: int
     residual: float
     converged: bool
-    double: FreeModes
 
     @property
     def n_modes(self) -> int:
@@ -169,7 +166,8 @@ def extended_free_modes(
     digits : int
         Decimal digits of the working precision, more than double's 16.
     free : FreeModes, optional
-        The double-precision modes (computed if not given); they fix the count.
+        The double-precision free modes of the same cut, if at hand: the refined
+        modes must be as many (the double path checked its count against Maxwell's).
 
     Returns
     -------
@@ -194,12 +192,21 @@ def extended_free_modes(
             f"network has Nc = {nc} bonds on 2M = {m2} degrees of freedom, neither "
             "convention's count"
         )
-    free = free if free is not None else free_modes(cut, solver="sparse")
     single = _single_bond(cut, C, _convention(nc, m2))
+    if free is not None and len(single.cols) != free.n_modes:
+        raise FreeModeError(
+            f"{len(single.cols)} single-bond solutions to refine for {free.n_modes} free modes"
+        )
     with X.precision(digits):
         Y, steps, residual, converged = _refined(single, digits)
         Y = _without_translations(Y)
-        L = X.cholesky(X.exact_gram(Y))
+        try:
+            L = X.cholesky(X.exact_gram(Y))
+        except np.linalg.LinAlgError:
+            raise FreeModeError(
+                "the refined single-bond solutions are dependent: the cut leaves fewer "
+                "free modes than cut contacts"
+            ) from None
     resolution = 10.0 ** -(digits - _GUARD_DIGITS) * max(single.cond, 1.0)
     return ExtendedFreeModes(
         Y=Y,
@@ -209,5 +216,4 @@ def extended_free_modes(
         steps=steps,
         residual=residual,
         converged=converged,
-        double=free,
     )
