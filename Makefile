@@ -34,27 +34,33 @@ bench: $(STAMP)
 # every number, table, figure and dataset the repository ships, from scratch with the
 # current code (about 45 minutes on two cores): docs/answer.md's tables, the notebooks'
 # study (notebooks/data/paper_study.nc), the README's figure (docs/images/overview.png),
-# and docs/local_cuts.md's tables with their notebook's data (notebooks/data/local_cuts.nc);
+# docs/local_cuts.md's tables with their notebook's data (notebooks/data/local_cuts.nc),
+# and docs/deep_limit.md's with notebooks/data/deep_channels.nc;
 # tests/test_shipped.py fails when they were made by other protocol code. The large
 # local-cuts studies (N = 16384 and 65536, hours on two cores) are not redone: `make
-# local-large` runs or resumes them, and `make shipped` reads their stores as they are
+# local-large` runs or resumes them, and `make shipped` reads their stores as they are.
+# Their stores are kept in git (tests/benchmarks/large/, small: results, not packings),
+# so that a study that takes several sittings resumes from any clone
 SHIPPED_CACHE := tests/benchmarks/.cache/shipped
-LARGE_CACHE := tests/benchmarks/.cache/local_large
+LARGE_STORES := tests/benchmarks/large
+LARGE_PACKINGS := tests/benchmarks/.cache/local_large/packings
 shipped: $(STAMP)
 	rm -rf $(SHIPPED_CACHE)
 	$(BIN)/python tests/benchmarks/bench_answer.py --out $(SHIPPED_CACHE) \
 		--export notebooks/data/paper_study.nc --page docs/answer.md \
 		--overview docs/images/overview.png
 	$(BIN)/python tests/benchmarks/bench_local_cuts.py --out $(SHIPPED_CACHE) \
-		--only local_cuts_4096 --large $(LARGE_CACHE) \
+		--only local_cuts_4096 --large $(LARGE_STORES) \
 		--page docs/local_cuts.md --export notebooks/data/local_cuts.nc
+	$(BIN)/python tests/benchmarks/bench_deep_limit.py --out $(SHIPPED_CACHE) \
+		--page docs/deep_limit.md --export notebooks/data/deep_channels.nc
 
 # the large local-cuts studies (resumable: an interrupt keeps what is done)
 local-large: $(STAMP)
-	$(BIN)/transmissibility study run local_cuts --out $(LARGE_CACHE)/local_cuts.zarr \
-		--cache $(LARGE_CACHE)/packings --workers 2
+	$(BIN)/transmissibility study run local_cuts --out $(LARGE_STORES)/local_cuts.zarr \
+		--cache $(LARGE_PACKINGS) --workers 2
 	$(BIN)/transmissibility study run local_cuts_65536 \
-		--out $(LARGE_CACHE)/local_cuts_65536.zarr --cache $(LARGE_CACHE)/packings --workers 2
+		--out $(LARGE_STORES)/local_cuts_65536.zarr --cache $(LARGE_PACKINGS) --workers 2
 
 # the documentation, warnings as errors
 docs: $(DOCS_STAMP)

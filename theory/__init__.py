@@ -24,6 +24,7 @@ in :mod:`theory.symbolic` (sympy; never in a hot path); the rest is numeric::
                                              in theory.reference)
     bloch_roots, free_mode_rates, free_mode_counts, continuum_limit,
     pessimistic_chi_prediction            -- exact free modes of kagome lattices
+    bloch_rate_counting, bloch_rate_density -- their density of decay rates g(kappa)
 """
 
 from packings._support.lazy import attach
@@ -41,6 +42,8 @@ __getattr__, __dir__, __all__ = attach(
         "bloch_coefficients": "bloch",
         "bloch_eigenvalues": "bloch",
         "bloch_matrix": "bloch",
+        "bloch_rate_counting": "bloch",
+        "bloch_rate_density": "bloch",
         "bloch_roots": "bloch",
         "continuum_limit": "bloch",
         "free_mode_counts": "bloch",

@@ -51,6 +51,8 @@ __all__ = [
     "bloch_coefficients",
     "bloch_eigenvalues",
     "bloch_matrix",
+    "bloch_rate_counting",
+    "bloch_rate_density",
     "bloch_roots",
     "continuum_limit",
     "free_mode_counts",
@@ -312,6 +314,58 @@ def free_mode_rates(cell: KagomeCell, width: int) -> FreeModeRates:
     side[log_mod < -BULK_TOL] = 1
     side[log_mod > BULK_TOL] = -1
     return FreeModeRates(width=width, q=q, lam=lam, kappa=kappa, side=side)
+
+
+# Wavenumbers of the Riemann sum that stands in for the Bloch integral over q: the
+# counting function is exact to (monotone pieces of kappa(q)) / BLOCH_Q, below 1e-3
+# per unit width for the deformed kagome lattices (at most a dozen pieces).
+BLOCH_Q = 8192
+
+
+def bloch_rate_counting(cell: KagomeCell, kappa: np.ndarray, *, n_q: int = BLOCH_Q) -> np.ndarray:
+    """Free-mode rates above each ``kappa`` per unit width, for an infinitely wide strip.
+
+    ``N(>kappa) / W = (1 / 2 pi |edge|) integral dq  sum_b [kappa_b(q) > kappa]`` over
+    the Bloch roots ``b`` off the unit circle: the integrated density of decay rates
+    that :func:`transfer.rate_counting` measures from strips.
+
+    Parameters
+    ----------
+    cell : KagomeCell
+    kappa : ndarray, shape (n,)
+        Rates (1/length).
+    n_q : int
+        Wavenumbers of the Riemann sum over q (its error: the number of monotone
+        pieces of ``kappa_b(q)`` over ``n_q``, per unit width).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+    """
+    rates = free_mode_rates(cell, int(n_q)).free_rates()
+    kappa = np.asarray(kappa, dtype=float)
+    length = float(n_q * np.linalg.norm(cell.edge))
+    return np.count_nonzero(rates[:, None] > kappa[None, :], axis=0) / length
+
+
+def bloch_rate_density(cell: KagomeCell, edges: np.ndarray, *, n_q: int = BLOCH_Q) -> np.ndarray:
+    """g(kappa) per unit width, averaged over each bin, for an infinitely wide strip.
+
+    Parameters
+    ----------
+    cell : KagomeCell
+    edges : ndarray, shape (n_bins + 1,)
+        Ascending bin edges in kappa (1/length).
+    n_q : int
+        See :func:`bloch_rate_counting`.
+
+    Returns
+    -------
+    ndarray, shape (n_bins,)
+    """
+    edges = np.asarray(edges, dtype=float)
+    above = bloch_rate_counting(cell, edges, n_q=n_q)
+    return (above[:-1] - above[1:]) / np.diff(edges)
 
 
 def free_mode_counts(cell: KagomeCell, width: int) -> tuple[int, int]:

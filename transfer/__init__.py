@@ -41,6 +41,14 @@ The strip argument::
     pair_decay_rates, compare_decay_rates, spectrum_dataset -- side by side, spectrum.nc
     lyapunov_spectrum, qr_positive -- Benettin's QR method on its own
 
+The deep limit (:mod:`transfer.channels`, :mod:`transfer.rate_density`)::
+
+    channel_profile, ChannelProfile -- free modes carried across every layer; the
+                                       channels that reach both faces; Maxwell counts
+    plot_trapped_modes   -- the modes each face traps against the depth
+    lyapunov_rates       -- a long strip's Lyapunov exponents (interior local rates)
+    rate_density, rate_counting, RateDensity -- g(kappa) per unit width over an ensemble
+
 The law of decay around a hole (:mod:`transfer.decay_laws`)::
 
     fit_decay_laws, DecayLaws, LawFit -- exponential or power law in r, and the verdict
@@ -60,6 +68,13 @@ __getattr__, __dir__, __all__ = attach(
     __name__,
     {
         "ANALYSES": "estimators",
+        "ChannelProfile": "channels",
+        "plot_trapped_modes": "plot",
+        "channel_profile": "channels",
+        "RateDensity": "rate_density",
+        "lyapunov_rates": "rate_density",
+        "rate_counting": "rate_density",
+        "rate_density": "rate_density",
         "Analysis": "estimators",
         "CHI_ESTIMATORS": "estimators",
         "Estimator": "estimators",

@@ -110,6 +110,11 @@ ANALYSES = {
         "free modes about a few cut bonds: f(r) and the most localised mode against r",
         geometry="bonds",
     ),
+    "channels": Analysis(
+        "the deep limit: the free modes that reach both faces (channels), the modes each "
+        "face traps against depth with the Maxwell walk's bound, the layer quotient's rates "
+        "and Lyapunov rates"
+    ),
     "basis_extended": Analysis(
         "the pessimistic basis again in extended precision (digits chosen and checked), "
         "its decay fits"

@@ -30,6 +30,7 @@ __all__ = [
     "plot_cut_mode",
     "plot_decay_rates",
     "plot_spectrum",
+    "plot_trapped_modes",
     "spectrum_table",
 ]
 
@@ -379,4 +380,48 @@ def plot_spectrum(cut, results: dict, *, modes: ModeAnalysis | None = None, ax=N
     ax.set_ylabel(r"decay rate $\kappa W$")
     ax.set_title(_shape_title(cut), loc="left")
     place_legend(ax)
+    return ax
+
+
+@styled
+def plot_trapped_modes(profile, *, ax=None):
+    """The free modes each face of one cut system traps against the depth.
+
+    ``z_left(k)`` (modes of the part left of layer k that vanish on it: trapped by the
+    left face by that depth) rises from the left face, ``z_right(k)`` falls to the right
+    one; dashed, the Maxwell walk's bounds. The channels are what neither face traps:
+    ``Z - 2 - z_left(K) - z_right(0)`` (:class:`transfer.ChannelProfile`).
+
+    Parameters
+    ----------
+    profile : ChannelProfile
+        From :func:`transfer.channel_profile`.
+    ax : matplotlib.axes.Axes, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    (ax,) = subplots(ax, legend_outside=True)
+    x = profile.x
+    for z, walk, color, name in (
+        (profile.trapped_left, profile.walk_trapped_left, COLORS[0], "left"),
+        (profile.trapped_right, profile.walk_trapped_right, COLORS[1], "right"),
+    ):
+        ax.plot(x, z, color=color, drawstyle="steps-mid", label=rf"$z_\mathrm{{{name}}}$")
+        ax.plot(
+            x,
+            walk,
+            color=color,
+            ls="--",
+            lw=1.0,
+            drawstyle="steps-mid",
+            label=f"Maxwell walk ({name})",
+        )
+    free = profile.n_zero_modes - 2
+    ax.axhline(free, color="0.5", lw=1.0, ls=":", label=f"free modes ({free})")
+    ax.set_xlabel(length_label("$x$"))
+    ax.set_ylabel("modes trapped")
+    ax.set_title(f"{profile.n_channels} channels")
+    place_legend(ax, outside=True)
     return ax

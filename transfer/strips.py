@@ -556,6 +556,10 @@ class StripSpectrum:
         What the end relation was taken modulo: ``"translations"`` or ``"finite"``.
     layer_dims : list of int
         dim W_k on each layer.
+    regular_counts : list of int
+        Regular frame columns after each strip (length K): the modes of the left
+        face still carried at that depth, a channel count that only falls along
+        the sweep (a column dies where the strip cannot carry it).
     local_kappa : ndarray, shape (K, n_regular)
         Local rates: minus the log growth of each regular frame column through
         strip k, divided by the strip step (1/length, the sign of ``kappa``).
@@ -593,6 +597,7 @@ class StripSpectrum:
     digits: int
     quotient: str
     layer_dims: list = field(default_factory=list)
+    regular_counts: list = field(default_factory=list)
     local_kappa: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     periodic_kappa: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     face_mean: float = np.nan
@@ -626,6 +631,13 @@ class StripSpectrum:
 def _admissible(geo, slicing, relations):
     """Values of the global zero modes (free modes and translations) on every layer, W_k
     (orthonormal bases)."""
+    return _intersections(*_propagated(geo, slicing, relations))
+
+
+def _propagated(geo, slicing, relations):
+    """The values on every layer of the zero modes of the part left of it and of the
+    part right of it (``A^left_k``, ``A^right_k``; orthonormal bases), by a sweep from
+    each face."""
     K = slicing.n_strips
     left = [geo.modes(geo.particles(*slicing.layers[0]))]
     for k in range(K):
@@ -638,6 +650,11 @@ def _admissible(geo, slicing, relations):
         A, B = relations[k]
         Q = right[k + 1]
         right[k] = orth(A @ _null(B - Q @ (Q.T @ B)), RANK_TOL)
+    return left, right
+
+
+def _intersections(left, right):
+    """``W_k = A^left_k ∩ A^right_k`` on every layer (orthonormal bases)."""
     W = []
     for Ql, Qr in zip(left, right, strict=True):
         if Ql.shape[1] == 0 or Qr.shape[1] == 0:
@@ -833,6 +850,7 @@ def _strip_spectrum(
     n_born = n_dying = n_interior = 0
     step = slicing.strip_width - slicing.shared_layer
     periodic = []
+    n_regular = []  # regular frame columns after each strip: the channels still open
     for k in range(K):
         X, Y = _pairs(*relations[k], W[k], W[k + 1], V[k], V[k + 1])
         if periodic_depth and 0 < k < K - 1:
@@ -862,6 +880,7 @@ def _strip_spectrum(
             Lhat, Llog, growth = np.zeros((r0, 0)), np.zeros(0), []
         frame = Q
         n_born_cols = nb
+        n_regular.append(len(idx))
     if n_interior and not layers:
         # a mode zero on two layers, thicker than any bond, is a floppy mode of the
         # uncut network too: floppiness the counts above could not see
@@ -891,6 +910,7 @@ def _strip_spectrum(
         n_sliding=n_sliding,
         layer_dims=[v.shape[1] for v in V],
         periodic=periodic,
+        n_regular=n_regular,
     )
     return out[quotient] if isinstance(quotient, str) else out
 
@@ -1150,7 +1170,16 @@ def _end_double(problem: _EndProblem, quotients, *, force: bool):
 
 
 def _spectra(
-    problem: _EndProblem, results, *, slicing, growth, counts, n_sliding, layer_dims, periodic
+    problem: _EndProblem,
+    results,
+    *,
+    slicing,
+    growth,
+    counts,
+    n_sliding,
+    layer_dims,
+    periodic,
+    n_regular,
 ) -> dict[str, StripSpectrum]:
     """A StripSpectrum per quotient from its end problem's rates, with the sweep's
     bookkeeping and the error bars of the regular columns."""
@@ -1182,6 +1211,7 @@ def _spectra(
             digits=int(digits),
             quotient=q,
             layer_dims=list(layer_dims),
+            regular_counts=list(n_regular),
             local_kappa=local,
             periodic_kappa=_stack_rows(periodic),
             face_mean=float(face_mean),

@@ -76,6 +76,11 @@ BENCHMARKS = {
         ["bench_extended.py"],
         "the pessimistic basis in extended precision: time against digits and N",
     ),
+    "deep": (["bench_deep.py"], "the deep strips at W = 30: time, digits, memory against depth"),
+    "deep_limit": (
+        ["bench_deep_limit.py"],
+        "the deep_channels study: channels against depth, their laws, g(0), as tables",
+    ),
     "theory": (["bench_theory.py"], "the projection function against mpmath"),
     "study": (["bench_study.py"], "the paper study on dask.distributed"),
     "answer": (["bench_answer.py"], "the studies behind the answer (chi W), as tables"),

@@ -153,7 +153,7 @@ class StudySummary:
 
 # Analyses added after stores were first written enter a spec's key only when switched
 # on: the stores written before them never named them, and still resume.
-_LATER_ANALYSES = frozenset({"basis_extended"})
+_LATER_ANALYSES = frozenset({"basis_extended", "channels"})
 
 
 def _spec_key(spec: StudySpec) -> str:

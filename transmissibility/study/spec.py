@@ -103,6 +103,7 @@ SHIPPED_SPECS = (
     "local_cuts_65536",
     "paper_extended",
     "deep_extended",
+    "deep_channels",
 )
 
 

@@ -116,6 +116,81 @@ _EXTENDED_LAYOUT = {
 }
 
 
+# The deep limit (analysis channels): the channel counts, the trapped modes against the
+# distance from each face, and the layer quotient's rates (transfer.channels,
+# transfer.rate_density)
+_CHANNELS_LAYOUT = {
+    "n_channels": ((), "int32", -1, "free modes that vanish on neither end layer", ""),
+    "n_channels_walk": ((), "int32", -1, "the Maxwell walk's bound on n_channels", ""),
+    "trapped_left": (
+        ("face_distance",),
+        "float64",
+        np.nan,
+        "free modes the left face traps within the distance (vanishing beyond it)",
+        "",
+    ),
+    "trapped_right": (
+        ("face_distance",),
+        "float64",
+        np.nan,
+        "free modes the right face traps within the distance",
+        "",
+    ),
+    "trapped_left_walk": (
+        ("face_distance",),
+        "float64",
+        np.nan,
+        "the Maxwell walk's bound on trapped_left",
+        "",
+    ),
+    "trapped_right_walk": (
+        ("face_distance",),
+        "float64",
+        np.nan,
+        "the Maxwell walk's bound on trapped_right",
+        "",
+    ),
+    "walk_left": (
+        ("face_distance",),
+        "float64",
+        np.nan,
+        "the Maxwell walk from the left face, 2 M(x < d) - N_c(an end at x < d)",
+        "",
+    ),
+    "channel_kappa": (
+        ("rank",),
+        "float64",
+        np.nan,
+        "decay rates of the channels (strip spectrum, layer quotient), descending",
+        _UNITS,
+    ),
+    "channel_kappa_finite": (
+        ("rank",),
+        "float64",
+        np.nan,
+        "the channels' decay rates in the toolkit's convention (strip spectrum modulo the "
+        "translations of the whole and the modes that vanish on a face), descending",
+        _UNITS,
+    ),
+    "lyapunov_kappa": (
+        ("rank",),
+        "float64",
+        np.nan,
+        "Lyapunov rates: the channels' local strip rates averaged over the interior",
+        _UNITS,
+    ),
+}
+# The face_distance axis: one point per this many largest radii (a strip step is 5.9)
+FACE_DISTANCE_STEP = 2.0
+
+
+def face_distances(spec: StudySpec) -> np.ndarray:
+    """The ``face_distance`` coordinate of a spec with the channels analysis: 0 to the
+    deepest box, every :data:`FACE_DISTANCE_STEP` (largest radius)."""
+    d_max = max(spec.box(w, d)[1] for w in spec.width for d in spec.depth)
+    return FACE_DISTANCE_STEP * np.arange(math.ceil(1.05 * d_max / FACE_DISTANCE_STEP) + 1)
+
+
 def store_sizes(spec: StudySpec) -> dict[str, int]:
     """Lengths of the padded axes, bounds on what any realisation of the spec needs.
 
@@ -199,6 +274,9 @@ def _layout(spec: StudySpec) -> dict:
     )
     if spec.analyses.get("basis_extended"):
         out.update(_EXTENDED_LAYOUT)
+    if spec.analyses.get("channels"):
+        out.update(_CHANNELS_LAYOUT)
+        sizes = {**sizes, "face_distance": len(face_distances(spec))}
     if spec.geometry is not None:
         from .local import local_layout, local_sizes
 
@@ -298,6 +376,12 @@ def _template(spec: StudySpec, attrs: dict):
         "quotient": ("quotient", np.array(QUOTIENTS, dtype=object)),
         "estimator": ("estimator", np.array(list(ESTIMATORS), dtype=object)),
     }
+    if spec.analyses.get("channels"):
+        coords["face_distance"] = (
+            "face_distance",
+            face_distances(spec),
+            {"long_name": "distance from the face", "units": "largest radius"},
+        )
     if spec.geometry is not None:
         from .local import local_coords
 

@@ -285,6 +285,47 @@ def _put_extended(values: dict, res) -> None:
     values["checked_digits_extended"] = ext.checked_digits if ext.verified else -1
 
 
+def _put_channels(values: dict, cut) -> None:
+    """The deep limit (analysis channels) into its variables: channel counts, the modes
+    each face traps against the distance from it, the layer quotient's rates."""
+    from transfer import channel_profile, lyapunov_rates, strip_spectrum
+    from transfer.rate_density import FACE_STRIPS
+
+    prof = channel_profile(cut)
+    values["n_channels"] = prof.n_channels
+    values["n_free_modes"] = prof.n_zero_modes - 2  # the free-mode solve's count, if it ran
+    values["n_channels_walk"] = prof.walk_channels
+    d = _face_grid(values)
+    inside = d <= cut.depth
+    # a layer's count holds from its centre on (left) and up to its centre (right)
+    left = np.searchsorted(prof.x, d, side="right") - 1
+    right = np.searchsorted(prof.x, cut.depth - d, side="left")
+    for name, z, at in (
+        ("trapped_left", prof.trapped_left, left),
+        ("trapped_left_walk", prof.walk_trapped_left, left),
+        ("trapped_right", prof.trapped_right, right),
+        ("trapped_right_walk", prof.walk_trapped_right, right),
+    ):
+        # short of the first layer's centre from the left face, past the last one's
+        # from the right, no layer has trapped anything yet
+        values[name][inside] = np.where(
+            (at >= 0) & (at < len(z)), z[np.clip(at, 0, len(z) - 1)], 0
+        )[inside]
+    at = np.clip(np.searchsorted(prof.line_x, d), 0, len(prof.line_x) - 1)
+    values["walk_left"][inside] = prof.excess_left[at][inside]
+    spec = strip_spectrum(cut, quotient="layers")
+    _put(values, "channel_kappa", spec.kappa)
+    _put(values, "channel_kappa_finite", strip_spectrum(cut, quotient="finite").kappa)
+    if spec.local_kappa.shape[0] > 2 * FACE_STRIPS:
+        _put(values, "lyapunov_kappa", lyapunov_rates(spec))
+
+
+def _face_grid(values: dict) -> np.ndarray:
+    from .store import FACE_DISTANCE_STEP
+
+    return FACE_DISTANCE_STEP * np.arange(np.asarray(values["trapped_left"]).shape[-1])
+
+
 def _put_spectra(values: dict, res) -> None:
     for (method, quotient), spec in res.spectra.items():
         i, j = METHODS.index(method), QUOTIENTS.index(quotient)
@@ -329,6 +370,8 @@ def _analyse(task: Task, packing, values: dict) -> None:
         **layers,
     )
     values["n_cut"] = res.cut.n_cut
+    if "channels" in todo:
+        _put_channels(values, res.cut)
     if res.free is not None:
         values["n_free_modes"] = res.free.n_modes
     if res.basis is not None:

@@ -1,0 +1,271 @@
+"""Figures of the deep limit: channels against depth, trapped modes, g(kappa) and g(0).
+
+Each function takes the summary dataset of :func:`~transmissibility.study.deep.
+deep_summary` and ``ax=None``, and returns the Axes it drew on;
+:func:`save_deep_figures` writes all four::
+
+    plot_channels      -- channels.png: channels against D/W per width, the Maxwell walk
+    plot_trapped       -- trapped.png: modes trapped against the distance from the face
+    plot_rate_density  -- rate_density.png: g against kappa W at the deepest shapes
+    plot_g0            -- g0.png: g(0) against D/W per width
+
+Error bars are standard errors of the ensemble mean. Every figure is in the house style
+(:mod:`packings._support.style`).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from packings._support.style import (
+    COLORS,
+    MARKERS,
+    length_label,
+    place_legend,
+    styled,
+    subplots,
+)
+
+__all__ = [
+    "DEEP_FIGURES",
+    "plot_channels",
+    "plot_g0",
+    "plot_rate_density",
+    "plot_trapped",
+    "save_deep_figures",
+]
+
+DEEP_FIGURES = ("channels.png", "trapped.png", "rate_density.png", "g0.png")
+# an elastic strip's rates are the staircase kappa_p W = pi p / 2 (theory.elastic_rates):
+# one rate per pi/2 of kappa W, g = 2/pi at every kappa
+ELASTIC_G = 2.0 / np.pi
+_ELASTIC = r"elastic strip, $g = 2/\pi$"
+
+
+def _widths(summary):
+    return [float(w) for w in summary["width"].values]
+
+
+def _aspect(summary) -> np.ndarray:
+    return np.asarray(summary["aspect"].values, dtype=float)
+
+
+@styled
+def plot_channels(summary, *, ax=None, law=None):
+    """Channels (free modes that vanish on neither end layer) against D/W, one colour
+    per width; open markers: the Maxwell walk's bound; lines: a fitted law.
+
+    Parameters
+    ----------
+    summary : xarray.Dataset
+        From :func:`~transmissibility.study.deep.deep_summary`.
+    ax : matplotlib.axes.Axes, optional
+    law : ChannelLaw, optional
+        Drawn through every width (:func:`~transmissibility.study.deep.fit_channel_law`).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    (ax,) = subplots(ax, legend_outside=True)
+    a = _aspect(summary)
+    for i, w in enumerate(_widths(summary)):
+        s = summary.sel(width=w)
+        color, marker = COLORS[i % len(COLORS)], MARKERS[i % len(MARKERS)]
+        ax.errorbar(
+            a,
+            s["n_channels"],
+            yerr=s["n_channels_stderr"],
+            color=color,
+            marker=marker,
+            ls="none",
+            label=rf"$W = {w:g}$",
+        )
+        ax.errorbar(
+            a * 1.04,
+            s["n_channels_walk"],
+            yerr=s["n_channels_walk_stderr"],
+            color=color,
+            marker=marker,
+            mfc="white",
+            ls="none",
+            label=rf"Maxwell walk, $W = {w:g}$",
+        )
+        if law is not None:
+            fine = np.geomspace(a.min(), a.max(), 60)
+            W = float(s["box_width"].mean())
+            ax.plot(fine, law.predict(np.full_like(fine, W), fine * W), color=color, lw=1.0)
+    ax.set_xscale("log", base=2)
+    ax.set_xlabel(r"aspect $D/W$")
+    ax.set_ylabel(r"channels $n_c$")
+    ax.set_ylim(bottom=0)
+    place_legend(ax, outside=True)
+    return ax
+
+
+@styled
+def plot_trapped(summary, *, width=None, ax=None):
+    """Free modes the left face traps within a distance of it (z_left), for every
+    aspect at one width; dashed: the Maxwell walk's bound.
+
+    Parameters
+    ----------
+    summary : xarray.Dataset
+    width : float, optional
+        A value of the ``width`` coordinate (default the widest).
+    ax : matplotlib.axes.Axes, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    (ax,) = subplots(ax, legend_outside=True)
+    if width is None:
+        filled = [
+            w for w in _widths(summary) if np.isfinite(summary["trapped_left"].sel(width=w)).any()
+        ]
+        width = max(filled or _widths(summary))
+    width = float(width)
+    s = summary.sel(width=width)
+    d = summary["face_distance"].values
+    for j, a in enumerate(_aspect(summary)):
+        y = s["trapped_left"].isel(aspect=j).values
+        ok = np.isfinite(y)
+        if not ok.any():
+            continue
+        color = COLORS[j % len(COLORS)]
+        ax.plot(d[ok], y[ok], color=color, label=rf"$D/W = {a:g}$", drawstyle="steps-post")
+        yw = s["trapped_left_walk"].isel(aspect=j).values
+        ax.plot(d[ok], yw[ok], color=color, ls="--", lw=1.0, drawstyle="steps-post")
+    ax.plot([], [], color="0.4", ls="--", lw=1.0, label="Maxwell walk")
+    ax.set_xscale("symlog", linthresh=10.0)
+    ax.set_xlabel(length_label("distance from the left face"))
+    ax.set_ylabel(r"modes trapped $z_\mathrm{left}$")
+    ax.set_title(rf"$W = {width:g}$")
+    place_legend(ax, outside=True)
+    return ax
+
+
+@styled
+def plot_rate_density(summary, *, aspect=None, ax=None):
+    """g, the channels' decay rates per unit width and unit kappa, against kappa W at
+    one aspect (default the deepest), one colour per width; dashed, an elastic strip's.
+
+    Parameters
+    ----------
+    summary : xarray.Dataset
+    aspect : float, optional
+    ax : matplotlib.axes.Axes, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    (ax,) = subplots(ax, legend_outside=True)
+    aspect = float(_aspect(summary).max()) if aspect is None else float(aspect)
+    x = summary["kappa_W_bin"].values
+    for i, w in enumerate(_widths(summary)):
+        s = summary.sel(width=w, aspect=aspect)
+        if not np.isfinite(s["g"].values).any():
+            continue
+        ax.errorbar(
+            x,
+            s["g"],
+            yerr=s["g_stderr"],
+            color=COLORS[i % len(COLORS)],
+            marker=MARKERS[i % len(MARKERS)],
+            label=rf"$W = {w:g}$",
+        )
+    ax.axhline(ELASTIC_G, color="0.4", ls="--", lw=1.0, label=_ELASTIC)
+    ax.set_xlabel(r"decay rate $\kappa W$")
+    ax.set_ylabel(r"$g(\kappa)$ (per unit width and $\kappa$)")
+    ax.set_title(rf"$D/W = {aspect:g}$")
+    ax.set_ylim(bottom=0)
+    place_legend(ax, outside=True)
+    return ax
+
+
+@styled
+def plot_g0(summary, *, ax=None):
+    """g(0) against D/W, one colour per width: filled, from the layer quotient (each face
+    modulo its own uniform motion); open, from the toolkit's convention (modulo the
+    translations of the whole); dashed, an elastic strip's.
+
+    Parameters
+    ----------
+    summary : xarray.Dataset
+    ax : matplotlib.axes.Axes, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    (ax,) = subplots(ax, legend_outside=True)
+    a = _aspect(summary)
+    for i, w in enumerate(_widths(summary)):
+        s = summary.sel(width=w)
+        color, marker = COLORS[i % len(COLORS)], MARKERS[i % len(MARKERS)]
+        ax.errorbar(
+            a,
+            s["g0"],
+            yerr=s["g0_stderr"],
+            color=color,
+            marker=marker,
+            label=rf"$W = {w:g}$, layer quotient",
+        )
+        if "g0_finite" in s:
+            ax.errorbar(
+                a * 1.04,
+                s["g0_finite"],
+                yerr=s["g0_finite_stderr"],
+                color=color,
+                marker=marker,
+                mfc="white",
+                ls=":",
+                label=rf"$W = {w:g}$, convention",
+            )
+    ax.axhline(ELASTIC_G, color="0.4", ls="--", lw=1.0, label=_ELASTIC)
+    h = summary.attrs.get("g0_half_width", np.nan)
+    ax.set_xscale("log", base=2)
+    ax.set_xlabel(r"aspect $D/W$")
+    ax.set_ylabel(rf"$g(0)$ ($|\kappa W| < {h:g}$)")
+    ax.set_ylim(bottom=0)
+    place_legend(ax, outside=True)
+    return ax
+
+
+def save_deep_figures(summary, out_dir, *, law=None) -> list[Path]:
+    """Write :data:`DEEP_FIGURES` into ``out_dir``; returns the paths.
+
+    Parameters
+    ----------
+    summary : xarray.Dataset
+    out_dir : str or path-like
+    law : ChannelLaw, optional
+        Drawn on channels.png.
+    """
+    import matplotlib.pyplot as plt
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name, draw in zip(
+        DEEP_FIGURES,
+        (
+            lambda: plot_channels(summary, law=law),
+            lambda: plot_trapped(summary),
+            lambda: plot_rate_density(summary),
+            lambda: plot_g0(summary),
+        ),
+        strict=True,
+    ):
+        ax = draw()
+        path = out / name
+        tmp = path.with_name(f".{name}.tmp.png")
+        ax.figure.savefig(tmp)
+        plt.close(ax.figure)
+        tmp.replace(path)
+        paths.append(path)
+    return paths
