@@ -182,7 +182,7 @@ def main() -> None:
         matplotlib.use("Agg")
         from transmissibility.study.deep_plot import save_deep_figures
 
-        law = fits.get(("log_aspect_offset", 1))
+        law = fits.get(("log_aspect_offset", 2))
         print("\n".join(str(p) for p in save_deep_figures(s, args.figures, law=law)))
     if args.page is not None:
         from bench_answer import _provenance_block, fill_page

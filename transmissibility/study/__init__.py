@@ -17,9 +17,12 @@ cached as packing files. The public surface::
     ESTIMATORS                                  -- the chi estimators a store holds
     LocalCuts, local_summary                    -- holes and cut bonds: the [geometry]
                                                    table; the ensemble's laws of decay
+    deep_summary, fit_channel_law, ChannelLaw   -- the deep limit: channels against depth,
+                                                   g(kappa) and g(0); laws of the channels
 """
 
 from .aggregate import chi_W, depth_averaged, depth_dependence, ensemble, estimator_table
+from .deep import ChannelLaw, deep_summary, fit_channel_law
 from .engine import (
     StudyInterrupted,
     StudySummary,
@@ -54,6 +57,7 @@ from .tasks import ESTIMATORS, Task, packing_seed, run_task
 __all__ = [
     "ESTIMATORS",
     "SHIPPED_SPECS",
+    "ChannelLaw",
     "LocalCuts",
     "SpecError",
     "StudyInterrupted",
@@ -61,12 +65,14 @@ __all__ = [
     "StudySummary",
     "Task",
     "chi_W",
+    "deep_summary",
     "default_cache",
     "depth_averaged",
     "depth_dependence",
     "ensemble",
     "estimator_table",
     "export_study",
+    "fit_channel_law",
     "fit_midline_a",
     "load_spec",
     "local_summary",

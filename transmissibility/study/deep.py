@@ -217,6 +217,11 @@ CHANNEL_LAWS = {
         ("a", "b"),
         "n = a W - b ln(D/W): a fall per e-fold that does not grow with W",
     ),
+    "log_depth_offset": (
+        lambda W, D: np.stack([W, -np.log(D)], axis=1),
+        ("a", "b"),
+        "n = a W - b ln D: the same with the depth alone",
+    ),
 }
 
 
