@@ -52,6 +52,34 @@ def _aspect(summary) -> np.ndarray:
     return np.asarray(summary["aspect"].values, dtype=float)
 
 
+# the second variable of a panel sits this factor to the right on the log axis, so that
+# its error bars do not hide the first's
+_OFFSET = 1.04
+
+
+def _against_aspect(ax, summary, filled: str, hollow: str | None, *, labels, ls):
+    """Per width: ``filled`` (solid markers) and ``hollow`` (open markers, shifted by
+    _OFFSET) with their ``_stderr`` bars against D/W; ``labels`` formats each entry
+    from (width, which), ``ls`` is the line style of (filled, hollow)."""
+    a = _aspect(summary)
+    for i, w in enumerate(_widths(summary)):
+        s = summary.sel(width=w)
+        style = dict(color=COLORS[i % len(COLORS)], marker=MARKERS[i % len(MARKERS)])
+        ax.errorbar(
+            a, s[filled], yerr=s[f"{filled}_stderr"], ls=ls[0], label=labels(w, 0), **style
+        )
+        if hollow is not None and hollow in s:
+            ax.errorbar(
+                a * _OFFSET,
+                s[hollow],
+                yerr=s[f"{hollow}_stderr"],
+                mfc="white",
+                ls=ls[1],
+                label=labels(w, 1),
+                **style,
+            )
+
+
 @styled
 def plot_channels(summary, *, ax=None, law=None):
     """Channels (free modes that vanish on neither end layer) against D/W, one colour
@@ -70,33 +98,25 @@ def plot_channels(summary, *, ax=None, law=None):
     matplotlib.axes.Axes
     """
     (ax,) = subplots(ax, legend_outside=True)
-    a = _aspect(summary)
-    for i, w in enumerate(_widths(summary)):
-        s = summary.sel(width=w)
-        color, marker = COLORS[i % len(COLORS)], MARKERS[i % len(MARKERS)]
-        ax.errorbar(
-            a,
-            s["n_channels"],
-            yerr=s["n_channels_stderr"],
-            color=color,
-            marker=marker,
-            ls="none",
-            label=rf"$W = {w:g}$",
-        )
-        ax.errorbar(
-            a * 1.04,
-            s["n_channels_walk"],
-            yerr=s["n_channels_walk_stderr"],
-            color=color,
-            marker=marker,
-            mfc="white",
-            ls="none",
-            label=rf"Maxwell walk, $W = {w:g}$",
-        )
-        if law is not None:
-            fine = np.geomspace(a.min(), a.max(), 60)
-            W = float(s["box_width"].mean())
-            ax.plot(fine, law.predict(np.full_like(fine, W), fine * W), color=color, lw=1.0)
+    _against_aspect(
+        ax,
+        summary,
+        "n_channels",
+        "n_channels_walk",
+        labels=lambda w, k: (rf"$W = {w:g}$", rf"Maxwell walk, $W = {w:g}$")[k],
+        ls=("none", "none"),
+    )
+    if law is not None:
+        a = _aspect(summary)
+        fine = np.geomspace(a.min(), a.max(), 60)
+        for i, w in enumerate(_widths(summary)):
+            W = float(summary["box_width"].sel(width=w).mean())
+            ax.plot(
+                fine,
+                law.predict(np.full_like(fine, W), fine * W),
+                color=COLORS[i % len(COLORS)],
+                lw=1.0,
+            )
     ax.set_xscale("log", base=2)
     ax.set_xlabel(r"aspect $D/W$")
     ax.set_ylabel(r"channels $n_c$")
@@ -203,29 +223,14 @@ def plot_g0(summary, *, ax=None):
     matplotlib.axes.Axes
     """
     (ax,) = subplots(ax, legend_outside=True)
-    a = _aspect(summary)
-    for i, w in enumerate(_widths(summary)):
-        s = summary.sel(width=w)
-        color, marker = COLORS[i % len(COLORS)], MARKERS[i % len(MARKERS)]
-        ax.errorbar(
-            a,
-            s["g0"],
-            yerr=s["g0_stderr"],
-            color=color,
-            marker=marker,
-            label=rf"$W = {w:g}$, layer quotient",
-        )
-        if "g0_finite" in s:
-            ax.errorbar(
-                a * 1.04,
-                s["g0_finite"],
-                yerr=s["g0_finite_stderr"],
-                color=color,
-                marker=marker,
-                mfc="white",
-                ls=":",
-                label=rf"$W = {w:g}$, convention",
-            )
+    _against_aspect(
+        ax,
+        summary,
+        "g0",
+        "g0_finite",
+        labels=lambda w, k: rf"$W = {w:g}$, " + ("layer quotient", "convention")[k],
+        ls=("-", ":"),
+    )
     ax.axhline(ELASTIC_G, color="0.4", ls="--", lw=1.0, label=_ELASTIC)
     h = summary.attrs.get("g0_half_width", np.nan)
     ax.set_xscale("log", base=2)
