@@ -268,14 +268,18 @@ def _sections(ds: dict) -> dict[str, str]:
         ("local-harmonics", harmonics),
         ("local-bonds", bonds),
     ):
-        rows = []
+        rows, footer = [], []
         for study in ds.values():
             buf = io.StringIO()
             with contextlib.redirect_stdout(buf):
                 table(local_summary(study), study)
             lines = buf.getvalue().splitlines()
+            # a reference row (the elastic medium's) closes the table once, after
+            # every study's rows
+            footer = [line for line in lines if line.startswith("| elastic")] or footer
+            lines = [line for line in lines if not line.startswith("| elastic")]
             rows += lines if not rows else lines[2:]
-        text = "\n".join(rows)
+        text = "\n".join(rows + footer)
         print(f"\n# {name}\n\n{text}")
         blocks[name] = text
     return blocks
@@ -288,6 +292,11 @@ def _export(ds: dict, path: Path) -> Path:
 
     parts = [local_summary(d) for d in ds.values()]
     merged = xr.concat(parts, dim="width", join="outer") if len(parts) > 1 else parts[0]
+    for name in merged.data_vars:
+        # the outer join pads a string variable (a verdict) with NaN where a study has
+        # no such entry; netCDF's strings take only strings
+        if merged[name].dtype.kind == "O":
+            merged[name] = merged[name].fillna("")
     merged.attrs["studies"] = ",".join(ds)
     return write_dataset(merged, path)
 
