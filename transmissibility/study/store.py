@@ -188,7 +188,13 @@ def face_distances(spec: StudySpec) -> np.ndarray:
     """The ``face_distance`` coordinate of a spec with the channels analysis: 0 to the
     deepest box, every :data:`FACE_DISTANCE_STEP` (largest radius)."""
     d_max = max(spec.box(w, d)[1] for w in spec.width for d in spec.depth)
-    return FACE_DISTANCE_STEP * np.arange(math.ceil(1.05 * d_max / FACE_DISTANCE_STEP) + 1)
+    return face_distance_grid(math.ceil(1.05 * d_max / FACE_DISTANCE_STEP) + 1)
+
+
+def face_distance_grid(n: int) -> np.ndarray:
+    """The first ``n`` points of the ``face_distance`` axis (largest radius): the one
+    formula the store's coordinate and a task's values are both placed on."""
+    return FACE_DISTANCE_STEP * np.arange(n)
 
 
 def store_sizes(spec: StudySpec) -> dict[str, int]:

@@ -321,9 +321,9 @@ def _put_channels(values: dict, cut) -> None:
 
 
 def _face_grid(values: dict) -> np.ndarray:
-    from .store import FACE_DISTANCE_STEP
+    from .store import face_distance_grid
 
-    return FACE_DISTANCE_STEP * np.arange(np.asarray(values["trapped_left"]).shape[-1])
+    return face_distance_grid(np.asarray(values["trapped_left"]).shape[-1])
 
 
 def _put_spectra(values: dict, res) -> None:
