@@ -167,6 +167,73 @@ def test_the_unweighted_standard_errors_are_the_spread():
     assert RATIO[0] < rate.std(ddof=1) / reported < RATIO[1]
 
 
+# the floor's tests: a power law over 1.5 decades falling 200-fold onto a floor of 1/50
+# of its first value (f(r) about a hole: decaying modes over extended ones)
+FLOOR_R = np.geomspace(5.0, 150.0, 30)
+FLOOR_B = 0.02 * 5.0**-ALPHA
+
+
+def _with_floor(r, b=FLOOR_B):
+    return np.log(r**-ALPHA + b)
+
+
+def test_a_power_law_over_a_floor_is_neither_law_but_found_with_a_floor():
+    r, log_y = FLOOR_R, _with_floor(FLOOR_R)
+    exp_misfit, pow_misfit, dof = _misfit(r, log_y, SIGMA)
+    assert _surely_rejected(exp_misfit, dof) and _surely_rejected(pow_misfit, dof)
+    y, err = _noisy(log_y, SIGMA, 3), np.full(r.size, SIGMA)
+    assert fit_decay_laws(r, y, log_err=err).verdict == "neither"
+    fit = fit_decay_laws(r, y, log_err=err, floor=True)
+    assert fit.verdict == "power"
+    assert fit.power.dof == r.size - 3
+    assert abs(fit.alpha - ALPHA) < 3 * fit.alpha_stderr
+    assert abs(fit.power.floor - FLOOR_B) < 3 * fit.power.floor_stderr
+    # the law with its floor is the curve through the data: residuals of the noise's size
+    np.testing.assert_allclose(np.log(fit.power(r)) - np.log(y), -fit.power.residuals)
+    assert "+ floor" in fit.summary()
+
+
+def test_without_a_floor_in_the_data_the_floor_is_zero_within_its_error():
+    r = FLOOR_R
+    fit = fit_decay_laws(
+        r, _noisy(-ALPHA * np.log(r), SIGMA, 4), log_err=np.full(r.size, SIGMA), floor=True
+    )
+    assert fit.power.describes
+    assert fit.power.floor >= 0.0
+    assert fit.power.floor < 3 * fit.power.floor_stderr
+    assert abs(fit.alpha - ALPHA) < 3 * fit.alpha_stderr
+
+
+def test_an_exponential_over_a_floor_is_found_with_a_floor():
+    r = np.linspace(2.0, 60.0, 40)
+    b = 1e-3 * np.exp(-2.0 / XI)
+    log_y = np.log(np.exp(-r / XI) + b)
+    fit = fit_decay_laws(r, _noisy(log_y, SIGMA, 5), log_err=np.full(r.size, SIGMA), floor=True)
+    assert fit.exponential.describes
+    assert abs(fit.rate - 1 / XI) < 3 * fit.rate_stderr
+    assert abs(fit.exponential.floor - b) < 3 * fit.exponential.floor_stderr
+
+
+def test_the_floors_standard_errors_are_the_spread():
+    r = FLOOR_R
+    sigma = np.full(r.size, SIGMA)
+    rng = np.random.default_rng(9)
+    fits = [
+        fit_decay_laws(
+            r, np.exp(_with_floor(r) + rng.normal(0.0, sigma)), log_err=sigma, floor=True
+        )
+        for _ in range(200)
+    ]
+    for values, errors in (
+        ([f.alpha for f in fits], [f.alpha_stderr for f in fits]),
+        ([f.power.floor for f in fits], [f.power.floor_stderr for f in fits]),
+    ):
+        assert RATIO[0] < np.std(values, ddof=1) / np.mean(errors) < RATIO[1]
+    chi2 = np.array([f.power.chi2 for f in fits])
+    dof = fits[0].power.dof
+    assert abs(chi2.mean() - dof) < 5 * np.sqrt(2 * dof / len(fits))
+
+
 def _rounding(u, log_y):
     """What rounding in ln y and in the abscissa u makes of a difference quotient."""
     step = np.diff(u).min()
@@ -218,6 +285,9 @@ def test_bad_input_is_refused_in_one_line():
     assert "leaves the data" in _one_line(fit_decay_laws, r, y, r_min=0.5)
     assert "not both" in _one_line(fit_decay_laws, r, y, y_err=err * y, log_err=err)
     assert "not positive" in _one_line(fit_decay_laws, r, y, log_err=0 * err)
+    assert "with a floor needs >= 4" in _one_line(
+        fit_decay_laws, r, y, log_err=err, r_min=1.0, r_max=3.0, floor=True
+    )
     assert "no fitting range" in _one_line(default_fit_range, 10.0, 15.0)
     assert "strictly increasing" in _one_line(local_exponents, r[::-1], y)
     assert "1 of the 20 points" in _one_line(local_exponents, r, np.where(r == 5, -1.0, y))

@@ -1,10 +1,12 @@
 """Studies of local cuts: the [geometry] table, the store's local variables, resumption,
 the exact counts per realisation, and the ensemble summary against a hand computation."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from transfer import CutBonds, Hole, analyze_local, fit_decay_laws
+from transfer import CutBonds, Hole, analyze_local, default_fit_range, fit_decay_laws
 from transmissibility.study import load_spec, open_study, parse_spec, run_study
 from transmissibility.study.local_summary import local_summary
 from transmissibility.study.spec import SpecError
@@ -104,6 +106,40 @@ def test_the_summary_fits_are_the_hand_computed_ones(store):
         assert str(s["hole_f_verdict"].sel(hole_radius=2.0).values) == laws.verdict
     else:
         assert str(s["hole_f_verdict"].sel(hole_radius=2.0).values) == "no fit"
+
+
+LARGE_STORE = Path(__file__).parent / "benchmarks" / "large" / "local_cuts.zarr"
+
+
+@pytest.mark.skipif(not LARGE_STORE.exists(), reason="the shipped N = 16384 store is absent")
+def test_the_floor_fit_and_its_modes_are_the_hand_computed_ones():
+    """On the shipped N = 16384 ensemble (its box leaves room for the floor's range):
+    both laws refitted with a floor by hand, and the floor counted in modes, floor x
+    free modes x (box area less the hole), since f sums to 1 over the cut system."""
+    ds = open_study(LARGE_STORE)
+    done = ds["status"].isel(width=0, aspect=0) == 1
+    sub = ds.isel(width=0, aspect=0).isel(seed=np.flatnonzero(done.values))
+    s = local_summary(ds).isel(width=0, aspect=0)
+    r = ds["r_bin"].values
+    half = 0.5 * float(np.minimum(sub["box_width"], sub["box_depth"]).min())
+    for R in s["hole_radius"].values:
+        logs = np.log(sub["hole_f"].sel(hole_radius=R).transpose("seed", "r_bin").values)
+        every = np.isfinite(logs).all(axis=0)
+        mean = logs.mean(axis=0)
+        err = logs.std(axis=0, ddof=1) / np.sqrt(logs.shape[0])
+        lo, hi = default_fit_range(float(R), half)
+        inside = every & (r >= lo) & (r <= hi)
+        laws = fit_decay_laws(r[inside], np.exp(mean[inside]), log_err=err[inside], floor=True)
+        at = s.sel(hole_radius=R)
+        assert float(at["hole_f_floor_alpha"]) == pytest.approx(laws.alpha, rel=1e-9)
+        assert float(at["hole_f_floor_p_pow"]) == pytest.approx(laws.power.p_value, rel=1e-6)
+        assert str(at["hole_f_floor_verdict"].values) == laws.verdict
+        n = float(sub["hole_n_free_modes"].sel(hole_radius=R).mean())
+        area = float((sub["box_width"] * sub["box_depth"]).mean()) - np.pi * R**2
+        modes = laws.power.floor * n * area
+        assert float(at["hole_f_extended_modes"]) == pytest.approx(modes, rel=1e-9)
+        # fewer modes fill the box evenly than there are free modes
+        assert 0.0 <= modes < n
 
 
 @pytest.mark.parametrize(

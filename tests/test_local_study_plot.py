@@ -5,6 +5,7 @@ data); the fitted laws are the fits' own lines, the elastic references the theor
 the study's holes and boxes, and ``study plot`` writes them."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -24,7 +25,7 @@ from transfer import default_fit_range, fit_decay_laws
 from transmissibility.runs import ELASTIC_NU
 from transmissibility.study import local_plot as lp
 from transmissibility.study import open_study, parse_spec, run_study, save_study_figures
-from transmissibility.study.local_summary import local_summary
+from transmissibility.study.local_summary import local_summary, merge_local_summaries
 
 TEXT = """
 [grid]
@@ -91,11 +92,11 @@ N_RANKS, N_FREE = 12, 11.0
 HARMONICS = np.arange(7)
 
 
-def _fit_fields(r, log_y, err, r_rim):
+def _fit_fields(r, log_y, err, r_rim, floor=False):
     """What local_summary stores of both laws over the default range."""
     lo, hi = default_fit_range(r_rim, HALF)
     inside = np.isfinite(log_y) & (r >= lo) & (r <= hi)
-    laws = fit_decay_laws(r[inside], np.exp(log_y[inside]), log_err=err[inside])
+    laws = fit_decay_laws(r[inside], np.exp(log_y[inside]), log_err=err[inside], floor=floor)
     return laws, {
         "rate": laws.rate,
         "rate_stderr": laws.rate_stderr,
@@ -117,7 +118,7 @@ def _synthetic():
     n_r = len(r)
     log_f = np.full((2, n_r), np.nan)
     log_s = np.full((2, n_r, N_RANKS + 4), np.nan)
-    fits_f, laws_f = [], []
+    fits_f, laws_f, floor_f = [], [], []
     for i, R in enumerate(radii):
         out = r > R
         log_f[i, out] = (
@@ -130,6 +131,7 @@ def _synthetic():
         laws, fields = _fit_fields(r, log_f[i], LOG_ERR, R)
         laws_f.append(laws)
         fits_f.append(fields)
+        floor_f.append(_fit_fields(r, log_f[i], LOG_ERR, R, floor=True))
     log_i = np.full((len(ks), len(ss), n_r), np.nan)
     fits_b = np.empty((len(ks), len(ss)), dtype=object)
     for ik, k in enumerate(ks):
@@ -196,6 +198,16 @@ def _synthetic():
             bonds.astype(str) if name == "verdict" else bonds.astype(float),
         )
     data["hole_f_verdict"] = (data["hole_f_verdict"][0], data["hole_f_verdict"][1].astype(str))
+    for name in ("rate", "rate_stderr", "alpha", "alpha_stderr", "p_exp", "p_pow", "verdict"):
+        values = np.array([fields[name] for _, fields in floor_f]).reshape(1, 1, 2)
+        data[f"hole_f_floor_{name}"] = (
+            (*shape, "hole_radius"),
+            values.astype(str if name == "verdict" else float),
+        )
+    data["hole_f_extended_modes"] = (
+        (*shape, "hole_radius"),
+        np.array([[[N_FREE * laws.power.floor * (2 * HALF) ** 2 for laws, _ in floor_f]]]),
+    )
     coords = {
         "width": [2 * HALF],
         "aspect": [1.0],
@@ -207,7 +219,8 @@ def _synthetic():
         "bonds_separation": ss,
         "harmonic": HARMONICS,
     }
-    return xr.Dataset(data, coords=coords), laws_f, fits_b
+    summary = xr.Dataset(data, coords=coords)
+    return summary, laws_f, fits_b, [laws for laws, _ in floor_f]
 
 
 @pytest.fixture(scope="module")
@@ -215,11 +228,31 @@ def synthetic():
     return _synthetic()
 
 
+@pytest.fixture(scope="module")
+def merged(measured):
+    """The tiny study merged with a second one of twice its width that has only one
+    hole radius and one separation: the outer join pads the rest."""
+    other = measured.sel(hole_radius=[4.0], bonds_separation=[2.0])
+    other = other.assign_coords(width=2 * measured["width"].values)
+    other["n_particles"] = 4 * other["n_particles"]
+    other.attrs["study"] = "wider"
+    return merge_local_summaries([measured, other])
+
+
 @pytest.fixture(scope="module", params=["measured", "synthetic"])
 def summary(request):
-    if request.param == "measured":
-        return request.getfixturevalue("measured")
-    return request.getfixturevalue("synthetic")[0]
+    """A summary of one shape."""
+    if request.param == "synthetic":
+        return request.getfixturevalue("synthetic")[0]
+    return request.getfixturevalue(request.param)
+
+
+@pytest.fixture(scope="module", params=["measured", "synthetic", "merged"])
+def any_summary(request):
+    """A summary of one shape, or two merged."""
+    if request.param == "synthetic":
+        return request.getfixturevalue("synthetic")[0]
+    return request.getfixturevalue(request.param)
 
 
 def _figure(out):
@@ -227,10 +260,10 @@ def _figure(out):
 
 
 @pytest.mark.parametrize("name", PLOTS)
-def test_every_figure_reads_like_the_clis(plt, summary, name):
+def test_every_figure_reads_like_the_clis(plt, any_summary, name):
     from matplotlib.axes import Axes
 
-    out = getattr(lp, name)(summary)
+    out = getattr(lp, name)(any_summary)
     fig = _figure(out)
     fig.canvas.draw()
     axes = np.ravel(out)
@@ -355,7 +388,7 @@ def test_the_harmonics_drawn_are_the_summarys_with_the_elastic_line(plt, synthet
 
 
 def test_the_drawn_power_law_is_the_fits_line(plt, synthetic):
-    summary, laws_f, _ = synthetic
+    summary, laws_f, *_ = synthetic
     ax = lp.plot_hole_projection(summary)
     for ir, R in enumerate(summary["hole_radius"].values):
         laws = laws_f[ir]
@@ -376,10 +409,31 @@ def test_the_drawn_power_law_is_the_fits_line(plt, synthetic):
     plt.close(ax.figure)
 
 
+def test_the_drawn_law_with_a_floor_is_the_floor_fits_curve(plt, synthetic):
+    summary, *_, floor_laws = synthetic
+    ax = lp.plot_hole_projection(summary, floor=True)
+    for ir, R in enumerate(summary["hole_radius"].values):
+        laws = floor_laws[ir]
+        (line,) = [
+            ln
+            for ln in ax.lines
+            if ln.get_label().startswith(f"$R = {R:g}$,") and "power law + floor" in ln.get_label()
+        ]
+        r = np.asarray(line.get_xdata())
+        assert r[0] == laws.r[0] and r[-1] == pytest.approx(laws.r[-1], rel=1e-12)
+        np.testing.assert_allclose(line.get_ydata(), laws.power(r), rtol=1e-10)
+        modes = float(summary["hole_f_extended_modes"].isel(width=0, aspect=0, hole_radius=ir))
+        assert f"floor {modes:.1f} modes" in line.get_label()
+    plt.close(ax.figure)
+    without = summary.drop_vars([v for v in summary.data_vars if "floor" in v])
+    with pytest.raises(ValueError, match="no fits with a floor"):
+        lp.plot_hole_projection(without, floor=True)
+
+
 def test_the_decay_lengths_are_the_fits(plt, synthetic):
     from matplotlib.container import ErrorbarContainer
 
-    summary, _, fits_b = synthetic
+    summary, _, fits_b, _ = synthetic
     left, right = lp.plot_bonds_decay(summary, law="exponential")
     bars = [c for c in right.containers if isinstance(c, ErrorbarContainer)]
     xs = np.concatenate([np.asarray(c.lines[0].get_xdata()) for c in bars])
@@ -418,6 +472,34 @@ def test_the_measured_study_says_where_there_is_no_fit(plt, measured):
     assert ("no fit" in right.get_title(loc="left")) == none
     assert ("no fit" in left.get_title(loc="left")) == none
     plt.close(left.figure)
+
+
+def test_a_merged_summary_pads_what_a_study_lacks_and_the_figures_leave_it_out(
+    plt, measured, merged, tmp_path
+):
+    from packings import write_dataset
+
+    n = int(measured["n_particles"].squeeze())
+    assert merged["n_realisations"].values.ravel().tolist() == [3, 3]
+    # the wider study has no R = 2 and no s = 4: NaN, and '' for a verdict
+    assert np.isnan(merged["hole_log_f"].sel(hole_radius=2.0).isel(width=1)).all()
+    assert (merged["bonds_verdict"].sel(bonds_separation=4.0).isel(width=1) == "").all()
+    assert merged.attrs["studies"] == f"{measured.attrs['study']},wider"
+    back = xr.open_dataset(write_dataset(merged, tmp_path / "m.nc"), engine="h5netcdf")
+    assert (back["bonds_verdict"].values == merged["bonds_verdict"].values).all()
+    left, right = lp.plot_bonds_decay(merged)
+    labels = [c.get_label() for c in left.containers]
+    # every separation of the first study, one of the second; each named by its N
+    assert sum(f"$N = {n}$" in t for t in labels) == measured.sizes["bonds_separation"]
+    assert sum(f"$N = {4 * n}$" in t for t in labels) == 1
+    n_verdicts = int((merged["bonds_verdict"].values != "").sum())
+    title = right.get_title(loc="left")
+    if "verdicts" in title:
+        said = sum(int(w) for w in re.findall(r"(\d+) ", title.split(":", 1)[1]))
+        assert said == n_verdicts
+    plt.close(left.figure)
+    with pytest.raises(ValueError, match="share a width"):
+        merge_local_summaries([measured, measured])
 
 
 def test_without_the_half_box_it_is_read_off_the_annuli(measured):

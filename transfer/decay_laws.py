@@ -17,6 +17,16 @@ exponent that drifts, an exponential that sets in past some r) or ``"unknown"``
 (no errors given, a single realisation: the fits are returned, with standard errors
 from the residuals, but there is no yardstick for a misfit).
 
+With ``floor=True`` each law gets a third parameter, a constant floor b >= 0 beneath
+it, fitted in the same log space::
+
+    exponential + floor   y = exp(c - r / xi) + b
+    power law + floor     y = exp(c) r^-alpha + b
+
+A measure averaged over modes of which some decay and some fill the whole box (f(r)
+about a hole in a jammed packing) is of this form: the floor is the extended modes'
+share, and neither pure law describes it over a long range.
+
 The range is the caller's: the fit uses every point in ``[r_min, r_max]`` and no other,
 and does not itself leave out the rim's first layers (where the hole's own structure
 dominates) or the box's far field (where the periodic images of the hole meet).
@@ -81,6 +91,11 @@ class LawFit:
         ``chi2 / dof``; NaN without errors.
     p_value : float
         Probability of a chi2 at least this large if the law holds; NaN without errors.
+    floor : float
+        The constant ``b >= 0`` beneath the law (``y = exp(line) + b``); 0 for a fit
+        without a floor, whose ``dof`` is then ``n - 2`` (``n - 3`` with one).
+    floor_stderr : float
+        Its standard error; NaN for a fit without a floor.
     """
 
     law: str
@@ -92,6 +107,24 @@ class LawFit:
     dof: int
     reduced_chi2: float
     p_value: float
+    floor: float = 0.0
+    floor_stderr: float = math.nan
+
+    def __call__(self, r: np.ndarray) -> np.ndarray:
+        """The fitted law at radii ``r``: ``exp(slope u + intercept) + floor``.
+
+        Parameters
+        ----------
+        r : ndarray, shape (n,)
+            Radii (positive, for the power law's ``ln r``).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+        """
+        r = np.asarray(r, dtype=float)
+        u = r if self.law == "exponential" else np.log(r)
+        return np.exp(self.line.slope * u + self.line.intercept) + self.floor
 
     @property
     def describes(self) -> bool:
@@ -115,7 +148,8 @@ class DecayLaws:
         or ``"unknown"`` (no errors given: no yardstick for a misfit).
     delta_chi2 : float
         ``exponential.chi2 - power.chi2``: positive when the power law fits better;
-        NaN without errors. Both laws have two parameters, so no penalty enters.
+        NaN without errors. Both laws have as many parameters (two; three with a
+        floor), so no penalty enters.
     r_min, r_max : float
         The range fitted.
     r : ndarray, shape (n,)
@@ -177,8 +211,8 @@ class DecayLaws:
             For example ``"power law alpha = 2.31 +- 0.05 (p = 0.42); exponential
             rejected (p = 3e-09)"``.
         """
-        power = f"alpha = {_pm(self.alpha, self.alpha_stderr)}"
-        exponential = f"xi = {_pm(self.xi, self.xi_stderr)}"
+        power = f"alpha = {_pm(self.alpha, self.alpha_stderr)}{_floor_text(self.power)}"
+        exponential = f"xi = {_pm(self.xi, self.xi_stderr)}{_floor_text(self.exponential)}"
         p_pow, p_exp = _p(self.power.p_value), _p(self.exponential.p_value)
         where = f"r in [{self.r_min:.4g}, {self.r_max:.4g}]"
         if self.verdict == "power":
@@ -251,6 +285,7 @@ def fit_decay_laws(
     log_err: np.ndarray | None = None,
     r_min: float | None = None,
     r_max: float | None = None,
+    floor: bool = False,
 ) -> DecayLaws:
     """Fit an exponential and a power law to ``y(r)`` over ``[r_min, r_max]`` and judge.
 
@@ -273,6 +308,9 @@ def fit_decay_laws(
     r_min, r_max : float, optional
         The range, ``r_min < r_max``, both within the data's radii; defaults the
         smallest and the largest radius.
+    floor : bool
+        Fit each law with a constant floor ``b >= 0`` beneath it (three parameters,
+        ``n - 3`` degrees of freedom; at least four points in range).
 
     Returns
     -------
@@ -282,7 +320,7 @@ def fit_decay_laws(
     ------
     ValueError
         On mismatched shapes, a range outside the data or empty, fewer than three
-        points in range, or points in range with ``y <= 0``, non-finite values,
+        points in range (four with a floor), or points in range with ``y <= 0``, non-finite values,
         ``r <= 0`` or errors that are not positive.
     """
     r = _vector(r, "r")
@@ -308,9 +346,11 @@ def fit_decay_laws(
         raise ValueError(f"the range [{r_min:g}, {r_max:g}] leaves the data's [{lo:g}, {hi:g}]")
     keep = (r >= r_min) & (r <= r_max)
     n = int(np.count_nonzero(keep))
-    if n < 3:
+    need = 4 if floor else 3
+    if n < need:
+        what = "a law with a floor" if floor else "a law"
         raise ValueError(
-            f"the range [{r_min:g}, {r_max:g}] holds {n} points; fitting a law needs >= 3"
+            f"the range [{r_min:g}, {r_max:g}] holds {n} points; fitting {what} needs >= {need}"
         )
     r, y = r[keep], y[keep]
     bad = ~np.isfinite(y) | (y <= 0)
@@ -331,6 +371,9 @@ def fit_decay_laws(
     log_y = np.log(y)
     exponential = _law("exponential", r, log_y, err)
     power = _law("power", np.log(r), log_y, err)
+    if floor:
+        exponential = _law_with_floor(exponential, r, log_y, err)
+        power = _law_with_floor(power, np.log(r), log_y, err)
     if err is None:
         verdict = "unknown"
     else:
@@ -474,6 +517,58 @@ def _law(law: str, u: np.ndarray, log_y: np.ndarray, err: np.ndarray | None) -> 
     )
 
 
+def _law_with_floor(
+    pure: LawFit, u: np.ndarray, log_y: np.ndarray, err: np.ndarray | None
+) -> LawFit:
+    """``log_y = ln(exp(slope u + intercept) + b)``, ``b >= 0``, started from the pure law.
+
+    Nonlinear least squares in the same weights; two starts (no floor, and a floor of
+    half the smallest value under the law refitted to what is left) guard against the
+    local minimum of a floor that swallows the decay. Errors from the Jacobian: the
+    given errors' covariance, or rescaled by the residuals without errors.
+    """
+    from scipy.optimize import least_squares
+    from scipy.stats import chi2 as chi2_distribution
+
+    w = np.ones_like(u) if err is None else err
+    y = np.exp(log_y)
+
+    def resid(q):
+        return (np.log(np.exp(q[0] * u + q[1]) + q[2]) - log_y) / w
+
+    b0 = 0.5 * float(y.min())
+    rest = fit_line(u, np.log(y - b0))
+    starts = [(pure.line.slope, pure.line.intercept, 0.0), (rest.slope, rest.intercept, b0)]
+    fits = [
+        least_squares(resid, q0, bounds=([-np.inf, -np.inf, 0.0], np.inf), x_scale="jac")
+        for q0 in starts
+    ]
+    best = min(fits, key=lambda f: f.cost)
+    dof = len(u) - 3
+    residuals = -best.fun * w  # ln y minus the law, as the pure laws have it
+    chi2 = float(np.sum(best.fun**2))
+    cov = np.linalg.pinv(best.jac.T @ best.jac)
+    if err is None:
+        cov *= chi2 / dof  # the residuals' scale stands in for the missing errors
+    se = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    slope, intercept, b = (float(v) for v in best.x)
+    line = LineFit(slope, float(se[0]), intercept, float(se[1]), n_points=len(u))
+    p_value = math.nan if err is None else float(chi2_distribution.sf(chi2, dof))
+    return LawFit(
+        law=pure.law,
+        exponent=-slope,
+        exponent_stderr=float(se[0]),
+        line=line,
+        residuals=residuals,
+        chi2=chi2 if err is not None else math.nan,
+        dof=dof,
+        reduced_chi2=(chi2 / dof) if err is not None else math.nan,
+        p_value=p_value,
+        floor=b,
+        floor_stderr=float(se[2]),
+    )
+
+
 def _weighted_line(u: np.ndarray, v: np.ndarray, err: np.ndarray) -> LineFit:
     """Weighted least squares; the covariance from the errors, not rescaled by the residuals."""
     # rows scaled by 1/err: an ordinary problem whose solution is the weighted one
@@ -487,6 +582,11 @@ def _weighted_line(u: np.ndarray, v: np.ndarray, err: np.ndarray) -> LineFit:
         intercept_stderr=float(np.sqrt(cov[1, 1])),
         n_points=len(u),
     )
+
+
+def _floor_text(fit: LawFit) -> str:
+    """`` + floor b +- err`` for a fit with a floor, nothing otherwise."""
+    return "" if math.isnan(fit.floor_stderr) else f" + floor {_pm(fit.floor, fit.floor_stderr)}"
 
 
 def _pm(value: float, err: float) -> str:

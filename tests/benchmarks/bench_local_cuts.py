@@ -73,8 +73,9 @@ def _n(sub, ds) -> int:
 _FAR = (1.0, 4.0)
 
 
-def _elastic_alpha(sub, i: int, half: float, far: float = 1.0) -> float:
-    """The elastic medium's power of f(r) over the measured fit range, clamped at far x half."""
+def _elastic_alpha(sub, i: int, half: float, far: float = 1.0, floor: bool = False) -> float:
+    """The elastic medium's power of f(r) over the measured fit range, clamped at far x half
+    (with a floor beneath it if ``floor``, as the packings' are fitted in that table)."""
     from theory import hole_projection
     from transfer import default_fit_range, fit_decay_laws
     from transmissibility.runs import ELASTIC_NU
@@ -90,7 +91,7 @@ def _elastic_alpha(sub, i: int, half: float, far: float = 1.0) -> float:
         return np.nan
     m_max = max(1, int(np.ceil((float(sub["hole_n_free_modes"][i]) - 2) / 4)))
     f = hole_projection(r, R=R, m_max=m_max, R_out=far * half, nu=ELASTIC_NU, plane="stress")
-    return fit_decay_laws(r, f).alpha
+    return fit_decay_laws(r, f, floor=floor).alpha
 
 
 def counts(s, ds) -> None:
@@ -126,6 +127,36 @@ def projection(s, ds) -> None:
                 f"| {float(sub['hole_f_p_pow'][i]):.2g} | {float(sub['hole_f_p_exp'][i]):.2g} "
                 f"| {sub['hole_f_verdict'].values[i]} "
                 f"| {'; '.join(f'{_elastic_alpha(sub, i, half, far):.2f}' for far in _FAR)} |"
+            )
+
+
+def floor(s, ds) -> None:
+    print(
+        "| N | R | free modes | alpha (power + floor) | floor in modes | p power + floor "
+        "| xi (exponential + floor) | p exponential + floor | verdict "
+        "| elastic alpha, + floor (clamped at L/2; at 2L) |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for sub in _shapes(s):
+        half = 0.5 * float(
+            np.minimum(ds["box_width"], ds["box_depth"]).sel(width=float(sub["width"])).min()
+        )
+        for i, R in enumerate(sub["hole_radius"].values):
+            at = {
+                k: float(v[i])
+                for k, v in sub.data_vars.items()
+                if v.dims == ("hole_radius",) and v.dtype.kind == "f"
+            }
+            rate, rate_err = at["hole_f_floor_rate"], at["hole_f_floor_rate_stderr"]
+            xi = _pm(1 / rate, rate_err / rate**2, 1) if rate > 0 else "-"
+            alpha = _pm(at["hole_f_floor_alpha"], at["hole_f_floor_alpha_stderr"])
+            modes = _pm(at["hole_f_extended_modes"], at["hole_f_extended_modes_stderr"], 1)
+            elastic = "; ".join(f"{_elastic_alpha(sub, i, half, far, True):.2f}" for far in _FAR)
+            print(
+                f"| {_n(sub, ds)} | {R:g} | {at['hole_n_free_modes']:.1f} | {alpha} | {modes} "
+                f"| {at['hole_f_floor_p_pow']:.2g} | {xi} | {at['hole_f_floor_p_exp']:.2g} "
+                f"| {sub['hole_f_floor_verdict'].values[i]} "
+                f"| {elastic} |"
             )
 
 
@@ -260,19 +291,21 @@ def kagome(width: int) -> None:
 
 def _sections(ds: dict) -> dict[str, str]:
     blocks = {}
+    summaries = {name: local_summary(study) for name, study in ds.items()}
     for name, table in (
         ("local-counts", counts),
         ("local-projection", projection),
+        ("local-floor", floor),
         ("local-spectrum", spectrum),
         ("local-annuli", annuli),
         ("local-harmonics", harmonics),
         ("local-bonds", bonds),
     ):
         rows, footer = [], []
-        for study in ds.values():
+        for key, study in ds.items():
             buf = io.StringIO()
             with contextlib.redirect_stdout(buf):
-                table(local_summary(study), study)
+                table(summaries[key], study)
             lines = buf.getvalue().splitlines()
             # a reference row (the elastic medium's) closes the table once, after
             # every study's rows
@@ -286,18 +319,14 @@ def _sections(ds: dict) -> dict[str, str]:
 
 
 def _export(ds: dict, path: Path) -> Path:
-    import xarray as xr
-
     from packings import write_dataset
+    from transmissibility.study import merge_local_summaries
 
-    parts = [local_summary(d) for d in ds.values()]
-    merged = xr.concat(parts, dim="width", join="outer") if len(parts) > 1 else parts[0]
+    summaries = [local_summary(d) for d in ds.values()]
+    # a large study not yet started has nothing to show
+    merged = merge_local_summaries(s for s in summaries if int(s["n_realisations"].sum()))
     for name in merged.data_vars:
-        # the outer join pads a string variable (a verdict) with NaN where a study has
-        # no such entry; netCDF's strings take only strings
-        if merged[name].dtype.kind == "O":
-            merged[name] = merged[name].fillna("")
-    merged.attrs["studies"] = ",".join(ds)
+        merged[name].encoding = {"zlib": True}
     return write_dataset(merged, path)
 
 

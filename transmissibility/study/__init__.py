@@ -15,8 +15,10 @@ cached as packing files. The public surface::
     plot_midline_projection, plot_mode_counts, plot_chi_estimators,
     fit_midline_a, save_study_figures           -- figures 6, 7 and 8 (inset)
     ESTIMATORS                                  -- the chi estimators a store holds
-    LocalCuts, local_summary                    -- holes and cut bonds: the [geometry]
-                                                   table; the ensemble's laws of decay
+    LocalCuts, local_summary, merge_local_summaries
+                                                -- holes and cut bonds: the [geometry]
+                                                   table; the ensemble's laws of decay;
+                                                   several N as one summary
     deep_summary, fit_channel_law, ChannelLaw   -- the deep limit: channels against depth,
                                                    g(kappa) and g(0); laws of the channels
 """
@@ -32,7 +34,7 @@ from .engine import (
     study_status,
     study_tasks,
 )
-from .local_summary import local_summary
+from .local_summary import local_summary, merge_local_summaries
 from .plot import (
     fit_midline_a,
     plot_chi_against_inverse_width,
@@ -76,6 +78,7 @@ __all__ = [
     "fit_midline_a",
     "load_spec",
     "local_summary",
+    "merge_local_summaries",
     "n_particles",
     "open_study",
     "packing_seed",

@@ -104,14 +104,27 @@ def _require(summary, what: str, analysis: str, needed: str):
 
 
 def _shapes(summary) -> list[tuple[int, int, str]]:
-    """``(i_width, i_depth, label)`` of every shape with at least one realisation."""
+    """``(i_width, i_depth, label)`` of every shape with at least one realisation.
+
+    A shape is named by its particle count N where the summary has it (a local cut's
+    far field is the whole box), with its depth only where the summary has several.
+    """
     depth = _depth(summary)
     sym = "D" if depth == "depth" else "D/W"
     n = summary["n_realisations"].values
+    several = summary.sizes[depth] > 1
+
+    def label(iw: int, idp: int) -> str:
+        d = f"${sym} = {summary[depth].values[idp]:g}$"
+        if "n_particles" not in summary:
+            return rf"$W = {summary['width'].values[iw]:g}$, {d}"
+        name = f"$N = {int(summary['n_particles'].values[iw, idp])}$"
+        return f"{name}, {d}" if several else name
+
     return [
-        (iw, idp, rf"$W = {w:g}$, ${sym} = {d:g}$")
-        for iw, w in enumerate(summary["width"].values)
-        for idp, d in enumerate(summary[depth].values)
+        (iw, idp, label(iw, idp))
+        for iw in range(summary.sizes["width"])
+        for idp in range(summary.sizes[depth])
         if n[iw, idp] > 0
     ]
 
@@ -212,7 +225,25 @@ def _fitted_lines(r, m, err, span, fit: dict) -> dict[str, tuple[np.ndarray, np.
     return out
 
 
-def _law_label(law: str, fit: dict) -> str:
+def _floor_lines(r, m, err, span, fit: dict) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """The laws with a floor that a fit's verdict draws, as ``(r, y)`` over the annuli
+    fitted: refitted here to the same means, range and weights as the summary's
+    (:func:`transfer.fit_decay_laws` with ``floor=True``: deterministic, so the same fit)."""
+    from transfer import fit_decay_laws
+
+    if fit["verdict"] in ("no fit", "") or span is None:
+        return {}
+    lo, hi = span
+    inside = np.isfinite(m) & np.isfinite(err) & (err > 0) & (r >= lo) & (r <= hi)
+    if inside.sum() < _MIN_FIT_POINTS + 1:  # the floor is a third parameter
+        return {}
+    laws = fit_decay_laws(r[inside], np.exp(m[inside]), log_err=err[inside], floor=True)
+    accepted = [law for law in ("power", "exponential") if laws.verdict in _ACCEPTS[law]]
+    rr = np.geomspace(r[inside][0], r[inside][-1], 40)
+    return {law: (rr, getattr(laws, law)(rr)) for law in accepted or ["power", "exponential"]}
+
+
+def _law_label(law: str, fit: dict, *, floor: bool = False) -> str:
     """``power law, $\\alpha = 1.05 \\pm 0.06$ ($p = 0.73$)``, or the exponential's xi."""
     if law == "power":
         value = rf"$\alpha = {_pm(fit['alpha'], fit['alpha_stderr'])}$"
@@ -221,8 +252,10 @@ def _law_label(law: str, fit: dict) -> str:
         rate, err = fit["rate"], fit["rate_stderr"]
         xi = rf"$\xi = {_pm(1.0 / rate, err / rate**2)}$" if rate > 0 else "growing"
         value, p = xi, fit["p_exp"]
+    if floor and law == "power" and np.isfinite(fit.get("extended", np.nan)):
+        value += f", floor {fit['extended']:.1f} modes"
     shown = f" ({_p(p)})" if np.isfinite(p) else ""
-    return f"{_LAW_NAME[law]}, {value}{shown}"
+    return f"{_LAW_NAME[law]}{' + floor' if floor else ''}, {value}{shown}"
 
 
 def _p(p: float) -> str:
@@ -230,11 +263,11 @@ def _p(p: float) -> str:
     return "$p < 0.001$" if p < 1e-3 else f"$p = {p:.2g}$"
 
 
-def _fit_label(name: str, law: str, fit: dict) -> str:
+def _fit_label(name: str, law: str, fit: dict, *, floor: bool = False) -> str:
     """The legend entry of a fitted line: the law, and the verdict unless it is that law."""
     verdict = fit["verdict"]
     said = "" if verdict == law else f" {_verdict_text(verdict)}:"
-    return f"{name},{said} {_law_label(law, fit)}"
+    return f"{name},{said} {_law_label(law, fit, floor=floor)}"
 
 
 def _verdict_text(verdict: str) -> str:
@@ -283,7 +316,7 @@ def _positive(y) -> np.ndarray:
 
 
 @styled
-def plot_hole_projection(summary, *, ax=None):
+def plot_hole_projection(summary, *, ax=None, floor: bool = False):
     """The ensemble's f(r) per unit area about the holes, the laws fitted and the elastic f(r).
 
     One colour per hole radius R (a marker per grid shape when there are several):
@@ -299,6 +332,9 @@ def plot_hole_projection(summary, *, ax=None):
         From :func:`~transmissibility.study.local_summary.local_summary`, with holes.
     ax : matplotlib.axes.Axes, optional
         Where to draw (default: a new figure).
+    floor : bool
+        Draw the laws fitted with a constant floor beneath them (``hole_f_floor_*``:
+        decaying modes over modes that fill the box) instead of the pure laws.
 
     Returns
     -------
@@ -307,6 +343,11 @@ def plot_hole_projection(summary, *, ax=None):
     from theory import hole_projection
 
     summary = _require(summary, "plot_hole_projection", "hole", "hole_log_f")
+    if floor and "hole_f_floor_alpha" not in summary:
+        raise ValueError(
+            "plot_hole_projection: the summary has no fits with a floor (hole_f_floor_*); "
+            "make it again with local_summary"
+        )
     # the fits' legend entries are long: a wider panel keeps the axes at house size
     (ax,) = subplots(ax, legend_outside=True, panel=(PANEL_SIZE[0] + LEGEND_WIDTH, PANEL_SIZE[1]))
     r = summary["r_bin"].values
@@ -341,8 +382,13 @@ def plot_hole_projection(summary, *, ax=None):
             entries["data"].append(data)
             shown.append(y)
             span = _fit_range(float(R), half)
-            fit = _fit_of(summary, "hole_f", iw, idp, hole_radius=ir)
-            lines = _fitted_lines(r, m, err, span, fit)
+            prefix = "hole_f_floor" if floor else "hole_f"
+            fit = _fit_of(summary, prefix, iw, idp, hole_radius=ir)
+            if floor:
+                at = _at(summary, "hole_f_extended_modes", iw, idp).isel(hole_radius=ir)
+                fit["extended"] = float(at)
+            draw = _floor_lines if floor else _fitted_lines
+            lines = draw(r, m, err, span, fit)
             n_fits += bool(lines)
             for law, (rr, yy) in lines.items():
                 (line,) = ax.plot(
@@ -352,7 +398,7 @@ def plot_hole_projection(summary, *, ax=None):
                     color=color,
                     lw=1.6,
                     zorder=4,  # over the points it was fitted to
-                    label=_fit_label(name, law, fit),
+                    label=_fit_label(name, law, fit, floor=floor),
                 )
                 entries["fits"].append(line)
             rr = _elastic_radii(float(R), half, _reached(summary, r, m))
@@ -748,7 +794,10 @@ def _bonds_profiles(summary, ax, shapes, ik: int, law: str) -> None:
         for js, s in enumerate(ss):
             at = dict(bonds_k=ik, bonds_separation=js)
             color = COLORS[js % len(COLORS)]
-            refused += int(_at(summary, "bonds_refused", iw, idp).isel(**at))
+            n_refused = float(_at(summary, "bonds_refused", iw, idp).isel(**at))
+            if not np.isfinite(n_refused):
+                continue  # a merged summary: this shape's study has no such separation
+            refused += int(n_refused)
             m = _at(summary, "bonds_log_intensity", iw, idp).isel(**at).values
             err = _at(summary, "bonds_log_intensity_err", iw, idp).isel(**at).values
             if not np.isfinite(m).any():
@@ -864,7 +913,8 @@ def _bonds_lengths(summary, ax, shapes, law: str) -> None:
     if not n_fits:
         ax.set_title(f"no fit: every range holds fewer than {_MIN_FIT_POINTS} annuli", loc="left")
     else:
-        counts = {v: int((verdicts == v).sum()) for v in np.unique(verdicts)}
+        # '' pads a merged summary where a study has no such entry: not a verdict
+        counts = {v: int((verdicts == v).sum()) for v in np.unique(verdicts) if v != ""}
         said = ", ".join(f"{n} {_verdict_text(v)}" for v, n in sorted(counts.items()))
         ax.set_title(f"verdicts: {said}", loc="left")
     place_legend(ax, outside=True)

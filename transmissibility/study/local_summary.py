@@ -8,7 +8,9 @@ to a small dataset (the one ``notebooks/local_cuts.ipynb`` reads and the figures
   the mean free-mode count of the annuli cut out on their own; the counts;
 - fits of both laws of decay (:func:`transfer.fit_decay_laws`, weighted by the ensemble
   standard error of the mean of the logarithm) to f(r) and to each sigma_k(r) over
-  :func:`transfer.default_fit_range`, with their verdicts;
+  :func:`transfer.default_fit_range`, with their verdicts; and f(r) once more with a
+  constant floor beneath each law (``hole_f_floor_*``), the power law's floor counted as
+  the modes it would take to fill the cut system evenly (``hole_f_extended_modes``);
 - per grid shape, hole radius and rim harmonic m: the power alpha of the intensity
   of the localised basis's modes whose rim harmonic is m, fitted mode by mode over the
   same range and averaged within each realisation, then over realisations (the
@@ -24,7 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["LAWS", "local_summary"]
+__all__ = ["LAWS", "local_summary", "merge_local_summaries"]
 
 LAWS = ("exponential", "power")
 # a rank of the radial spectrum whose ensemble mean falls below transfer's FINITE_FLOOR
@@ -52,16 +54,18 @@ def _range(fit_range, r_rim: float, half: float) -> tuple[float, float]:
         return (np.inf, -np.inf)
 
 
-def _fit(r, log_mean, log_err, r_min, r_max) -> dict:
-    """Both laws over [r_min, r_max], or NaN when fewer than three annuli qualify."""
+def _fit(r, log_mean, log_err, r_min, r_max, *, floor: bool = False) -> dict:
+    """Both laws over [r_min, r_max] (with a floor beneath each if ``floor``), or NaN
+    when fewer annuli qualify than the fit needs (three; four with a floor)."""
     from transfer import fit_decay_laws
 
     ok = np.isfinite(log_mean) & np.isfinite(log_err) & (log_err > 0)
     inside = ok & (r >= r_min) & (r <= r_max)
-    nan = {"rate": np.nan, "rate_stderr": np.nan, "alpha": np.nan, "alpha_stderr": np.nan}
-    if inside.sum() < 3:
-        return {**nan, "p_exp": np.nan, "p_pow": np.nan, "verdict": "no fit"}
-    laws = fit_decay_laws(r[inside], np.exp(log_mean[inside]), log_err=log_err[inside])
+    if inside.sum() < (4 if floor else 3):
+        return {**dict.fromkeys(_FIT_FIELDS + _FLOOR_FIELDS, np.nan), "verdict": "no fit"}
+    laws = fit_decay_laws(
+        r[inside], np.exp(log_mean[inside]), log_err=log_err[inside], floor=floor
+    )
     return {
         "rate": laws.rate,
         "rate_stderr": laws.rate_stderr,
@@ -69,6 +73,8 @@ def _fit(r, log_mean, log_err, r_min, r_max) -> dict:
         "alpha_stderr": laws.alpha_stderr,
         "p_exp": laws.exponential.p_value,
         "p_pow": laws.power.p_value,
+        "floor_pow": laws.power.floor,
+        "floor_pow_stderr": laws.power.floor_stderr,
         "verdict": laws.verdict,
     }
 
@@ -107,6 +113,8 @@ def spectrum_fits(r, log_mean, log_err, r_min, r_max) -> list[dict | None]:
 
 
 _FIT_FIELDS = ("rate", "rate_stderr", "alpha", "alpha_stderr", "p_exp", "p_pow")
+# the power law's floor (NaN stderr: a fit without one)
+_FLOOR_FIELDS = ("floor_pow", "floor_pow_stderr")
 _FIT_ATTRS = {
     "rate": ("exponential: rate 1/xi of ln y = c - r/xi", "1 / largest radius"),
     "rate_stderr": ("its standard error", "1 / largest radius"),
@@ -161,6 +169,11 @@ def local_summary(ds):
         0.5 * np.minimum(ds["box_width"], ds["box_depth"]).where(done).min("seed").values
     )  # (width, depth): the smallest half box of the shape's realisations
     out["n_realisations"] = (("width", depth), done.sum("seed").values.astype(np.int32))
+    out["n_particles"] = (
+        ("width", depth),
+        ds["n_particles"].where(done).max("seed").fillna(0).values.astype(np.int64),
+        {"long_name": "particles of the shape's largest realisation (0: none done)"},
+    )
     out["half_box"] = (
         ("width", depth),
         half,
@@ -191,6 +204,54 @@ def local_summary(ds):
     return summary
 
 
+def merge_local_summaries(summaries):
+    """Several studies' summaries as one, along ``width`` (their packings' sizes).
+
+    Studies of different N share the figures this way: the outer join pads what one
+    study lacks (a hole radius, a separation) with NaN, a verdict with ``""``, and
+    every figure leaves such an entry out.
+
+    Parameters
+    ----------
+    summaries : sequence of xarray.Dataset
+        From :func:`local_summary`, of distinct widths.
+
+    Returns
+    -------
+    xarray.Dataset
+        The summaries along ``width``; attrs of the first, and ``studies`` naming all.
+    """
+    import xarray as xr
+
+    summaries = list(summaries)
+    if not summaries:
+        raise ValueError("merge_local_summaries needs at least one summary")
+    widths = np.concatenate([s["width"].values for s in summaries])
+    if len(np.unique(widths)) < len(widths):
+        raise ValueError(
+            f"the summaries share a width (widths {widths.tolist()}): merge distinct studies"
+        )
+    merged = xr.concat(summaries, dim="width", join="outer", combine_attrs="override")
+    for name in merged.data_vars:
+        if merged[name].dtype.kind == "O":
+            # netCDF's strings take only strings
+            merged[name] = merged[name].fillna("")
+    merged.attrs["studies"] = ",".join(s.attrs.get("study", "") for s in summaries)
+    return merged
+
+
+def _extended_modes(sub, ir: int, R: float, fit: dict) -> tuple[float, float]:
+    """The power law's floor under f(r) counted in modes, and its error.
+
+    f sums to 1 over the cut system (its area per unit of f), so a mode spread evenly
+    over it adds ``1 / (n area)`` to every annulus: the floor is ``n_ext / (n area)``.
+    """
+    n = float(sub["hole_n_free_modes"].isel(hole_radius=ir).mean("seed"))
+    area = float((sub["box_width"] * sub["box_depth"]).mean("seed")) - np.pi * R**2
+    scale = n * area
+    return fit["floor_pow"] * scale, fit["floor_pow_stderr"] * scale
+
+
 def _done_shapes(ds, done, depth: str, shape: tuple[int, int]):
     """``(i_width, i_depth, sub)`` for every grid shape with a realisation done, ``sub``
     the store's dataset at that shape restricted to the done realisations."""
@@ -211,6 +272,9 @@ def _holes(ds, done, depth, r, half, shape, fit_range) -> dict:
     log_s_err = np.full_like(log_s, np.nan)
     fits_f = {k: np.full((*shape, len(radii)), np.nan) for k in _FIT_FIELDS}
     verdict_f = np.full((*shape, len(radii)), "", dtype=object)
+    floor_f = {k: np.full((*shape, len(radii)), np.nan) for k in _FIT_FIELDS}
+    floor_verdict = np.full((*shape, len(radii)), "", dtype=object)
+    extended = np.full((*shape, len(radii), 2), np.nan)  # the floor in modes, its error
     fits_s = {k: np.full((*shape, len(radii), n_rank), np.nan) for k in _FIT_FIELDS}
     verdict_s = np.full((*shape, len(radii), n_rank), "", dtype=object)
     counts = {
@@ -229,6 +293,11 @@ def _holes(ds, done, depth, r, half, shape, fit_range) -> dict:
             for k in _FIT_FIELDS:
                 fits_f[k][iw, idp, ir] = fit[k]
             verdict_f[iw, idp, ir] = fit["verdict"]
+            fit = _fit(r, m, e, lo, hi, floor=True)
+            for k in _FIT_FIELDS:
+                floor_f[k][iw, idp, ir] = fit[k]
+            floor_verdict[iw, idp, ir] = fit["verdict"]
+            extended[iw, idp, ir] = _extended_modes(sub, ir, float(R), fit)
             s = sub["hole_sigma"].isel(hole_radius=ir).transpose("seed", "r_bin", "hole_rank")
             ms, es, _ = _log_mean(s.values, 0)
             log_s[iw, idp, ir], log_s_err[iw, idp, ir] = ms, es
@@ -260,12 +329,32 @@ def _holes(ds, done, depth, r, half, shape, fit_range) -> dict:
             verdict_s.astype(str),
             {"long_name": "law of sigma_k(r)"},
         ),
+        "hole_f_floor_verdict": (
+            dims,
+            floor_verdict.astype(str),
+            {"long_name": "law of f(r), each law with a constant floor beneath it"},
+        ),
+        "hole_f_extended_modes": (
+            dims,
+            extended[..., 0],
+            {
+                "long_name": "the power law's floor in f(r) as modes spread evenly over the "
+                "cut system: floor x free modes x area (area: the box less the hole)",
+                "units": "1",
+            },
+        ),
+        "hole_f_extended_modes_stderr": (dims, extended[..., 1], {"long_name": "its error"}),
         "hole_count_free": ((*dims, "count_bin"), count_free),
         "hole_count_r": ((*dims, "count_bin"), count_r),
     }
     for k in _FIT_FIELDS:
         ln, units = _FIT_ATTRS[k]
         out[f"hole_f_{k}"] = (dims, fits_f[k], {"long_name": f"f(r): {ln}", "units": units})
+        out[f"hole_f_floor_{k}"] = (
+            dims,
+            floor_f[k],
+            {"long_name": f"f(r), each law with a floor: {ln}", "units": units},
+        )
         out[f"hole_sigma_{k}"] = (
             (*dims, "hole_rank"),
             fits_s[k],
