@@ -53,7 +53,8 @@ shipped: $(STAMP)
 		--only local_cuts_4096 --large $(LARGE_STORES) \
 		--page docs/local_cuts.md --export notebooks/data/local_cuts.nc
 	$(BIN)/python tests/benchmarks/bench_deep_limit.py --out $(SHIPPED_CACHE) \
-		--page docs/deep_limit.md --export notebooks/data/deep_channels.nc
+		--page docs/deep_limit.md --export notebooks/data/deep_channels.nc \
+		--export-widths notebooks/data/deep_widths.nc
 
 # the large local-cuts studies (resumable: an interrupt keeps what is done)
 local-large: $(STAMP)

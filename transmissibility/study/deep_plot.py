@@ -8,6 +8,7 @@ deep_summary` and ``ax=None``, and returns the Axes it drew on;
     plot_trapped       -- trapped.png: modes trapped against the distance from the face
     plot_rate_density  -- rate_density.png: g against kappa W at the deepest shapes
     plot_g0            -- g0.png: g(0) against D/W per width
+    plot_width_trend   -- (deep_widths) channels per unit width and g(0) against W
 
 Error bars are standard errors of the ensemble mean. Every figure is in the house style
 (:mod:`packings._support.style`).
@@ -24,6 +25,7 @@ from packings._support.style import (
     MARKERS,
     length_label,
     place_legend,
+    readable_log_ticks,
     styled,
     subplots,
 )
@@ -34,6 +36,7 @@ __all__ = [
     "plot_g0",
     "plot_rate_density",
     "plot_trapped",
+    "plot_width_trend",
     "save_deep_figures",
 ]
 
@@ -239,6 +242,69 @@ def plot_g0(summary, *, ax=None):
     ax.set_ylim(bottom=0)
     place_legend(ax, outside=True)
     return ax
+
+
+@styled
+def plot_width_trend(summary, *, axes=None, law=None):
+    """The width trend at fixed D/W (one colour per D/W): left, channels per unit width
+    against W, with a law's prediction; right, g(0) against W, filled from the layer
+    quotient, open from the convention, dashed an elastic strip's.
+
+    Parameters
+    ----------
+    summary : xarray.Dataset
+        From :func:`~transmissibility.study.deep.deep_summary` (``deep_widths``).
+    axes : sequence of two matplotlib.axes.Axes, optional
+    law : ChannelLaw, optional
+        Its channels per unit width at every W and D/W
+        (:func:`~transmissibility.study.deep.fit_channel_law`).
+
+    Returns
+    -------
+    ndarray of matplotlib.axes.Axes, shape (2,)
+    """
+    if axes is not None and len(np.ravel(np.asarray(axes, dtype=object))) != 2:
+        raise ValueError("plot_width_trend draws two panels: give two axes")
+    left, right = subplots(axes, ncols=2, legend_outside=True)
+    for i, a in enumerate(_aspect(summary)):
+        s = summary.sel(aspect=a)
+        W = s["box_width"].values
+        style = dict(color=COLORS[i % len(COLORS)], marker=MARKERS[i % len(MARKERS)])
+        left.errorbar(
+            W,
+            s["n_channels"].values / W,
+            yerr=s["n_channels_stderr"].values / W,
+            ls="none",
+            label=rf"$D/W = {a:g}$",
+            **style,
+        )
+        if law is not None:
+            fine = np.geomspace(np.nanmin(W), np.nanmax(W), 60)
+            left.plot(fine, law.predict(fine, a * fine) / fine, color=style["color"], lw=1.0)
+        for name, k in (("g0", 0), ("g0_finite", 1)):
+            right.errorbar(
+                W * _OFFSET**k,
+                s[name].values,
+                yerr=s[f"{name}_stderr"].values,
+                ls=("-", ":")[k],
+                **({"mfc": "white"} if k else {}),
+                label=rf"$D/W = {a:g}$, " + ("layer quotient", "convention")[k],
+                **style,
+            )
+    right.axhline(ELASTIC_G, color="0.4", ls="--", lw=1.0, label=_ELASTIC)
+    h = summary.attrs.get("g0_half_width", np.nan)
+    for ax in (left, right):
+        ax.set_xscale("log")
+        readable_log_ticks(ax, which="x")
+        ax.set_xlabel(length_label("width $W$"))
+        ax.set_ylim(bottom=0)
+        place_legend(ax, outside=True)
+    left.set_ylabel(r"channels per unit width $n_c / W$")
+    right.set_ylabel(rf"$g(0)$ ($|\kappa W| < {h:g}$)")
+    if law is not None:
+        trained = " and ".join(f"${w:g}$" for w in law.trained_on)
+        left.set_title(f"lines: the channel law fitted at $W$ = {trained}", loc="left")
+    return np.array([left, right], dtype=object)
 
 
 def save_deep_figures(summary, out_dir, *, law=None) -> list[Path]:

@@ -104,6 +104,7 @@ SHIPPED_SPECS = (
     "paper_extended",
     "deep_extended",
     "deep_channels",
+    "deep_widths",
 )
 
 
