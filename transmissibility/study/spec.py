@@ -105,6 +105,7 @@ SHIPPED_SPECS = (
     "deep_extended",
     "deep_channels",
     "deep_widths",
+    "deep_widths_deep",
 )
 
 
