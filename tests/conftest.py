@@ -11,6 +11,19 @@ def pytest_configure(config):
     )
 
 
+@pytest.fixture(scope="module")
+def plt():
+    """matplotlib's pyplot on the Agg backend (nothing reaches a screen); every figure a
+    module left open is closed after it."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    yield plt
+    plt.close("all")
+
+
 @pytest.fixture(scope="session")
 def packings_by_kind():
     """Packings of both protocols and conventions at the sizes the tests need.

@@ -5,15 +5,7 @@ draws what the summary holds and a law's own prediction, on new axes or the call
 import numpy as np
 import pytest
 from test_deep_study import DEEP
-from test_figures import (
-    CODE_WORDS,
-    LENGTH_UNIT,
-    _all_axes,
-    _drawn_points,
-    _math_free,
-    _strictly_inside,
-    _texts,
-)
+from test_figures import assert_reads_like_the_clis
 
 from transmissibility.study import deep_plot as dp
 from transmissibility.study import open_study, parse_spec, run_study
@@ -21,17 +13,6 @@ from transmissibility.study.deep import deep_summary, fit_channel_law
 
 PLOTS = ("plot_channels", "plot_trapped", "plot_rate_density", "plot_g0", "plot_width_trend")
 LENGTH_SYMBOLS = ("$W$", "$D$", "$x$")
-
-
-@pytest.fixture(scope="module")
-def plt():
-    import matplotlib
-
-    matplotlib.use("Agg")  # the test writes nothing to a screen
-    import matplotlib.pyplot as plt
-
-    yield plt
-    plt.close("all")
 
 
 @pytest.fixture(scope="module")
@@ -61,24 +42,8 @@ def test_every_figure_reads_like_the_clis(plt, summary, law, name):
     out = _draw(name, summary, law)
     axes = np.ravel(out)
     fig = axes[0].figure
-    fig.canvas.draw()
     assert len(axes) == (2 if name == "plot_width_trend" else 1)
-    for ax in _all_axes(fig):
-        assert ax.get_xlabel().strip() and ax.get_ylabel().strip(), f"{name}: unlabelled axes"
-        assert ax.lines or ax.collections, f"{name}: an axes draws nothing"
-        for label in (ax.get_xlabel(), ax.get_ylabel()):
-            if any(sym in label for sym in LENGTH_SYMBOLS) and "/" not in label:
-                assert LENGTH_UNIT in label, f"{name}: {label!r} has no unit"
-    for t in _texts(fig):
-        plain = _math_free(t.get_text())
-        assert "_" not in plain and "^" not in plain, f"{name}: code name in {t.get_text()!r}"
-        assert not CODE_WORDS.search(plain), f"{name}: spelt-out symbol in {t.get_text()!r}"
-    points = np.vstack([_drawn_points(ax) for ax in _all_axes(fig)])
-    for ax in _all_axes(fig):
-        legend = ax.get_legend()
-        if legend is not None:
-            covered = _strictly_inside(legend.get_window_extent(), points)
-            assert not covered.any(), f"{name}: a legend covers {covered.sum()} data points"
+    assert_reads_like_the_clis(fig, name, LENGTH_SYMBOLS)
     plt.close(fig)
 
 

@@ -191,6 +191,31 @@ def _texts(fig):
     return found
 
 
+def assert_reads_like_the_clis(fig, name: str, length_symbols, *, titled: bool = False):
+    """The checks every figure of the CLI passes, for a figure drawn by a plot function:
+    labelled axes that draw something (and a title, if ``titled``), lengths with their
+    unit, symbols not code names, no legend over the data."""
+    fig.canvas.draw()
+    for ax in _all_axes(fig):
+        assert ax.get_xlabel().strip() and ax.get_ylabel().strip(), f"{name}: unlabelled axes"
+        assert ax.lines or ax.collections, f"{name}: an axes draws nothing"
+        if titled:
+            assert ax.get_title(loc="left").strip(), f"{name}: an axes has no title"
+        for label in (ax.get_xlabel(), ax.get_ylabel()):
+            if any(sym in label for sym in length_symbols):
+                assert LENGTH_UNIT in label, f"{name}: {label!r} has no unit"
+    for t in _texts(fig):
+        plain = _math_free(t.get_text())
+        assert "_" not in plain and "^" not in plain, f"{name}: code name in {t.get_text()!r}"
+        assert not CODE_WORDS.search(plain), f"{name}: spelt-out symbol in {t.get_text()!r}"
+    points = np.vstack([_drawn_points(ax) for ax in _all_axes(fig)])
+    for ax in _all_axes(fig):
+        legend = ax.get_legend()
+        if legend is not None:
+            covered = _strictly_inside(legend.get_window_extent(), points)
+            assert not covered.any(), f"{name}: a legend covers {covered.sum()} data points"
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_every_axes_has_x_and_y_labels(figures, name):
     for ax in _all_axes(figures[name]):

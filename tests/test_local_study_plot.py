@@ -10,15 +10,7 @@ import re
 import numpy as np
 import pytest
 import xarray as xr
-from test_figures import (
-    CODE_WORDS,
-    LENGTH_UNIT,
-    _all_axes,
-    _drawn_points,
-    _math_free,
-    _strictly_inside,
-    _texts,
-)
+from test_figures import assert_reads_like_the_clis
 
 from theory import hole_projection, hole_transmission
 from transfer import default_fit_range, fit_decay_laws
@@ -53,17 +45,6 @@ PLOTS = (
 )
 LENGTH_SYMBOLS = ("$r$", "$x$", "$y$", r"$\xi$", "spacing")
 GREY = (0.55, 0.55, 0.55, 1.0)  # the elastic references' colour, "0.55"
-
-
-@pytest.fixture(scope="module")
-def plt():
-    import matplotlib
-
-    matplotlib.use("Agg")  # the test writes nothing to a screen
-    import matplotlib.pyplot as plt
-
-    yield plt
-    plt.close("all")
 
 
 @pytest.fixture(scope="module")
@@ -265,27 +246,10 @@ def test_every_figure_reads_like_the_clis(plt, any_summary, name):
 
     out = getattr(lp, name)(any_summary)
     fig = _figure(out)
-    fig.canvas.draw()
     axes = np.ravel(out)
     assert all(isinstance(a, Axes) for a in axes), f"{name} returned {type(out).__name__}"
     assert len(axes) == (2 if name == "plot_bonds_decay" else 1)
-    for ax in _all_axes(fig):
-        assert ax.get_xlabel().strip() and ax.get_ylabel().strip(), f"{name}: unlabelled axes"
-        assert ax.lines or ax.collections, f"{name}: an axes draws nothing"
-        assert ax.get_title(loc="left").strip(), f"{name}: an axes has no title"
-        for label in (ax.get_xlabel(), ax.get_ylabel()):
-            if any(sym in label for sym in LENGTH_SYMBOLS):
-                assert LENGTH_UNIT in label, f"{name}: {label!r} has no unit"
-    for t in _texts(fig):
-        plain = _math_free(t.get_text())
-        assert "_" not in plain and "^" not in plain, f"{name}: code name in {t.get_text()!r}"
-        assert not CODE_WORDS.search(plain), f"{name}: spelt-out symbol in {t.get_text()!r}"
-    points = np.vstack([_drawn_points(ax) for ax in _all_axes(fig)])
-    for ax in _all_axes(fig):
-        legend = ax.get_legend()
-        if legend is not None:
-            covered = _strictly_inside(legend.get_window_extent(), points)
-            assert not covered.any(), f"{name}: a legend covers {covered.sum()} data points"
+    assert_reads_like_the_clis(fig, name, LENGTH_SYMBOLS, titled=True)
     plt.close(fig)
     assert not plt.fignum_exists(fig.number)
 

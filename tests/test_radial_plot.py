@@ -7,15 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_figures import (
-    CODE_WORDS,
-    LENGTH_UNIT,
-    _all_axes,
-    _drawn_points,
-    _math_free,
-    _strictly_inside,
-    _texts,
-)
+from test_figures import LENGTH_UNIT, assert_reads_like_the_clis
 
 from packings import read_packing
 from transfer import CutBonds, Hole, analyze_local, default_fit_range, fit_decay_laws
@@ -32,17 +24,6 @@ PLOTS = (
 )
 # the symbols of lengths on these figures' axes
 LENGTH_SYMBOLS = ("$r$", "$x$", "$y$")
-
-
-@pytest.fixture(scope="module")
-def plt():
-    import matplotlib
-
-    matplotlib.use("Agg")  # the test writes nothing to a screen
-    import matplotlib.pyplot as plt
-
-    yield plt
-    plt.close("all")
 
 
 @pytest.fixture(scope="module")
@@ -78,21 +59,7 @@ def test_every_figure_reads_like_the_clis(plt, result, name):
 
     axes = np.ravel(out)
     assert all(isinstance(a, Axes) for a in axes), f"{name} returned {type(out).__name__}"
-    for ax in _all_axes(fig):
-        assert ax.get_xlabel().strip() and ax.get_ylabel().strip(), f"{name}: unlabelled axes"
-        assert ax.lines or ax.collections, f"{name}: an axes draws nothing"
-        for label in (ax.get_xlabel(), ax.get_ylabel()):
-            if any(sym in label for sym in LENGTH_SYMBOLS):
-                assert LENGTH_UNIT in label, f"{name}: {label!r} has no unit"
-    for t in _texts(fig):
-        plain = _math_free(t.get_text())
-        assert "_" not in plain and "^" not in plain, f"{name}: code name in {t.get_text()!r}"
-        assert not CODE_WORDS.search(plain), f"{name}: spelt-out symbol in {t.get_text()!r}"
-    points = np.vstack([_drawn_points(ax) for ax in _all_axes(fig)])
-    legends = [ax.get_legend() for ax in _all_axes(fig) if ax.get_legend() is not None]
-    for legend in legends:
-        covered = _strictly_inside(legend.get_window_extent(), points)
-        assert not covered.any(), f"{name}: a legend covers {covered.sum()} data points"
+    assert_reads_like_the_clis(fig, name, LENGTH_SYMBOLS)
     plt.close(fig)
     assert not plt.fignum_exists(fig.number)
 

@@ -83,6 +83,15 @@ def _against_aspect(ax, summary, filled: str, hollow: str | None, *, labels, ls)
             )
 
 
+def _finish_against_aspect(ax, ylabel: str) -> None:
+    """D/W on a log2 axis, the y axis from zero, the legend outside."""
+    ax.set_xscale("log", base=2)
+    ax.set_xlabel(r"aspect $D/W$")
+    ax.set_ylabel(ylabel)
+    ax.set_ylim(bottom=0)
+    place_legend(ax, outside=True)
+
+
 @styled
 def plot_channels(summary, *, ax=None, law=None):
     """Channels (free modes that vanish on neither end layer) against D/W, one colour
@@ -120,11 +129,7 @@ def plot_channels(summary, *, ax=None, law=None):
                 color=COLORS[i % len(COLORS)],
                 lw=1.0,
             )
-    ax.set_xscale("log", base=2)
-    ax.set_xlabel(r"aspect $D/W$")
-    ax.set_ylabel(r"channels $n_c$")
-    ax.set_ylim(bottom=0)
-    place_legend(ax, outside=True)
+    _finish_against_aspect(ax, r"channels $n_c$")
     return ax
 
 
@@ -236,11 +241,7 @@ def plot_g0(summary, *, ax=None):
     )
     ax.axhline(ELASTIC_G, color="0.4", ls="--", lw=1.0, label=_ELASTIC)
     h = summary.attrs.get("g0_half_width", np.nan)
-    ax.set_xscale("log", base=2)
-    ax.set_xlabel(r"aspect $D/W$")
-    ax.set_ylabel(rf"$g(0)$ ($|\kappa W| < {h:g}$)")
-    ax.set_ylim(bottom=0)
-    place_legend(ax, outside=True)
+    _finish_against_aspect(ax, rf"$g(0)$ ($|\kappa W| < {h:g}$)")
     return ax
 
 
