@@ -73,14 +73,16 @@ def _n(sub, ds) -> int:
 _FAR = (1.0, 4.0)
 
 
-def _elastic_alpha(sub, i: int, half: float, far: float = 1.0, floor: bool = False) -> float:
-    """The elastic medium's power of f(r) over the measured fit range, clamped at far x half
-    (with a floor beneath it if ``floor``, as the packings' are fitted in that table)."""
+def _elastic_alpha(sub, i: int, far: float = 1.0, floor: bool = False) -> float:
+    """The elastic medium's power of f(r) over the measured fit range, clamped at far x
+    the shape's half box (the summary's ``half_box``), with a floor beneath it if
+    ``floor``, as the packings' are fitted in that table."""
     from theory import hole_projection
     from transfer import default_fit_range, fit_decay_laws
     from transmissibility.runs import ELASTIC_NU
 
     R = float(sub["hole_radius"][i])
+    half = float(sub["half_box"])
     r = sub["r_bin"].values
     try:
         lo, hi = default_fit_range(R, half)
@@ -116,9 +118,6 @@ def projection(s, ds) -> None:
     )
     print("|---|---|---|---|---|---|---|---|")
     for sub in _shapes(s):
-        half = 0.5 * float(
-            np.minimum(ds["box_width"], ds["box_depth"]).sel(width=float(sub["width"])).min()
-        )
         for i, R in enumerate(sub["hole_radius"].values):
             print(
                 f"| {_n(sub, ds)} | {R:g} "
@@ -126,7 +125,7 @@ def projection(s, ds) -> None:
                 f"| {_pm(float(sub['hole_f_rate'][i]), float(sub['hole_f_rate_stderr'][i]), 4)} "
                 f"| {float(sub['hole_f_p_pow'][i]):.2g} | {float(sub['hole_f_p_exp'][i]):.2g} "
                 f"| {sub['hole_f_verdict'].values[i]} "
-                f"| {'; '.join(f'{_elastic_alpha(sub, i, half, far):.2f}' for far in _FAR)} |"
+                f"| {'; '.join(f'{_elastic_alpha(sub, i, far):.2f}' for far in _FAR)} |"
             )
 
 
@@ -138,9 +137,6 @@ def floor(s, ds) -> None:
     )
     print("|---|---|---|---|---|---|---|---|---|---|")
     for sub in _shapes(s):
-        half = 0.5 * float(
-            np.minimum(ds["box_width"], ds["box_depth"]).sel(width=float(sub["width"])).min()
-        )
         for i, R in enumerate(sub["hole_radius"].values):
             at = {
                 k: float(v[i])
@@ -151,7 +147,7 @@ def floor(s, ds) -> None:
             xi = _pm(1 / rate, rate_err / rate**2, 1) if rate > 0 else "-"
             alpha = _pm(at["hole_f_floor_alpha"], at["hole_f_floor_alpha_stderr"])
             modes = _pm(at["hole_f_extended_modes"], at["hole_f_extended_modes_stderr"], 1)
-            elastic = "; ".join(f"{_elastic_alpha(sub, i, half, far, True):.2f}" for far in _FAR)
+            elastic = "; ".join(f"{_elastic_alpha(sub, i, far, True):.2f}" for far in _FAR)
             print(
                 f"| {_n(sub, ds)} | {R:g} | {at['hole_n_free_modes']:.1f} | {alpha} | {modes} "
                 f"| {at['hole_f_floor_p_pow']:.2g} | {xi} | {at['hole_f_floor_p_exp']:.2g} "
