@@ -1,4 +1,4 @@
-"""Marginally jammed 2D disk packings: generation, contacts, counting, the compatibility matrix.
+"""Marginally jammed packings of disks (2D) and spheres (3D): generation, contacts, counting, C.
 
 The public surface::
 
@@ -9,6 +9,7 @@ The public surface::
     find_contacts, maxwell_count, ContactNetwork
     compatibility_matrix
     rigidity_report, self_stress
+    bond_order         -- bond-orientational order (Q_6, psi_6): amorphous or crystallising
     mode_frequencies, single_bond_ipr, compression_scaling, diagnose_packing
                        -- the uncut packing's checks against the jamming literature
     plot_packing, plot_frequency_density, plot_single_bond_ipr, plot_compression_scaling
@@ -56,6 +57,7 @@ __getattr__, __dir__, __all__ = attach(
         "read_network": "networks.network",
         "read_packing_or_network": "networks.network",
         "write_network": "networks.network",
+        "bond_order": "structure",
         "compatibility_matrix": "compatibility",
         "compression_scaling": "diagnostics",
         "find_contacts": "contacts",

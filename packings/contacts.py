@@ -1,4 +1,4 @@
-"""Contacts, rattlers and Maxwell counting of a disk packing."""
+"""Contacts, rattlers and Maxwell counting of a disk (2D) or sphere (3D) packing."""
 
 from __future__ import annotations
 
@@ -15,6 +15,7 @@ __all__ = [
     "coordination",
     "find_contacts",
     "gap_separation",
+    "isostatic_contacts",
     "maxwell_count",
     "widest_gap_splits",
 ]
@@ -49,7 +50,8 @@ class ContactNetwork:
     contact_i, contact_j : ndarray of int64, shape (Nc,)
         Backbone contacts, ``i < j``, sorted.
     rattler : ndarray of bool, shape (N,)
-        Particles removed iteratively for having fewer than 3 contacts.
+        Particles removed iteratively for having fewer than d + 1 contacts (3 in 2D,
+        4 in 3D).
     gap_tolerance : float
         Gaps (absolute value) up to this count as contacts.
     largest_contact_gap : float
@@ -92,6 +94,9 @@ def backbone(
     n_particles: int, i: np.ndarray, j: np.ndarray, *, min_contacts: int = 3
 ) -> tuple[np.ndarray, np.ndarray]:
     """Remove rattlers iteratively (the ``min_contacts``-core of the contact graph).
+
+    A particle needs ``d + 1`` contacts to be held in d dimensions (``min_contacts``
+    3 in 2D, 4 in 3D).
 
     Returns
     -------
@@ -158,10 +163,10 @@ def find_contacts(
 
     Parameters
     ----------
-    position : ndarray, shape (N, 2)
-        Disk centres.
+    position : ndarray, shape (N, d)
+        Particle centres (d = 2 or 3, read off the shape).
     radius : ndarray, shape (N,)
-    box : ndarray, shape (2,)
+    box : ndarray, shape (d,)
         Sides of the periodic box.
     search : float
         Largest gap that can be a contact.
@@ -203,7 +208,7 @@ def find_contacts(
     is_contact = np.zeros(len(geo.i), dtype=bool)
     is_contact[order[:k]] = True
     ci, cj = geo.i[is_contact], geo.j[is_contact]
-    rattler, kept = backbone(len(position), ci, cj)
+    rattler, kept = backbone(len(position), ci, cj, min_contacts=np.shape(position)[1] + 1)
     return ContactNetwork(
         contact_i=ci[kept],
         contact_j=cj[kept],
@@ -214,8 +219,8 @@ def find_contacts(
     )
 
 
-def maxwell_count(n_contacts: int, n_backbone: int) -> str:
-    """Name the Maxwell count of a periodic 2D packing.
+def maxwell_count(n_contacts: int, n_backbone: int, *, dim: int = 2) -> str:
+    """Name the Maxwell count of a periodic packing in ``dim`` dimensions.
 
     Parameters
     ----------
@@ -223,18 +228,29 @@ def maxwell_count(n_contacts: int, n_backbone: int) -> str:
         Nc, backbone contacts.
     n_backbone : int
         M, backbone particles.
+    dim : int
+        2 (disks) or 3 (spheres).
 
     Returns
     -------
     str
-        ``"jammed"`` for ``Nc = 2M - 1`` (isostatic at the jamming point: one
-        state of self-stress), ``"paper"`` for ``Nc = 2M - 2`` (C plus the two
-        centre-of-mass rows square), and otherwise a description such as
-        ``"hyperstatic (+2)"`` or ``"hypostatic (-3)"`` relative to ``2M - 1``.
+        ``"jammed"`` for ``Nc = d(M - 1) + 1`` (isostatic at the jamming point: one
+        state of self-stress; ``2M - 1`` in 2D), ``"paper"`` for ``Nc = d(M - 1)``
+        (C plus the d centre-of-mass rows square), and otherwise a description such
+        as ``"hyperstatic (+2)"`` or ``"hypostatic (-3)"`` relative to ``d(M - 1) + 1``.
     """
-    excess = n_contacts - (2 * n_backbone - 1)
+    excess = n_contacts - isostatic_contacts(n_backbone, dim=dim)
     if excess == 0:
         return "jammed"
     if excess == -1:
         return "paper"
     return f"hyperstatic (+{excess})" if excess > 0 else f"hypostatic ({excess})"
+
+
+def isostatic_contacts(n_backbone: int, *, dim: int = 2) -> int:
+    """``d(M - 1) + 1``: the contacts of M backbone particles at their jamming point in a
+    periodic box (every degree of freedom but the d translations held, plus the one
+    contact of the state of self-stress)."""
+    if dim not in (2, 3):
+        raise ValueError(f"packings are 2D or 3D, got dimension {dim}")
+    return dim * (n_backbone - 1) + 1

@@ -29,6 +29,7 @@ import scipy.linalg as la
 import scipy.sparse as sp
 
 from ._support.progress import progress_bar
+from ._support.validation import require_2d
 from .compatibility import compatibility_matrix
 from .contacts import backbone, maxwell_count
 from .geometry import near_pairs
@@ -136,6 +137,7 @@ def mode_frequencies(packing: Packing) -> np.ndarray:
     SingularNetworkError
         If the network has floppy modes beyond the two translations.
     """
+    require_2d(packing.dim, "mode_frequencies")
     m, nc = packing.n_backbone, packing.n_contacts
     if 2 * m > MAX_DENSE_DOF:
         raise ValueError(
@@ -309,6 +311,7 @@ def single_bond_ipr(
     SingularNetworkError
         If the square matrix is singular.
     """
+    require_2d(packing.dim, "single_bond_ipr")
     count = maxwell_count(packing.n_contacts, packing.n_backbone)
     if count not in ("jammed", "paper"):
         raise ValueError(_floppy_message(packing, "single_bond_ipr"))
@@ -475,6 +478,7 @@ def compression_scaling(
     RuntimeError
         If a minimisation does not converge.
     """
+    require_2d(packing.dim, "compression_scaling")
     count = maxwell_count(packing.n_contacts, packing.n_backbone)
     if count not in ("jammed", "paper"):
         raise ValueError(_floppy_message(packing, "compression_scaling"))
@@ -604,6 +608,7 @@ def diagnose_packing(packing: Packing, *, progress: bool | None = None) -> Diagn
     -------
     Diagnosis
     """
+    require_2d(packing.dim, "diagnose")
     checks = progress_bar(progress=progress, total=3, desc="diagnose", unit="check")
     checks.set_postfix_str("frequencies (dense SVD)")
     omega = mode_frequencies(packing)

@@ -1,4 +1,8 @@
-"""Periodic-box geometry of disk packings: minimum images, near pairs, packing fraction."""
+"""Periodic-box geometry of disk and sphere packings: minimum images, near pairs, packing fraction.
+
+Everything here works in any dimension d (positions of shape (N, d), a box of shape (d,)):
+the toolkit uses d = 2 (disks) and d = 3 (spheres).
+"""
 
 from __future__ import annotations
 
@@ -6,7 +10,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["PairGeometry", "minimum_image", "near_pairs", "packing_fraction", "pair_geometry"]
+__all__ = [
+    "PairGeometry",
+    "minimum_image",
+    "near_pairs",
+    "packing_fraction",
+    "pair_geometry",
+    "particle_volume",
+    "vector_length",
+]
 
 
 @dataclass(frozen=True)
@@ -17,7 +29,7 @@ class PairGeometry:
     ----------
     i, j : ndarray of int64, shape (P,)
         Particle indices with ``i < j``.
-    separation : ndarray, shape (P, 2)
+    separation : ndarray, shape (P, d)
         Minimum-image vector from particle ``i`` to particle ``j``.
     distance : ndarray, shape (P,)
         Centre-to-centre distance ``l``.
@@ -33,18 +45,41 @@ class PairGeometry:
 
     @property
     def unit(self) -> np.ndarray:
-        """Unit vectors ``u_ij`` from ``i`` to ``j``, shape (P, 2)."""
+        """Unit vectors ``u_ij`` from ``i`` to ``j``, shape (P, d)."""
         return self.separation / self.distance[:, None]
 
 
 def minimum_image(d: np.ndarray, box: np.ndarray) -> np.ndarray:
-    """Wrap separation vectors ``d`` (shape (..., 2)) to their minimum image in ``box``."""
+    """Wrap separation vectors ``d`` (shape (..., d)) to their minimum image in ``box``."""
     return d - box * np.round(d / box)
 
 
+def vector_length(d: np.ndarray) -> np.ndarray:
+    """Euclidean lengths of the rows of ``d`` (shape (P, dim)), shape (P,).
+
+    The squares are summed component by component, in order, as the compiled
+    minimiser does (:mod:`packings.protocols._kernels`), so that both give the same
+    bits in every dimension (``np.einsum`` does so for two components, not for three).
+    """
+    r2 = d[:, 0] * d[:, 0]
+    for c in range(1, d.shape[1]):
+        r2 = r2 + d[:, c] * d[:, c]
+    return np.sqrt(r2)
+
+
 def packing_fraction(radius: np.ndarray, box: np.ndarray) -> float:
-    """Area fraction of disks with radii ``radius`` (shape (N,)) in a box of sides ``box``."""
-    return float(np.pi * np.sum(radius**2) / np.prod(box))
+    """Area (2D) or volume (3D) fraction of particles with radii ``radius`` (shape (N,))
+    in a box of sides ``box`` (shape (d,), d = 2 or 3)."""
+    return float(particle_volume(radius, len(box)) / np.prod(box))
+
+
+def particle_volume(radius: np.ndarray, dim: int) -> float:
+    """Total area of disks (``dim = 2``) or volume of spheres (``dim = 3``) of radii ``radius``."""
+    if dim == 2:
+        return float(np.pi * np.sum(radius**2))
+    if dim == 3:
+        return float(4.0 / 3.0 * np.pi * np.sum(radius**3))
+    raise ValueError(f"packings are 2D or 3D, got dimension {dim}")
 
 
 def pair_geometry(
@@ -52,7 +87,7 @@ def pair_geometry(
 ) -> PairGeometry:
     """Separations, distances and gaps of the given pairs (minimum image)."""
     d = minimum_image(position[j] - position[i], box)
-    dist = np.sqrt(np.einsum("ij,ij->i", d, d))
+    dist = vector_length(d)
     return PairGeometry(i=i, j=j, separation=d, distance=dist, gap=dist - radius[i] - radius[j])
 
 
@@ -63,10 +98,10 @@ def near_pairs(
 
     Parameters
     ----------
-    position : ndarray, shape (N, 2)
-        Disk centres (any real values; they are wrapped into the box).
+    position : ndarray, shape (N, d)
+        Particle centres (any real values; they are wrapped into the box).
     radius : ndarray, shape (N,)
-    box : ndarray, shape (2,)
+    box : ndarray, shape (d,)
         Side lengths of the periodic box.
     gap_cutoff : float
         Largest surface gap ``l - a_i - a_j`` kept.

@@ -1,4 +1,4 @@
-"""Energy minimisation of harmonic soft disks, E = 1/2 sum (a_i + a_j - l_ij)^2 over overlaps."""
+"""Energy minimisation of harmonic soft disks or spheres, E = 1/2 sum (a_i + a_j - l_ij)^2."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .geometry import minimum_image, near_pairs
+from .geometry import minimum_image, near_pairs, vector_length
 
 __all__ = ["MinimizeResult", "harmonic_forces", "minimize_harmonic"]
 
@@ -17,7 +17,7 @@ class MinimizeResult:
 
     Attributes
     ----------
-    position : ndarray, shape (N, 2)
+    position : ndarray, shape (N, d)
         Final positions wrapped into the box.
     energy_per_particle : float
     max_force : float
@@ -74,19 +74,19 @@ def harmonic_forces(
     sigma: np.ndarray,
     shift: np.ndarray | None = None,
 ) -> tuple[np.ndarray, float]:
-    """Forces (shape (N, 2)) and total energy of harmonic repulsion over candidate pairs.
+    """Forces (shape (N, d)) and total energy of harmonic repulsion over candidate pairs.
 
-    ``shift`` (shape (P, 2)), if given, is each pair's periodic image offset, so
+    ``shift`` (shape (P, d)), if given, is each pair's periodic image offset, so
     that ``position[j] - position[i] + shift`` is the minimum-image separation.
     """
     n = len(position)
     d = position[j] - position[i]
     d = minimum_image(d, box) if shift is None else d + shift
-    dist = np.sqrt(np.einsum("ij,ij->i", d, d))
+    dist = vector_length(d)
     overlap = np.maximum(sigma - dist, 0.0)
     f = (overlap / dist)[:, None] * d
     force = np.empty_like(position)
-    for k in range(2):
+    for k in range(position.shape[1]):
         force[:, k] = np.bincount(j, f[:, k], n) - np.bincount(i, f[:, k], n)
     return force, 0.5 * float(np.sum(overlap**2))
 
@@ -104,13 +104,13 @@ def minimize_harmonic(
     skin: float = 0.3,
     backend: str = "compiled",
 ) -> MinimizeResult:
-    """Minimise the harmonic soft-disk energy.
+    """Minimise the harmonic soft-particle energy (disks in 2D, spheres in 3D).
 
     Parameters
     ----------
-    position : ndarray, shape (N, 2)
+    position : ndarray, shape (N, d)
     radius : ndarray, shape (N,)
-    box : ndarray, shape (2,)
+    box : ndarray, shape (d,)
     method : {"fire", "gradient"}
         ``"gradient"`` is plain gradient descent with a fixed step ``dt`` (the
         paper's initialisation); ``"fire"`` is the FIRE algorithm of Bitzek et al.
@@ -121,7 +121,8 @@ def minimize_harmonic(
         Also stop when the largest force component falls below this.
     dt : float
         Step (gradient) or initial time step (FIRE). The harmonic stiffness is 1,
-        so the Hessian's largest eigenvalue is below ``2 z`` ~ 10 and 0.1 is stable.
+        so the Hessian's largest eigenvalue is below ``2 z`` (~10 in 2D, ~16 in 3D) and
+        0.1 is stable.
     max_steps : int
     skin : float
         Verlet-list skin.

@@ -30,7 +30,7 @@ def inspect_packing(
     By default only what is cheap at any size: the counts, the Maxwell count,
     the gaps and overlaps, and the self-stress of a jammed packing (one sparse
     LU; a hundredth of a second at N = 1024). The rank of C and the condition
-    number need dense SVDs of C (2M x 2M) up to ``DENSE_LIMIT`` degrees of
+    number need dense SVDs of C (dM x dM) up to ``DENSE_LIMIT`` degrees of
     freedom, seconds at N = 1024, and are computed with ``conditioning=True``.
 
     Parameters
@@ -47,13 +47,13 @@ def inspect_packing(
     Returns
     -------
     dict
-        ``n_particles``, ``n_backbone`` (M), ``n_contacts`` (Nc) and
-        ``n_rattlers``; ``maxwell`` (``2M - Nc``: 1 at the jamming point) and
+        ``n_particles``, ``n_backbone`` (M), ``n_contacts`` (Nc), ``n_rattlers`` and
+        ``dim`` (d, 2 or 3); ``maxwell`` (``dM - Nc``: d - 1 at the jamming point) and
         ``maxwell_count`` (its name, :func:`~packings.contacts.maxwell_count`);
         the ``convention`` the file was made in; ``packing_fraction``;
         ``smallest_open_gap`` and ``largest_overlap`` among the pairs within 1
         of touching; ``min_stress`` and ``max_stress``, the extreme components
-        of the unit self-stress (None unless ``Nc = 2M - 1``). With
+        of the unit self-stress (None unless ``Nc = d(M - 1) + 1``). With
         ``conditioning``: ``rank``, ``n_self_stress`` and ``n_zero_modes``
         (None above ``DENSE_LIMIT``) and ``condition_number``. Then
         ``provenance``, a dict of the file's version, call, seed and protocol
@@ -74,7 +74,7 @@ def inspect_packing(
         if bar is not None:
             bar.update()
             bar.set_postfix_str(_STAGES[1])
-        rep = rigidity_report(C)
+        rep = rigidity_report(C, dim=packing.dim)
         info.update(
             min_stress=rep.min_stress,
             max_stress=rep.max_stress,
@@ -83,8 +83,8 @@ def inspect_packing(
             n_zero_modes=rep.n_zero_modes,
             condition_number=rep.condition_number,
         )
-    elif C.shape[0] == C.shape[1] - 1:
-        sigma = self_stress(C)  # the same solve as rigidity_report's
+    elif maxwell_count(packing.n_contacts, packing.n_backbone, dim=packing.dim) == "jammed":
+        sigma = self_stress(C, dim=packing.dim)  # the same solve as rigidity_report's
         info.update(min_stress=float(sigma.min()), max_stress=float(sigma.max()))
     else:
         info.update(min_stress=None, max_stress=None)
@@ -101,14 +101,15 @@ def inspect_packing(
 
 def _counts(packing: Packing) -> dict:
     """Counts and the Maxwell count, by the names of :class:`Packing`."""
-    nc, m = packing.n_contacts, packing.n_backbone
+    nc, m, d = packing.n_contacts, packing.n_backbone, packing.dim
     return {
         "n_particles": packing.n_particles,
         "n_backbone": m,
         "n_contacts": nc,
         "n_rattlers": int(packing.rattler.sum()),
-        "maxwell": 2 * m - nc,
-        "maxwell_count": maxwell_count(nc, m),
+        "dim": d,
+        "maxwell": d * m - nc,
+        "maxwell_count": maxwell_count(nc, m, dim=d),
         "convention": packing.attrs.get("convention"),
         "packing_fraction": packing.packing_fraction,
     }

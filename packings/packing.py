@@ -1,4 +1,7 @@
-"""The packing file: a netCDF-4 schema every stage reads, with validation and atomic writes."""
+"""The packing file: a netCDF-4 schema every stage reads, with validation and atomic writes.
+
+One schema for disks (2D) and spheres (3D): the ``dim`` dimension has size 2 or 3.
+"""
 
 from __future__ import annotations
 
@@ -46,14 +49,14 @@ class PackingFileError(ValueError):
 
 @dataclass
 class Packing:
-    """A disk packing with its backbone contact network.
+    """A disk (2D) or sphere (3D) packing with its backbone contact network.
 
     Attributes
     ----------
-    position : ndarray, shape (N, 2)
-        Centres, wrapped into ``[0, box_length)``.
+    position : ndarray, shape (N, d)
+        Centres, wrapped into ``[0, box_length)``; d = 2 or 3.
     radius : ndarray, shape (N,)
-    box_length : ndarray, shape (2,)
+    box_length : ndarray, shape (d,)
     rattler : ndarray of bool, shape (N,)
     contact_i, contact_j : ndarray of int64, shape (Nc,)
         Backbone contacts, ``i < j``.
@@ -72,6 +75,11 @@ class Packing:
     @property
     def n_particles(self) -> int:
         return len(self.radius)
+
+    @property
+    def dim(self) -> int:
+        """d: 2 for disks, 3 for spheres."""
+        return int(self.position.shape[1])
 
     @property
     def n_backbone(self) -> int:
@@ -104,12 +112,15 @@ class Packing:
                 "contact_i": (("contact",), self.contact_i.astype(np.int64)),
                 "contact_j": (("contact",), self.contact_j.astype(np.int64)),
             },
-            coords={"dim": ["x", "y"]},
+            coords={"dim": list("xyz"[: self.dim])},
         )
-        ds["position"].attrs = {"units": "largest radius", "long_name": "disk centre"}
-        ds["radius"].attrs = {"units": "largest radius", "long_name": "disk radius"}
+        what = "disk" if self.dim == 2 else "sphere"
+        ds["position"].attrs = {"units": "largest radius", "long_name": f"{what} centre"}
+        ds["radius"].attrs = {"units": "largest radius", "long_name": f"{what} radius"}
         ds["box_length"].attrs = {"units": "largest radius", "long_name": "periodic box side"}
-        ds["rattler"].attrs = {"long_name": "1 for a rattler (fewer than 3 contacts, iterated)"}
+        ds["rattler"].attrs = {
+            "long_name": f"1 for a rattler (fewer than {self.dim + 1} contacts, iterated)"
+        }
         ds["contact_i"].attrs = {"long_name": "first particle of a backbone contact (i < j)"}
         ds["contact_j"].attrs = {"long_name": "second particle of a backbone contact"}
         attrs = {
@@ -139,25 +150,26 @@ def _fail(source: str, message: str):
     raise PackingFileError(f"{source}: {message}")
 
 
-def _disk(k: int) -> str:
-    return f"disk {k}"
-
-
 def _validate(ds, source: str) -> None:
     def fail(message: str):
         _fail(source, message)
 
     require_variables(ds, _REQUIRED, fail, accepted=("packing",))
+    item = "disk" if ds.sizes["dim"] == 2 else "sphere"
+
+    def label(k: int) -> str:
+        return f"{item} {k}"
+
     pos = ds["position"].values
     rad = ds["radius"].values
     box = ds["box_length"].values
     check_box(box, fail)
-    check_finite("position", pos, fail, _disk)
-    check_radii(rad, fail, _disk)
-    check_inside(pos, box, fail, _disk)
+    check_finite("position", pos, fail, label)
+    check_radii(rad, fail, label)
+    check_inside(pos, box, fail, label)
     n = len(rad)
     ci, cj = ds["contact_i"].values, ds["contact_j"].values
-    check_indices(ci, cj, n, fail, what="contact", item="disk")
+    check_indices(ci, cj, n, fail, what="contact", item=item)
     if np.any(ci >= cj):
         fail("contact indices must satisfy contact_i < contact_j")
     check_listed_once(np.stack([ci, cj], axis=1), fail, what="contact")
@@ -180,8 +192,8 @@ def _validate(ds, source: str) -> None:
     if len(overlapping.gap):
         k = int(np.argmin(overlapping.gap))
         fail(
-            f"disks {overlapping.i[k]} and {overlapping.j[k]} overlap by "
-            f"{-overlapping.gap[k]:.3g}: not a packing of hard disks"
+            f"{item}s {overlapping.i[k]} and {overlapping.j[k]} overlap by "
+            f"{-overlapping.gap[k]:.3g}: not a packing of hard {item}s"
         )
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._support.style import COLORS, length_label, place_legend, styled, subplots
+from ._support.validation import require_2d
 from .geometry import minimum_image
 from .packing import Packing
 
@@ -28,6 +29,7 @@ def plot_packing(packing: Packing, ax=None):
     -------
     matplotlib.axes.Axes
     """
+    require_2d(packing.dim, "plot_packing")
     from matplotlib.collections import EllipseCollection, LineCollection
     from matplotlib.lines import Line2D
 

@@ -10,7 +10,7 @@ from functools import lru_cache
 from importlib import metadata
 from pathlib import Path
 
-__all__ = ["protocol_fingerprint", "provenance"]
+__all__ = ["protocol_fingerprint", "provenance", "same_packings"]
 
 _PACKAGES = (
     "transmissibility",
@@ -123,6 +123,49 @@ def _fingerprint(root: Path) -> str:
         digest.update(f"{name}=={_version(name)}\n".encode())
     digest.update(f"python=={platform.python_version()}\n".encode())
     return digest.hexdigest()[:16]
+
+
+# Pairs of fingerprints shown by experiment to make the same packings bit for bit
+# (tests/benchmarks/bench_reproduce.py --certify writes them): a data file, not code
+_LINEAGE = "fingerprints.toml"
+
+
+def same_packings(fingerprint: str) -> bool:
+    """Whether data whose packings were made under ``fingerprint`` is what this code makes.
+
+    True for this code's own fingerprint, and for an older one that
+    ``packings/fingerprints.toml`` records as making the same packings bit for bit,
+    directly or through a chain of such records. Each record is written by
+    ``tests/benchmarks/bench_reproduce.py --certify`` only when every one of its cases
+    (every protocol and convention, N from 64 to 4096) came out identical under both codes;
+    a code change that alters a packing never gets one.
+
+    Parameters
+    ----------
+    fingerprint : str
+        A ``protocol_fingerprint`` attribute read from a file or store.
+
+    Returns
+    -------
+    bool
+    """
+    return fingerprint in _same_as(Path(__file__).resolve().parent, protocol_fingerprint())
+
+
+def _same_as(root: Path, current: str) -> set[str]:
+    """``current`` and every fingerprint the lineage file under ``root`` links to it."""
+    import tomllib
+
+    path = root / _LINEAGE
+    text = path.read_text(encoding="utf-8") if path.exists() else ""
+    records = tomllib.loads(text).get("same", [])
+    known, todo = set(), [current]
+    while todo:
+        here = todo.pop()
+        if here not in known:
+            known.add(here)
+            todo.extend(r["same_as"] for r in records if r["fingerprint"] == here)
+    return known
 
 
 def provenance(call: str | None = None) -> dict[str, str]:

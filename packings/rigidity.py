@@ -9,7 +9,8 @@ import scipy.linalg as la
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .contacts import coordination
+from .compatibility import com_matrix
+from .contacts import coordination, isostatic_contacts
 
 __all__ = [
     "RigidityReport",
@@ -27,15 +28,14 @@ class SingularNetworkError(ValueError):
     """The network's square compatibility matrix is singular: it has a floppy mode."""
 
 
-def _square(C: sp.spmatrix, drop: int | None) -> sp.csc_matrix:
-    """C without row ``drop`` plus the two centre-of-mass rows: square when Nc = 2M - 1
-    (or, with ``drop=None``, when Nc = 2M - 2, the paper convention)."""
+def _square(C: sp.spmatrix, drop: int | None, *, dim: int = 2) -> sp.csc_matrix:
+    """C without row ``drop`` plus the d centre-of-mass rows: square when
+    Nc = d(M - 1) + 1 (or, with ``drop=None``, when Nc = d(M - 1), the paper convention)."""
     m2 = C.shape[1]
     keep = np.ones(C.shape[0], dtype=bool)
     if drop is not None:
         keep[drop] = False
-    com = sp.csr_matrix((np.ones(m2), (np.tile([0, 1], m2 // 2), np.arange(m2))), shape=(2, m2))
-    return sp.vstack([C[keep], com], format="csc")
+    return sp.vstack([C[keep], com_matrix(m2 // dim, dim=dim)], format="csc")
 
 
 def condition_1norm(A: sp.spmatrix, lu) -> float:
@@ -78,27 +78,32 @@ def _numerical_rank(s: np.ndarray, shape: tuple[int, int]) -> tuple[int, float, 
     return rank, kept, dropped, floor
 
 
-def self_stress(C: sp.spmatrix) -> np.ndarray:
-    """The state of self-stress of a network with ``Nc = 2M - 1`` contacts.
+def self_stress(C: sp.spmatrix, *, dim: int = 2) -> np.ndarray:
+    """The state of self-stress of a network with ``Nc = d(M - 1) + 1`` contacts.
 
     Solves ``C^T sigma = 0`` with one sparse LU: fixing ``sigma_0 = 1``, the
-    other components solve the square system of C without row 0 plus the two
+    other components solve the square system of C without row 0 plus the d
     centre-of-mass rows. The result is normalised to unit Euclidean norm with a
     positive sum.
 
     Parameters
     ----------
-    C : sparse matrix, shape (2M - 1, 2M)
+    C : sparse matrix, shape (d(M - 1) + 1, d M)
+    dim : int
+        d, 2 or 3.
 
     Returns
     -------
-    sigma : ndarray, shape (2M - 1,)
+    sigma : ndarray, shape (d(M - 1) + 1,)
     """
     C = sp.csr_matrix(C)
     nc, m2 = C.shape
-    if nc != m2 - 1:
-        raise ValueError(f"self_stress needs Nc = 2M - 1 contacts; got Nc = {nc}, 2M = {m2}")
-    lu = _splu(_square(C, 0).T, "C without its first contact")
+    if m2 % dim or nc != isostatic_contacts(m2 // dim, dim=dim):
+        raise ValueError(
+            f"self_stress needs Nc = d(M - 1) + 1 contacts in {dim}D; got Nc = {nc} "
+            f"with {m2} degrees of freedom"
+        )
+    lu = _splu(_square(C, 0, dim=dim).T, "C without its first contact")
     rhs = -C[0].toarray().ravel()
     sol = lu.solve(rhs)
     sigma = np.concatenate([[1.0], sol[: nc - 1]])
@@ -107,19 +112,22 @@ def self_stress(C: sp.spmatrix) -> np.ndarray:
 
 
 def weakest_contact(
-    C: sp.spmatrix, contact_i: np.ndarray, contact_j: np.ndarray, n_particles: int
+    C: sp.spmatrix, contact_i: np.ndarray, contact_j: np.ndarray, n_particles: int, *, dim: int = 2
 ) -> int:
     """The contact to open for the paper convention from a jammed network.
 
     The one with the smallest self-stress force among contacts whose removal
-    leaves both particles with 3 or more contacts (so that no new rattler
-    appears). ``C`` is the network's (2M - 1) x 2M compatibility matrix.
+    leaves both particles with d + 1 or more contacts (so that no new rattler
+    appears). ``C`` is the network's (d(M - 1) + 1) x dM compatibility matrix.
     """
-    sigma = self_stress(C)
+    sigma = self_stress(C, dim=dim)
     z = coordination(n_particles, contact_i, contact_j)
-    eligible = (z[contact_i] > 3) & (z[contact_j] > 3)
+    held = dim + 1
+    eligible = (z[contact_i] > held) & (z[contact_j] > held)
     if not eligible.any():
-        raise ValueError("no contact can be opened without leaving a particle below 3 contacts")
+        raise ValueError(
+            f"no contact can be opened without leaving a particle below {held} contacts"
+        )
     return int(np.flatnonzero(eligible)[np.argmin(sigma[eligible])])
 
 
@@ -139,18 +147,18 @@ class RigidityReport:
     Attributes
     ----------
     n_dof : int
-        2M.
+        dM.
     n_contacts : int
     rank : int or None
         Rank of C (dense SVD; None above ``DENSE_LIMIT`` degrees of freedom).
     n_self_stress : int or None
         ``Nc - rank``.
     n_zero_modes : int or None
-        ``2M - rank``, including the two uniform translations.
+        ``dM - rank``, including the d uniform translations.
     singular_value_gap : tuple of float or None
         The singular values of C on either side of the rank cut.
     condition_number : float or None
-        2-norm condition number of C plus the centre-of-mass rows when that is
+        2-norm condition number of C plus the d centre-of-mass rows when that is
         square (paper convention), else of C without its weakest contact plus
         those rows (jammed convention).
     min_stress, max_stress : float or None
@@ -168,7 +176,7 @@ class RigidityReport:
     max_stress: float | None
 
 
-def rigidity_report(C: sp.spmatrix) -> RigidityReport:
+def rigidity_report(C: sp.spmatrix, *, dim: int = 2) -> RigidityReport:
     """Rank, self-stress and conditioning of a compatibility matrix (no COM rows).
 
     The rank is where the singular values drop below ``eps max(shape) s_max``
@@ -177,8 +185,10 @@ def rigidity_report(C: sp.spmatrix) -> RigidityReport:
 
     Parameters
     ----------
-    C : sparse matrix, shape (Nc, 2M)
+    C : sparse matrix, shape (Nc, dM)
         The compatibility matrix of the backbone.
+    dim : int
+        d, 2 or 3.
 
     Returns
     -------
@@ -195,12 +205,13 @@ def rigidity_report(C: sp.spmatrix) -> RigidityReport:
         n_zero = m2 - rank
     cond = min_s = max_s = None
     square = None
-    if nc == m2 - 2:
-        square = _square(sp.vstack([C, sp.csr_matrix((1, m2))]), nc)
-    elif nc == m2 - 1:
-        sigma = self_stress(C)
+    jammed = isostatic_contacts(m2 // dim, dim=dim)
+    if nc == jammed - 1:
+        square = _square(sp.vstack([C, sp.csr_matrix((1, m2))]), nc, dim=dim)
+    elif nc == jammed:
+        sigma = self_stress(C, dim=dim)
         min_s, max_s = float(sigma.min()), float(sigma.max())
-        square = _square(C, int(np.argmin(sigma)))
+        square = _square(C, int(np.argmin(sigma)), dim=dim)
     if square is not None:
         if m2 <= DENSE_LIMIT:
             sv = la.svdvals(square.toarray())

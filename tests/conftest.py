@@ -26,18 +26,21 @@ def plt():
 
 @pytest.fixture(scope="session")
 def packings_by_kind():
-    """Packings of both protocols and conventions at the sizes the tests need.
+    """Packings of every protocol and convention, in 2D or 3D, at the sizes the tests need.
 
-    The paper protocol is run at N = 64 (it needs ~1000 LPs there); slp at N = 128.
+    The paper protocol is run at N = 64 in 2D (it needs ~1000 LPs there) and N = 130 in
+    3D (~1800 LPs; the smallest 3D box four largest diameters wide holds ~130 spheres);
+    slp and soft at N = 128 in 2D and N = 256 in 3D (a backbone of ~240).
     """
     cache = {}
 
-    def get(protocol, convention, n=None, seed=0):
-        n = n or (64 if protocol == "paper" else 128)
-        key = (protocol, convention, n, seed)
+    def get(protocol, convention, n=None, seed=0, dim=2):
+        if n is None:
+            n = {("paper", 2): 64, ("paper", 3): 130}.get((protocol, dim), 128 * (dim - 1))
+        key = (protocol, convention, n, seed, dim)
         if key not in cache:
             cache[key] = generate_packing(
-                n=n, rng=seed, protocol=protocol, convention=convention, call="pytest"
+                n=n, dim=dim, rng=seed, protocol=protocol, convention=convention, call="pytest"
             )
         return cache[key]
 

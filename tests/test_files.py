@@ -8,10 +8,11 @@ from packings import PackingFileError, generate_packing, read_packing, write_pac
 from packings.protocols.lp import LPError, LPSolver
 
 
-def test_same_seed_bit_identical_and_seeds_differ(tmp_path):
-    a = generate_packing(n=64, rng=5, call="t")
-    b = generate_packing(n=64, rng=5, call="t")
-    c = generate_packing(n=64, rng=6, call="t")
+@pytest.mark.parametrize(("dim", "n"), [(2, 64), (3, 192)])
+def test_same_seed_bit_identical_and_seeds_differ(tmp_path, dim, n):
+    a = generate_packing(n=n, dim=dim, protocol="soft", rng=5, call="t")
+    b = generate_packing(n=n, dim=dim, protocol="soft", rng=5, call="t")
+    c = generate_packing(n=n, dim=dim, protocol="soft", rng=6, call="t")
     write_packing(a, tmp_path / "a.nc")
     write_packing(b, tmp_path / "b.nc")
     write_packing(c, tmp_path / "c.nc")
@@ -19,13 +20,15 @@ def test_same_seed_bit_identical_and_seeds_differ(tmp_path):
     assert not np.array_equal(a.position, c.position)
 
 
-def test_round_trip_identical(tmp_path, packings_by_kind):
-    p = packings_by_kind("slp", "jammed")
+@pytest.mark.parametrize("dim", [2, 3])
+def test_round_trip_identical(tmp_path, packings_by_kind, dim):
+    p = packings_by_kind("slp", "jammed", dim=dim)
     write_packing(p, tmp_path / "p.nc")
     q = read_packing(tmp_path / "p.nc")
     xr.testing.assert_identical(p.to_dataset(), q.to_dataset())
-    for key in ("protocol", "convention", "seed", "n_backbone", "version_highspy", "call"):
-        assert key in q.attrs
+    assert q.dim == dim and list(q.to_dataset()["dim"].values) == list("xyz"[:dim])
+    keys = ("protocol", "convention", "seed", "radii", "n_backbone", "version_highspy", "call")
+    assert all(key in q.attrs for key in keys)
 
 
 def _corrupt(ds, kind):
@@ -37,12 +40,13 @@ def _corrupt(ds, kind):
         return ds, "has dims"
     if kind == "nan":
         ds["position"][0, 0] = np.nan
-        return ds, "position of disk 0 is not finite"
+        item = "disk" if ds.sizes["dim"] == 2 else "sphere"
+        return ds, f"position of {item} 0 is not finite"
     if kind == "radius":
         ds["radius"][3] = -1.0
         return ds, "radii must be positive"
     if kind == "outside":
-        ds["position"][2, 1] = ds["box_length"].values[1] + 1
+        ds["position"][2, -1] = ds["box_length"].values[-1] + 1
         return ds, "outside the box"
     if kind == "index":
         ds["contact_j"][0] = ds.sizes["particle"] + 5
@@ -54,11 +58,12 @@ def _corrupt(ds, kind):
     raise AssertionError(kind)
 
 
+@pytest.mark.parametrize("dim", [2, 3])
 @pytest.mark.parametrize(
     "kind", ["missing", "misshaped", "nan", "radius", "outside", "index", "contradicts"]
 )
-def test_bad_files_are_refused_with_their_message(tmp_path, packings_by_kind, kind):
-    ds, message = _corrupt(packings_by_kind("slp", "jammed").to_dataset(), kind)
+def test_bad_files_are_refused_with_their_message(tmp_path, packings_by_kind, kind, dim):
+    ds, message = _corrupt(packings_by_kind("slp", "jammed", dim=dim).to_dataset(), kind)
     path = tmp_path / f"{kind}.nc"
     ds.to_netcdf(path, engine="h5netcdf")
     with pytest.raises(PackingFileError, match=message) as info:
@@ -229,3 +234,20 @@ def test_an_output_file_needs_its_directory_and_a_directory_is_created(tmp_path,
     write_packing(p, tmp_path / "a" / "b" / "p.nc")
     with pytest.raises(FileExistsError, match="not a directory"):
         make_output_directory(tmp_path / "a" / "b" / "p.nc")
+
+
+def test_a_file_of_another_dimension_is_a_one_line_error(tmp_path, packings_by_kind):
+    """A 4-component position is neither disks nor spheres: refused by name."""
+    ds = packings_by_kind("slp", "jammed").to_dataset()
+    wide = xr.Dataset(
+        {
+            **{k: v for k, v in ds.data_vars.items() if "dim" not in v.dims},
+            "position": (("particle", "dim"), np.pad(ds["position"].values, ((0, 0), (0, 2)))),
+            "box_length": (("dim",), np.pad(ds["box_length"].values, (0, 2), constant_values=9)),
+        },
+        attrs=ds.attrs,
+    )
+    wide.to_netcdf(tmp_path / "4d.nc", engine="h5netcdf")
+    with pytest.raises(PackingFileError, match=r"expected 2 \(disks\) or 3 \(spheres\)") as info:
+        read_packing(tmp_path / "4d.nc")
+    assert "\n" not in str(info.value)

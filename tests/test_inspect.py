@@ -150,3 +150,16 @@ def test_diagnose_figures_help_names_the_files_it_writes(
     assert main(["diagnose", str(path), "--out-dir", str(tmp_path / "figures")]) == 0
     assert capsys.readouterr().err == ""  # no progress bar off a terminal
     assert len(written) == 3 and all(name in text for name in written)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_inspect_counts_in_the_packings_dimension(packings_by_kind, dim):
+    """dM - Nc = d - 1 at the jamming point; C has rank dM - d (the d translations)."""
+    from packings import inspect_packing
+
+    p = packings_by_kind("soft", "jammed", dim=dim)
+    info = inspect_packing(p, conditioning=True, progress=False)
+    assert (info["dim"], info["maxwell"], info["maxwell_count"]) == (dim, dim - 1, "jammed")
+    assert info["rank"] == dim * p.n_backbone - dim
+    assert (info["n_zero_modes"], info["n_self_stress"]) == (dim, 1)
+    assert info["min_stress"] > 0

@@ -58,3 +58,32 @@ def test_a_good_warm_start_is_kept():
     assert solver.n_restarted == 0
     assert sol.iterations <= 1
     assert sol.objective == pytest.approx(ref.objective, abs=1e-12 * abs(ref.objective))
+
+
+class _FailsOnce:
+    """A HiGHS instance whose first solve reports ``status`` (everything else passes
+    through): a failure of the interior point that a real LP cannot be made to show."""
+
+    def __init__(self, highs, status):
+        self._highs, self._status = highs, status
+
+    def __getattr__(self, name):
+        return getattr(self._highs, name)
+
+    def getModelStatus(self):
+        status, self._status = self._status, None
+        return status if status is not None else self._highs.getModelStatus()
+
+
+@pytest.mark.parametrize("status", ["kUnknown", "kSolveError"])
+def test_an_unfinished_interior_point_is_solved_again(status):
+    import highspy
+
+    problem = _lp(seed=3)
+    expected = LPSolver(solver="ipm").solve(**problem, context="reference").objective
+    solver = LPSolver(solver="ipm")
+    solver._h = _FailsOnce(solver._h, getattr(highspy.HighsModelStatus, status))
+    solution = solver.solve(**problem, context="retried")
+    assert solver._h._status is None, "the failure was never reported"
+    # the same optimum, to the solvers' optimality tolerance (1e-7 relative by default)
+    assert solution.objective == pytest.approx(expected, rel=1e-7)

@@ -78,6 +78,25 @@ def test_counts_of_lattices_and_packings(packing):
     assert (p.maxwell, p.n_floppy, p.n_self_stress) == (1, 0, 1)  # jammed: Nc = 2M - 1
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+def test_a_packings_network_counts_in_its_dimension(tmp_path, packings_by_kind, dim):
+    """dM - Nc = d - 1 at the jamming point, rigid but for the d translations, one
+    state of self-stress; the network file keeps the dimension."""
+    packing = packings_by_kind("soft", "jammed", dim=dim)
+    net = network_from_packing(packing)
+    assert net.dim == dim and net.bond_shift.shape == (packing.n_contacts, dim)
+    c = check_rigid(net)
+    assert (c.n_dof, c.maxwell, c.n_floppy, c.n_self_stress) == (
+        dim * packing.n_backbone,
+        dim - 1,
+        0,
+        1,
+    )
+    back = read_network(write_network(net, tmp_path / "net.nc"))
+    for name in ("position", "box_length", "bond_i", "bond_j", "bond_shift"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(net, name))
+
+
 def test_floppy_network_is_refused():
     net = kagome_lattice(TWISTED, width=4, rows=6)
     keep = np.ones(net.n_bonds, dtype=bool)

@@ -10,7 +10,13 @@ from pathlib import Path
 
 import pytest
 
-from packings.provenance import _fingerprint, protocol_fingerprint, provenance
+from packings.provenance import (
+    _fingerprint,
+    _same_as,
+    protocol_fingerprint,
+    provenance,
+    same_packings,
+)
 
 PACKINGS = Path(__file__).resolve().parents[1] / "packings"
 
@@ -77,3 +83,24 @@ def test_file_writing_leaves_the_fingerprint(package_copy):
     before = _fingerprint(package_copy)
     _edit(package_copy / "io" / "files.py", "import uuid", "import uuid\n_CHANGED = 1")
     assert _fingerprint(package_copy) == before
+
+
+def test_a_certified_fingerprint_makes_the_same_packings(package_copy):
+    """The lineage links a fingerprint to older ones, through chains, and to nothing else."""
+    (package_copy / "fingerprints.toml").write_text(
+        '[[same]]\nfingerprint = "c"\nsame_as = "b"\n\n'
+        '[[same]]\nfingerprint = "b"\nsame_as = "a"\n\n'
+        '[[same]]\nfingerprint = "x"\nsame_as = "c"\n',
+        encoding="utf-8",
+    )
+    assert _same_as(package_copy, "c") == {"a", "b", "c"}
+    # a record says the newer code makes the older packings, not the reverse
+    assert _same_as(package_copy, "a") == {"a"}
+    assert _same_as(package_copy, "x") == {"a", "b", "c", "x"}
+    (package_copy / "fingerprints.toml").unlink()
+    assert _same_as(package_copy, "c") == {"c"}
+
+
+def test_this_codes_fingerprint_is_its_own_and_no_other():
+    assert same_packings(protocol_fingerprint())
+    assert not same_packings("0000000000000000")

@@ -8,10 +8,13 @@ import pytest
 from packings import compatibility_matrix, generate_packing, self_stress
 from packings.contacts import backbone
 from packings.geometry import near_pairs, pair_geometry
-from packings.protocols.generate import PHI_START, random_start
+from packings.protocols.generate import PHI_START as PHI_STARTS
+from packings.protocols.generate import random_start
 from packings.protocols.lp import LPSolver
 from packings.protocols.refine import _roundoff_gap, refine_jamming_point, separate_rattlers
 from packings.protocols.slp import _DUAL_TOL, growth_lp_step
+
+PHI_START = PHI_STARTS[2]
 
 
 def _perturbed(p, size, seed):
@@ -65,7 +68,7 @@ def test_refinement_refuses_a_wrong_count(packings_by_kind):
         p.position, p.radius, p.box_length, p.contact_i[1:], p.contact_j[1:]
     )
     assert not ref.converged
-    assert "2M - 1" in ref.reason
+    assert f"2(M - 1) + 1 = {2 * ref.rattler.size - 2 * ref.rattler.sum() - 1}" in ref.reason
 
 
 def test_refinement_reports_an_overlap_it_creates(packings_by_kind):

@@ -4,9 +4,11 @@ The repository ships numbers a reader can regenerate (`make shipped`): the noteb
 study, the README's figure and the answer page's tables. Each records the protocol
 fingerprint of the code that made its packings (:func:`packings.provenance.
 protocol_fingerprint`); when the code here would make other packings, these tests fail
-and say how to rebuild. tests/data/ holds frozen fixtures instead, made once so that the
-spectrum tests never depend on regenerating packings (tests/data/README.md); they are
-not checked here.
+and say how to rebuild. A fingerprint that ``packings/fingerprints.toml`` records as making
+the same packings bit for bit (:func:`packings.provenance.same_packings`, checked by
+tests/benchmarks/bench_reproduce.py) counts as this code's. tests/data/ holds frozen
+fixtures instead, made once so that the spectrum tests never depend on regenerating
+packings (tests/data/README.md); they are not checked here.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from pathlib import Path
 import pytest
 import xarray as xr
 
-from packings.provenance import protocol_fingerprint, provenance
+from packings.provenance import protocol_fingerprint, provenance, same_packings
 
 ROOT = Path(__file__).resolve().parents[1]
 STUDY = ROOT / "notebooks" / "data" / "paper_study.nc"
@@ -49,7 +51,7 @@ def test_the_study_was_made_by_this_code():
     attrs = _study_attrs()
     assert "protocol_fingerprint" in attrs, f"{STUDY.name} records no fingerprint: {REBUILD}"
     _require_same_environment(attrs, STUDY.name)
-    assert attrs["protocol_fingerprint"] == protocol_fingerprint(), (
+    assert same_packings(attrs["protocol_fingerprint"]), (
         f"{STUDY.name} was made by other protocol code "
         f"({attrs['protocol_fingerprint']}, here {protocol_fingerprint()}): {REBUILD}"
     )
@@ -100,7 +102,7 @@ def test_the_local_cuts_data_and_page_were_made_by_this_code():
     named = set(re.findall(r"protocol fingerprint `([0-9a-f ]+)`", block.group(1)))
     assert named == {fingerprint}, f"{LOCAL_PAGE.name} and {LOCAL.name} differ: {LOCAL_REBUILD}"
     _require_same_environment(attrs, LOCAL.name)
-    assert fingerprint == protocol_fingerprint(), (
+    assert same_packings(fingerprint), (
         f"{LOCAL.name} was made by other protocol code: {LOCAL_REBUILD}"
     )
 

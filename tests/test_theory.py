@@ -7,6 +7,7 @@ formed to an ulp or two, with an O(1) condition number in ``u = (W -+ 2x)/W``
 roundings with a margin of about three over what is observed (<= 3 ulps).
 """
 
+import itertools
 import math
 
 import mpmath
@@ -22,6 +23,7 @@ from theory import (
     elastic_capacity,
     elastic_coefficients,
     elastic_profile,
+    elastic_rate_law,
     elastic_rates,
     elastic_slope,
     fit_projection,
@@ -33,6 +35,7 @@ from theory import (
     projection_midline,
     projection_midline_limit,
     signal_capacity,
+    strip_field,
     strip_transmission,
     theory_table,
     write_reference_csv,
@@ -272,6 +275,10 @@ def test_elastic_staircase_slope(n_max):
     W = 22.2
     p, kappa = elastic_rates(n_max, W=W)
     assert len(p) == 8 * n_max + 4
+    # the strip's staircase, pinned bit for bit: two zero modes, then four per n >= 1
+    n = np.concatenate([np.zeros(2, int), np.repeat(np.arange(1, n_max + 1), 4)])
+    assert np.array_equal(kappa[len(kappa) // 2 :], 2.0 * np.pi * n / W)
+    assert np.array_equal(kappa, elastic_rates(n_max, W=W, dim=2)[1])
     # four modes per rate: 4 at 0, then 4 at each of +-2 pi n / W
     _, counts = np.unique(np.round(kappa * W / (2 * np.pi)).astype(int), return_counts=True)
     assert np.all(counts == 4)
@@ -349,14 +356,253 @@ def test_strip_transmission_against_mpmath(kR, nu):
         assert not np.abs(shoot - ref).max() / np.abs(ref).max() < 1e-3
 
 
-def test_strip_transmission_limits():
-    assert np.allclose(strip_transmission(1e-9, 1.0, nu=0.3).matrix, np.eye(2), atol=1e-8)
-    assert np.array_equal(strip_transmission(0.0, 1.0, nu=0.3).matrix, np.eye(2))
-    deep = strip_transmission(1.0, 2000.0, nu=0.3)
+def _wave(k, dim, angle=0.6):
+    """The strip's wavenumber ``k``, or a slab's wave vector of length ``k`` at ``angle``."""
+    return k if dim == 2 else (k * math.cos(angle), k * math.sin(angle))
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_strip_transmission_limits(dim):
+    # T = I + O(kR): at kR = 1e-9 within 1e-8 of the identity
+    tiny = strip_transmission(_wave(1e-9, dim), 1.0, nu=0.3, dim=dim)
+    assert tiny.matrix.shape == (dim, dim)
+    assert np.allclose(tiny.matrix, np.eye(dim), atol=1e-8)
+    assert np.array_equal(
+        strip_transmission(_wave(0.0, dim), 1.0, nu=0.3, dim=dim).matrix, np.eye(dim)
+    )
+    deep = strip_transmission(_wave(1.0, dim), 2000.0, nu=0.3, dim=dim)
     assert np.all(deep.matrix == 0)  # e^{-2000} underflows; the logs do not
+    # the scaled singular values are O(kR) at most and O(1/kR) at least: ln within 20
     assert np.all(np.abs(deep.log_singular_values + 2000.0) < 20.0)
     with pytest.raises(ValueError, match="nu"):
-        strip_transmission(1.0, 1.0, nu=0.5)
+        strip_transmission(_wave(1.0, dim), 1.0, nu=0.5, dim=dim)
+
+
+# --- the elastic slab (three dimensions) and what the strip shares with it -----------
+
+
+def _lattice_count(m, d):
+    """Brute force: the lattice points of Z^d in the closed ball of radius m."""
+    return sum(
+        1 for n in itertools.product(range(-m, m + 1), repeat=d) if sum(i * i for i in n) <= m * m
+    )
+
+
+def test_elastic_slab_solutions_solve_navier():
+    x, y, z, qx, qy = sp.symbols("x y z q_x q_y", real=True)
+    nu = sp.symbols("nu", positive=True)
+    A, B = sp.symbols("A_x A_y A_z"), sp.symbols("B_x B_y B_z")
+    lam, mu = 2 * nu / (1 - 2 * nu), 1  # the true 3D Lame constant
+    k, th, X = sp.sqrt(qx**2 + qy**2), qx * x + qy * y, (x, y, z)
+
+    def residual(Ap, Bp):
+        """mu lap u + (lambda + mu) grad div u of the real form, per component."""
+        c, s = sp.cos(th), sp.sin(th)
+        u = [
+            sp.exp(-k * z) * (A[i] * c + B[i] * s + k * z * (Bp[i] * c + Ap[i] * s))
+            for i in range(3)
+        ]
+        div = sum(sp.diff(u[i], X[i]) for i in range(3))
+        return [
+            mu * sum(sp.diff(u[i], v, 2) for v in X) + (lam + mu) * sp.diff(div, X[i])
+            for i in range(3)
+        ]
+
+    # six general amplitudes: the two in-plane solutions and the antiplane one, at a
+    # general wave vector (only its direction enters A', B'): exactly zero
+    for r in residual(*elastic_coefficients(A, B, nu=nu, q=(qx, qy))):
+        assert sp.simplify(r) == 0
+    # the check can fail: a wrong Poisson ratio, or the coefficients of another
+    # direction (the rotation transposed), leave a residual (nonzero at a rational point)
+    values = [sp.Rational(j, 7) for j in range(3, 14)]
+    point = dict(zip((x, y, z, qx, qy, *A, *B), values, strict=True)) | {nu: sp.Rational(3, 10)}
+    wrong_nu = residual(*elastic_coefficients(A, B, nu=nu / 2, q=(qx, qy)))
+    wrong_dir = residual(*elastic_coefficients(A, B, nu=nu, q=(qy, qx)))
+    assert any(sp.N(r.subs(point)) != 0 for r in wrong_nu)
+    assert any(sp.N(r.subs(point)) != 0 for r in wrong_dir)
+    # the antiplane direction carries no z e^{-|q|z} term; the strip is qhat = (1, 0)
+    Ap, Bp = elastic_coefficients((-qy, qx, 0), (0, 0, 0), nu=nu, q=(qx, qy))
+    assert all(sp.simplify(v) == 0 for v in (*Ap, *Bp))
+    kx = sp.symbols("k_x", positive=True)
+    Ap, Bp = elastic_coefficients((A[0], 0, A[2]), (B[0], 0, B[2]), nu=nu, q=(kx, 0))
+    Ap2, Bp2 = elastic_coefficients((A[0], A[2]), (B[0], B[2]), nu=nu)
+    assert list(Ap) == [Ap2[0], 0, Ap2[1]] and list(Bp) == [Bp2[0], 0, Bp2[1]]
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("n_max", [0, 1, 5, 40])
+def test_elastic_staircase_counts_and_law(dim, n_max):
+    W, d = 22.2, dim - 1
+    p, kappa = elastic_rates(n_max, W=W, dim=dim)
+    half = len(p) // 2
+    assert len(p) == 2 * dim * _lattice_count(n_max, d)
+    assert np.array_equal(p, np.arange(-half, half) + 0.5)  # half-integers, symmetric
+    assert np.array_equal(kappa, -kappa[::-1]) and np.all(np.diff(kappa) >= 0)
+    # the modes of rate <= 2 pi m / W on one side: dim per lattice point of the closed
+    # ball of radius m (the zero ones: dim, one set of translations/linear fields),
+    # counted by brute force. Lattice radii are square roots of integers, so the cut at
+    # sqrt(m^2 + 1/2) sits strictly between radius m and the next one: no rounding.
+    for m in range(n_max + 1):
+        counted = np.count_nonzero(kappa[half:] <= 2 * np.pi * math.sqrt(m * m + 0.5) / W)
+        assert counted == dim * _lattice_count(m, d)
+        if dim == 3:
+            assert counted == 3 * (_lattice_count(m, 2) - 1) + 3  # nonzero points, plus 3
+        # the count against the smooth law dim V_d m^d: the unit cells of the counted
+        # points lie inside the ball of radius m + sqrt(d)/2 and cover the one of radius
+        # m - sqrt(d)/2 (the Gauss circle problem's O(m^{d-1}) boundary term), so the
+        # relative error is at most (1 + sqrt(d)/(2m))^d - 1 (slab: sqrt(2)/m + 1/(2m^2));
+        # the strip attains it (2m + 1 against 2m): 4 ulps of rounding on top
+        if m >= 1:
+            law = dim * (2.0 if d == 1 else np.pi) * m**d
+            bound = (1 + math.sqrt(d) / (2 * m)) ** d - 1
+            assert abs(counted / law - 1) <= bound + 4 * ULP
+    # every label within (2 pi / W) sqrt(d)/2 of the law (same cells: a label at lattice
+    # radius r lies strictly between dim N(r^-) and dim N(r)); the law grows without
+    # bound, so the staircase approaches it in relative terms like 1/r
+    assert np.all(np.abs(kappa - elastic_rate_law(p, W=W, dim=dim)) < np.pi / W * math.sqrt(d))
+    if n_max >= 5:  # the other dimension's law breaks the bound: the check can fail
+        other = elastic_rate_law(p, W=W, dim=5 - dim)
+        assert np.abs(kappa - other).max() > 2 * np.pi / W * math.sqrt(d)
+
+
+def test_elastic_rate_law_forms():
+    p, W = np.array([-7.5, -0.5, 0.0, 0.5, 3.5, 1e4]), 13.0
+    assert np.allclose(elastic_rate_law(p, W=W), np.pi * p / (2 * W), rtol=4 * ULP, atol=0)
+    slab = np.sign(p) * np.sqrt(4 * np.pi * np.abs(p) / 3) / W
+    assert np.allclose(elastic_rate_law(p, W=W, dim=3), slab, rtol=4 * ULP, atol=0)
+
+
+def _turned_frame(q):
+    """(qhat, qhat_perp) in the x-y plane, as 3-vectors."""
+    c, s = np.asarray(q, float) / math.hypot(*q)
+    return np.array([c, s, 0.0]), np.array([-s, c, 0.0])
+
+
+@pytest.mark.parametrize("kR", [0.5, 5.0, 50.0, 1000.0])
+@pytest.mark.parametrize("nu", [0.3, -0.5, 0.45])
+def test_slab_transmission(kR, nu):
+    R = 2.0
+    q = (kR / R) * np.array([math.cos(2.2), math.sin(2.2)])  # a general direction
+    st = strip_transmission(q, R, nu=nu, dim=3)
+    S = st.scaled
+    assert S.shape == (3, 3) and st.log_scale == pytest.approx(-kR, rel=4 * ULP)
+    # Q T_turned Q^T: a handful of products of O(|S|) entries and an O(1)-accurate
+    # rotation, so every invariant below holds to 16 eps |S| (Weyl, for singular values)
+    tol = 16 * ULP * np.linalg.norm(S, 2)
+    with mpmath.workdps(30):
+        antiplane = float(2 / (1 + mpmath.exp(-2 * mpmath.mpf(kR))))  # e^{kR}/cosh(kR)
+        log_cosh = float(mpmath.log(mpmath.cosh(mpmath.mpf(kR))))
+    # the antiplane shear: eigenvector (qhat_perp, 0) on both sides, singular value 1/cosh
+    _, perp = _turned_frame(q)
+    assert np.abs(S @ perp - antiplane * perp).max() <= tol
+    assert np.abs(perp @ S - antiplane * perp).max() <= tol
+    sv = np.linalg.svd(S, compute_uv=False)
+    assert np.min(np.abs(sv - antiplane)) <= tol
+    # its log: rounding of -kR + ln(sigma) (an ulp of kR) plus the Weyl bound relative
+    log_sv = st.log_singular_values
+    assert np.all(np.isfinite(log_sv))
+    assert np.min(np.abs(log_sv + log_cosh)) <= 2 * ULP * kR + 2 * tol / antiplane
+    # the other two are the strip's at k = |q| (rotation leaves singular values alone)
+    strip = strip_transmission(kR / R, R, nu=nu)
+    expect = np.sort(np.concatenate([np.linalg.svd(strip.scaled, compute_uv=False), [antiplane]]))
+    assert np.abs(np.sort(sv) - expect).max() <= tol
+    # q along +x: the frame is (x, y, z) itself, Q = I and the assembly is exact
+    along = strip_transmission((kR / R, 0.0), R, nu=nu, dim=3)
+    assert np.array_equal(along.scaled[np.ix_([0, 2], [0, 2])], strip.scaled)
+    assert np.array_equal(along.scaled[1], [0, antiplane, 0])
+    assert np.array_equal(along.scaled[:, 1], [0, antiplane, 0])
+    assert along.log_scale == strip.log_scale
+    # a quarter turn of q is a quarter turn of the frame (a symmetry of the square
+    # lattice; qhat goes to (-s, c) exactly, so to rounding); the control shows the
+    # frame matters
+    R90 = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    turned = strip_transmission(R90[:2, :2] @ q, R, nu=nu, dim=3).scaled
+    assert np.abs(turned - R90 @ S @ R90.T).max() <= tol
+    assert np.abs(turned - S).max() > 0.1 * np.abs(S).max()
+    # a real medium: T(-q) = conj T(q)
+    assert np.abs(strip_transmission(-q, R, nu=nu, dim=3).scaled - S.conj()).max() <= tol
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_strip_field_is_traction_free_and_solves_navier(dim):
+    nu, R = 0.3, 1.9
+    q = np.array([0.7, -1.1]) if dim == 3 else np.array([math.hypot(0.7, -1.1)])
+    k = float(np.linalg.norm(q))
+    wave = q if dim == 3 else k
+    lam, mu = 2 * nu / (1 - 2 * nu), 1.0  # plane strain / true 3D
+    st = strip_transmission(wave, R, nu=nu, dim=dim)
+    assert np.abs(strip_field(wave, R, 0.0, nu=nu, dim=dim) - np.eye(dim)).max() <= 4 * ULP
+    # u(R) = e^{-kR}(E U_d + Pi V_g), summed in another order: ulps of the O(kR) entries
+    u_R = strip_field(wave, R, R, nu=nu, dim=dim)
+    assert np.abs(u_R - st.matrix).max() <= 16 * ULP * np.abs(st.matrix).max() * (1 + k * R)
+
+    def stencil(z0, hk):
+        """u, u', u'' at z0 by fourth-order centred differences, step h = hk / k."""
+        h = hk / k
+        u = strip_field(wave, R, z0 + h * np.arange(-2, 3), nu=nu, dim=dim)
+        du = (u[0] - 8 * u[1] + 8 * u[3] - u[4]) / (12 * h)
+        d2u = (-u[0] + 16 * u[1] - 30 * u[2] + 16 * u[3] - u[4]) / (12 * h * h)
+        return u[2], du, d2u
+
+    def traction(u, du, lam):
+        """t_i = sigma_iz = mu (d_i u_z + d_z u_i) + lambda delta_iz div u, d_alpha = i q_alpha."""
+        div = 1j * q @ u[:-1] + du[-1]
+        return np.vstack([mu * (du[:-1] + 1j * q[:, None] * u[-1]), lam * div + 2 * mu * du[-1]])
+
+    def navier(u, du, d2u, lam):
+        """mu lap u + (lambda + mu) grad div u, lap = d_z^2 - |q|^2."""
+        div, ddiv = 1j * q @ u[:-1] + du[-1], 1j * q @ du[:-1] + d2u[-1]
+        grad_div = np.vstack([1j * q[:, None] * div, ddiv])
+        return mu * (d2u - k * k * u) + (lam + mu) * grad_div
+
+    # the field is a sum of e^{-+kz} times linear polynomials, |u^(j)| <~ k^j (kR + j) |u|:
+    # the stencils err by (hk)^4 (kR + 5)/30 k|u| (u') and (hk)^4 (kR + 6)/90 k^2|u| (u''),
+    # plus rounding 18/12 eps |u|/h and 64/12 eps |u|/h^2; t and the Navier operator
+    # multiply them by at most lambda + 2 mu. The bound, with a factor 10 to spare:
+    hk, scale = 1e-3, k * np.abs(u_R).max()
+    bound_t = 10 * (lam + 2) * ((hk**4) * (k * R + 5) / 30 + 1.5 * ULP / hk)
+    t = traction(*stencil(R, hk)[:2], lam)
+    assert np.abs(t).max() <= bound_t * scale
+    # inside, the traction on a plane z = const is not zero: the check can fail
+    z_in = R / 2
+    u_in = strip_field(wave, R, z_in, nu=nu, dim=dim)
+    assert np.abs(traction(*stencil(z_in, hk)[:2], lam)).max() > 1e-2 * k * np.abs(u_in).max()
+    # the Navier equation at an interior depth, and (control) not for another nu
+    hk = 3e-3
+    bound_n = 10 * (lam + 2) * ((hk**4) * (k * R + 6) / 90 + (64 / 12) * ULP / hk**2)
+    u, du, d2u = stencil(z_in, hk)
+    scale = k * k * np.abs(u).max()
+    assert np.abs(navier(u, du, d2u, lam)).max() <= bound_n * scale
+    lam_wrong = 2 * 0.2 / (1 - 2 * 0.2)
+    assert np.abs(navier(u, du, d2u, lam_wrong)).max() > 1e-2 * scale
+
+
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (lambda: elastic_rates(3, W=1.0, dim=4), "dim must be 2"),
+        (lambda: elastic_rates(3, W=1.0, dim=3.0), "dim must be 2"),
+        (lambda: elastic_rates(-1, W=1.0), "n_max"),
+        (lambda: elastic_rate_law(1.5, W=1.0, dim=1), "dim must be 2"),
+        (lambda: strip_transmission(1.0, 1.0, nu=0.3, dim=4), "dim must be 2"),
+        (lambda: strip_transmission(1.0, 1.0, nu=0.3, dim=3), "wave vector.*scalar"),
+        (lambda: strip_transmission((1.0, 2.0, 3.0), 1.0, nu=0.3, dim=3), "wave vector"),
+        (lambda: strip_transmission((1.0, math.nan), 1.0, nu=0.3, dim=3), "finite"),
+        (lambda: strip_transmission((1.0, 2.0), 1.0, nu=0.3), "scalar wavenumber"),
+        (lambda: strip_transmission((1.0, 2.0), 1.0, nu=0.3, dim=3, plane="stress"), "plane"),
+        (lambda: strip_transmission((1.0, 2.0), 0.0, nu=0.3, dim=3), "depth"),
+        (lambda: strip_field((1.0, 2.0), 1.0, 0.5, nu=0.3, dim=2), "scalar wavenumber"),
+        (lambda: strip_field(1.0, 1.0, 0.5, nu=0.3, dim=5), "dim must be 2"),
+        (lambda: elastic_coefficients([1, 2, 3], [1, 2, 3], nu=0.3), "2 components"),
+        (lambda: elastic_coefficients([1, 2], [1, 2], nu=0.3, q=(1, 0)), "3 components"),
+        (lambda: elastic_coefficients([1, 2, 3], [1, 2, 3], nu=0.3, q=(0, 0)), "nonzero"),
+        (lambda: elastic_coefficients([1, 2, 3], [1, 2, 3], nu=0.3, q=(1, 2, 3)), "q = "),
+    ],
+)
+def test_elastic_bad_input_is_refused(call, message):
+    with pytest.raises(ValueError, match=message) as info:
+        call()
+    assert "\n" not in str(info.value)  # one line, naming the problem
 
 
 # --- signal capacity ------------------------------------------------------------------

@@ -8,8 +8,12 @@ in :mod:`theory.symbolic` (sympy; never in a hot path); the rest is numeric::
                           -- f(x) of the paper, fast and to a few ulps for n_modes <= 1e5
     midline_local_exponent, midline_secant_exponent -- d ln f(0) / d ln N
     elastic_coefficients, elastic_profile -- the paper's eq. (elasticProfile)
-    elastic_rates, elastic_slope          -- the staircase, slope pi/(2W)
-    strip_transmission                    -- finite elastic strip, stable for any kR
+                                             (elastic_coefficients also in a slab, q)
+    elastic_rates, elastic_slope          -- the staircase, slope pi/(2W); dim=3: the
+                                             slab's, kappa_p ~ sqrt(4 pi p / 3)/W
+    elastic_rate_law                      -- the smooth law of either staircase
+    strip_transmission, strip_field       -- finite elastic strip (dim=2) or slab
+                                             (dim=3), stable for any kR; its field
     hole_field, hole_transmission, hole_projection, hole_decay_exponent
                                           -- elastic plane outside a circular hole,
                                              per angular harmonic (theory.hole)
@@ -61,6 +65,7 @@ __getattr__, __dir__, __all__ = attach(
         "elastic_capacity": "capacity",
         "elastic_coefficients": "elastic",
         "elastic_profile": "elastic",
+        "elastic_rate_law": "elastic",
         "elastic_rates": "elastic",
         "elastic_slope": "elastic",
         "fit_projection": "compare",
@@ -80,6 +85,7 @@ __getattr__, __dir__, __all__ = attach(
         "projection_midline": "projection",
         "projection_midline_limit": "projection",
         "signal_capacity": "capacity",
+        "strip_field": "elastic",
         "strip_transmission": "elastic",
         "theory_table": "compare",
         "theory_table_csv": "compare",

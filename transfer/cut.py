@@ -41,6 +41,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from packings import Packing
+from packings._support.validation import require_2d
 from packings.networks.network import Network, as_network
 
 __all__ = [
@@ -500,6 +501,7 @@ def cut_system(packing: Packing | Network, geometry: Geometry | None = None) -> 
             f"geometry must be a Strip, Hole or CutBonds, got {type(geometry).__name__}"
         )
     net = as_network(packing)
+    require_2d(net.position.shape[1], "cutting", CutError)
     parts = _strip(net, geometry) if isinstance(geometry, Strip) else _local(net, geometry)
     return CutSystem(network=net, source=packing, geometry=geometry, **parts)
 

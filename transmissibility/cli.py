@@ -47,6 +47,8 @@ def _cmd_generate(args) -> int:
     packing = generate_packing(
         n=args.n_particles,
         aspect=args.aspect,
+        dim=args.dim,
+        radii=args.radii,
         rng=args.seed,
         protocol=args.protocol,
         convention=args.convention,
@@ -324,17 +326,42 @@ def _add_cut_x(parser) -> None:
 
 
 def _add_generate(sub) -> None:
-    from packings.conventions import CONVENTIONS, DEFAULT_LP_SOLVER, LP_SOLVERS, PROTOCOLS
+    from packings.conventions import (
+        CONVENTIONS,
+        DEFAULT_LP_SOLVER,
+        LP_SOLVERS,
+        PROTOCOLS,
+        RADII,
+    )
 
     g = _command(sub, "generate", "generate a marginally jammed packing", _cmd_generate)
     g.add_argument(
-        "--n-particles", "--n", type=int, required=True, metavar="N", help="number of disks N"
+        "--n-particles",
+        "--n",
+        type=int,
+        required=True,
+        metavar="N",
+        help="number of particles N (disks in 2D, spheres in 3D)",
     )
     g.add_argument(
         "--aspect",
         type=float,
         default=1.0,
-        help="box aspect Lx / Ly, depth over width (default %(default)g)",
+        help="box aspect: depth Lx over the width of the cross-section (default %(default)g)",
+    )
+    g.add_argument(
+        "--dim",
+        type=int,
+        choices=(2, 3),
+        default=2,
+        help="2: disks; 3: spheres in a box with a W x W cross-section (default %(default)s)",
+    )
+    g.add_argument(
+        "--radii",
+        choices=RADII,
+        default=None,
+        help="radii: uniform in [0.5, 1] or the 50:50 mixture 1 : 1.4 "
+        "(default: uniform in 2D, bidisperse in 3D)",
     )
     g.add_argument(
         "--seed",
@@ -352,8 +379,8 @@ def _add_generate(sub) -> None:
         "--convention",
         choices=CONVENTIONS,
         default="jammed",
-        help="jammed: Nc = 2M - 1; paper: Nc = 2M - 2, weakest contact opened "
-        "(default %(default)s)",
+        help="jammed: Nc = d(M - 1) + 1 (2M - 1 in 2D); paper: one fewer, the weakest "
+        "contact opened (default %(default)s)",
     )
     g.add_argument(
         "--strict", action="store_true", help="retry with the next seed on a wrong count"

@@ -23,7 +23,7 @@ Label = Callable[[int], str]
 def require_variables(
     ds, required: dict[str, tuple[str, ...]], fail: Fail, *, accepted: tuple[str, ...]
 ) -> None:
-    """Every required variable, with its dims, and a ``dim`` of size 2.
+    """Every required variable, with its dims, and a ``dim`` of size 2 or 3.
 
     Parameters
     ----------
@@ -50,12 +50,12 @@ def require_variables(
     for name, dims in required.items():
         if ds[name].dims != dims:
             fail(f"variable '{name}' has dims {ds[name].dims}, expected {dims}")
-    if "dim" in ds.sizes and ds.sizes["dim"] != 2:
-        fail(f"dimension 'dim' has size {ds.sizes['dim']}, expected 2")
+    if "dim" in ds.sizes and ds.sizes["dim"] not in (2, 3):
+        fail(f"dimension 'dim' has size {ds.sizes['dim']}, expected 2 (disks) or 3 (spheres)")
 
 
 def check_box(box: np.ndarray, fail: Fail) -> None:
-    """Box sides, shape (2,): positive and finite."""
+    """Box sides, shape (d,): positive and finite."""
     if not np.all(np.isfinite(box)) or np.any(box <= 0):
         fail(f"box lengths must be positive and finite, got {np.asarray(box).tolist()}")
 
@@ -79,7 +79,7 @@ def check_radii(radius: np.ndarray, fail: Fail, label: Label) -> None:
 
 
 def check_inside(position: np.ndarray, box: np.ndarray, fail: Fail, label: Label) -> None:
-    """Positions, shape (N, 2), wrapped into the box ``[0, box_length)``."""
+    """Positions, shape (N, d), wrapped into the box ``[0, box_length)``."""
     bad = np.flatnonzero(np.any((position < 0) | (position >= box), axis=1))
     if len(bad):
         k = int(bad[0])
@@ -124,4 +124,13 @@ def check_box_size(radius: np.ndarray, box: np.ndarray, fail: Fail) -> None:
         fail(
             f"the box {np.asarray(box).tolist()} is smaller than four largest diameters "
             f"(largest radius {radius.max():.6g})"
+        )
+
+
+def require_2d(dim: int, what: str, error: type[Exception] = ValueError) -> None:
+    """Refuse, in one line, a 3D system where ``what`` is implemented for 2D only."""
+    if dim != 2:
+        raise error(
+            f"{what} is available for 2D packings and networks only; this one is {dim}D "
+            "(3D packings can be generated, inspected, checked and written)"
         )

@@ -37,6 +37,7 @@ from .._support.validation import (
     check_radii,
     require_variables,
 )
+from ..geometry import vector_length
 from ..io.files import file_kind, read_file_dataset, write_dataset
 
 __all__ = [
@@ -70,13 +71,13 @@ class Network:
 
     Attributes
     ----------
-    position : ndarray, shape (N, 2)
-        Node positions, wrapped into ``[0, box_length)``.
-    box_length : ndarray, shape (2,)
-        Periodic box sides (x is the depth, y the width of the cut system).
+    position : ndarray, shape (N, d)
+        Node positions, wrapped into ``[0, box_length)``; d = 2 or 3.
+    box_length : ndarray, shape (d,)
+        Periodic box sides (x is the depth, y (and z) the width of the cut system).
     bond_i, bond_j : ndarray of int64, shape (B,)
         Bond end points.
-    bond_shift : ndarray of int64, shape (B, 2)
+    bond_shift : ndarray of int64, shape (B, d)
         Periodic image of ``bond_j`` seen from ``bond_i``.
     radius : ndarray, shape (N,), optional
         Disk radii, when the network is a packing's contact network.
@@ -97,7 +98,8 @@ class Network:
         self.box_length = np.asarray(self.box_length, dtype=float)
         self.bond_i = np.asarray(self.bond_i, dtype=np.int64)
         self.bond_j = np.asarray(self.bond_j, dtype=np.int64)
-        self.bond_shift = np.asarray(self.bond_shift, dtype=np.int64).reshape(-1, 2)
+        dim = self.position.shape[1] if self.position.ndim == 2 else 2
+        self.bond_shift = np.asarray(self.bond_shift, dtype=np.int64).reshape(-1, dim)
         if self.radius is not None:
             self.radius = np.asarray(self.radius, dtype=float)
         _validate(self, "network")
@@ -105,6 +107,11 @@ class Network:
     @property
     def n_nodes(self) -> int:
         return len(self.position)
+
+    @property
+    def dim(self) -> int:
+        """d: 2 or 3."""
+        return int(self.position.shape[1])
 
     @property
     def n_bonds(self) -> int:
@@ -125,7 +132,7 @@ class Network:
         return len(self.backbone)
 
     def bond_vectors(self, bonds: np.ndarray | None = None) -> np.ndarray:
-        """Exact vectors from ``bond_i`` to the image of ``bond_j``, shape (B, 2)."""
+        """Exact vectors from ``bond_i`` to the image of ``bond_j``, shape (B, d)."""
         b = slice(None) if bonds is None else np.asarray(bonds)
         return (
             self.position[self.bond_j[b]]
@@ -181,7 +188,7 @@ class Network:
         }
         if self.radius is not None:
             data["radius"] = (("node",), self.radius)
-        ds = xr.Dataset(data, coords={"dim": ["x", "y"]})
+        ds = xr.Dataset(data, coords={"dim": list("xyz"[: self.dim])})
         ds["position"].attrs = {"long_name": "node position", "units": "length"}
         ds["box_length"].attrs = {"long_name": "periodic box side", "units": "length"}
         ds["bond_i"].attrs = {"long_name": "first node of a bond"}
@@ -248,10 +255,10 @@ def _validate(net: Network, source: str) -> None:
         raise NetworkError(f"{source}: {msg}")
 
     pos, box = net.position, net.box_length
-    if pos.ndim != 2 or pos.shape[1] != 2:
-        fail(f"positions must have shape (N, 2), got {pos.shape}")
-    if box.shape != (2,):
-        fail(f"box_length must have shape (2,), got {box.shape}")
+    if pos.ndim != 2 or pos.shape[1] not in (2, 3):
+        fail(f"positions must have shape (N, 2) or (N, 3), got {pos.shape}")
+    if box.shape != (pos.shape[1],):
+        fail(f"box_length must have shape ({pos.shape[1]},), got {box.shape}")
     check_box(box, fail)
     check_finite("position", pos, fail, _node)
     check_inside(pos, box, fail, _node)
@@ -270,13 +277,16 @@ def _validate(net: Network, source: str) -> None:
         [
             np.where(flip, j, i),
             np.where(flip, i, j),
-            *(np.where(flip, -net.bond_shift[:, d], net.bond_shift[:, d]) for d in (0, 1)),
+            *(
+                np.where(flip, -net.bond_shift[:, c], net.bond_shift[:, c])
+                for c in range(pos.shape[1])
+            ),
         ],
         axis=1,
     )
     check_listed_once(key, fail, what="bond")
     vec = net.bond_vectors()
-    length = np.sqrt(np.einsum("ij,ij->i", vec, vec))
+    length = vector_length(vec)
     if np.any(length == 0):
         fail(f"bond {int(np.argmin(length))} has zero length: its direction is undefined")
     med = float(np.median(length))
@@ -308,12 +318,12 @@ class NetworkCounts:
     Attributes
     ----------
     n_dof : int
-        2M (M nodes with bonds).
+        dM (M nodes with bonds, d = 2 or 3).
     n_bonds : int
     maxwell : int
-        ``2M - B``: floppy modes minus states of self-stress.
+        ``dM - B``: floppy modes minus states of self-stress.
     n_floppy : int or None
-        Zero modes of C beyond the two uniform translations (None: not computed).
+        Zero modes of C beyond the d uniform translations (None: not computed).
     n_self_stress : int or None
         ``B - rank C``.
     gap : float
@@ -340,7 +350,7 @@ def network_counts(net: Network, *, dense_limit: int = 6000) -> NetworkCounts:
     ----------
     net : Network
     dense_limit : int
-        Largest 2M for the SVD.
+        Largest dM for the SVD.
 
     Returns
     -------
@@ -350,14 +360,14 @@ def network_counts(net: Network, *, dense_limit: int = 6000) -> NetworkCounts:
 
     from ..rigidity import _numerical_rank
 
-    m2 = 2 * net.n_backbone
+    m2 = net.dim * net.n_backbone
     nb = net.n_bonds
     if m2 > dense_limit:
         return NetworkCounts(m2, nb, m2 - nb, None, None, float("nan"))
     s = la.svdvals(net.compatibility().toarray())
     rank, kept, dropped, floor = _numerical_rank(s, (nb, m2))
     gap = kept / max(dropped, floor)
-    return NetworkCounts(m2, nb, m2 - nb, m2 - rank - 2, nb - rank, gap)
+    return NetworkCounts(m2, nb, m2 - nb, m2 - rank - net.dim, nb - rank, gap)
 
 
 def check_rigid(net: Network, *, dense_limit: int = 6000) -> NetworkCounts:
@@ -367,7 +377,7 @@ def check_rigid(net: Network, *, dense_limit: int = 6000) -> NetworkCounts:
     ----------
     net : Network
     dense_limit : int
-        Largest 2M for the SVD (above it nothing is refused here).
+        Largest dM for the SVD (above it nothing is refused here).
 
     Returns
     -------
@@ -376,13 +386,13 @@ def check_rigid(net: Network, *, dense_limit: int = 6000) -> NetworkCounts:
     Raises
     ------
     NetworkError
-        If C has zero modes besides the two uniform translations.
+        If C has zero modes besides the d uniform translations.
     """
     counts = network_counts(net, dense_limit=dense_limit)
     if counts.n_floppy:
         raise NetworkError(
-            f"the network is floppy: {counts.n_floppy} zero modes besides the two "
-            f"translations (2M = {counts.n_dof}, {counts.n_bonds} bonds, "
+            f"the network is floppy: {counts.n_floppy} zero modes besides the {net.dim} "
+            f"translations (dM = {counts.n_dof}, {counts.n_bonds} bonds, "
             f"{counts.n_self_stress} states of self-stress); a cut system of it has no "
             "well-defined free modes"
         )

@@ -1,4 +1,4 @@
-"""Compiled (numba) kernels of the harmonic soft-disk minimiser.
+"""Compiled (numba) kernels of the harmonic soft-disk (2D) and soft-sphere (3D) minimiser.
 
 The NumPy reference is :func:`packings.harmonic.harmonic_forces`; the kernels
 here do the same arithmetic in the same order, so that the forces agree with it
@@ -31,10 +31,54 @@ def _grow(a, size):
 
 @njit(cache=True, nogil=True)
 def _grow2(a, size):
-    """``a`` (shape (size, 2)) copied into an array twice its length."""
-    b = np.empty((2 * size, 2), dtype=a.dtype)
+    """``a`` (shape (size, d)) copied into an array twice its length."""
+    b = np.empty((2 * size, a.shape[1]), dtype=a.dtype)
     b[:size] = a[:size]
     return b
+
+
+@njit(cache=True, nogil=True)
+def _cells(position, box, reach):
+    """The cell list: cells at least ``reach`` wide along every axis.
+
+    Returns ``(n_cells, start, member, cell)``: cells per axis (shape (d,)), the
+    offsets of each cell's members in ``member`` (particles ascending within a
+    cell), and each particle's cell index per axis (shape (N, d)). ``n_cells`` is
+    returned with a 0 when some axis has fewer than 3 cells: a 3^d stencil would
+    then visit a cell twice.
+    """
+    n, d = position.shape
+    n_cells = np.empty(d, dtype=np.int64)
+    for c in range(d):
+        n_cells[c] = int(box[c] // reach)
+    cell = np.empty((n, d), dtype=np.int64)
+    if n_cells.min() < 3:
+        n_cells[0] = 0
+        return n_cells, np.zeros(1, dtype=np.int64), np.empty(0, dtype=np.int64), cell
+    for a in range(n):
+        for c in range(d):
+            w = position[a, c] - box[c] * np.floor(position[a, c] / box[c])
+            cell[a, c] = min(max(int(w * n_cells[c] / box[c]), 0), n_cells[c] - 1)
+    total = 1
+    for c in range(d):
+        total *= n_cells[c]
+    linear = np.empty(n, dtype=np.int64)
+    for a in range(n):
+        q = 0
+        for c in range(d):
+            q = q * n_cells[c] + cell[a, c]
+        linear[a] = q
+    start = np.zeros(total + 1, dtype=np.int64)
+    for a in range(n):
+        start[linear[a] + 1] += 1
+    for q in range(total):
+        start[q + 1] += start[q]
+    fill = start[:-1].copy()
+    member = np.empty(n, dtype=np.int64)
+    for a in range(n):  # particles ascend within each cell
+        member[fill[linear[a]]] = a
+        fill[linear[a]] += 1
+    return n_cells, start, member, cell
 
 
 @njit(cache=True, nogil=True)
@@ -43,10 +87,10 @@ def build_pairs(position, radius, box, skin):
 
     Parameters
     ----------
-    position : ndarray, shape (N, 2)
-        Unwrapped positions (the shifts refer to them).
+    position : ndarray, shape (N, d)
+        Unwrapped positions (the shifts refer to them); d = 2 or 3.
     radius : ndarray, shape (N,)
-    box : ndarray, shape (2,)
+    box : ndarray, shape (d,)
     skin : float
 
     Returns
@@ -55,79 +99,55 @@ def build_pairs(position, radius, box, skin):
         ``i < j``; sorted by ``i``, and by ``j`` within each ``i``.
     sigma : ndarray, shape (P,)
         ``a_i + a_j``.
-    shift : ndarray, shape (P, 2)
+    shift : ndarray, shape (P, d)
         ``-box * round((r_j - r_i) / box)``: ``r_j - r_i + shift`` is the
         minimum-image separation (the arithmetic of ``minimum_image``).
     """
-    n = position.shape[0]
+    n, d = position.shape
     reach = 2.0 * radius.max() + skin
-    nx = int(box[0] // reach)
-    ny = int(box[1] // reach)
+    n_cells, start, member, cell = _cells(position, box, reach)
+    cells = n_cells[0] > 0  # otherwise too few cells for the stencil: all pairs
+    n_stencil = 3**d
     cap = 8 * n + 16
     pi = np.empty(cap, dtype=np.int64)
     pj = np.empty(cap, dtype=np.int64)
-    ps = np.empty((cap, 2))
+    ps = np.empty((cap, d))
     count = 0
     # candidates of particle a, collected and sorted so that j ascends within i
     cand = np.empty(max(n, 1), dtype=np.int64)
-    if nx < 3 or ny < 3:
-        # too few cells for a 3x3 stencil without duplicates: all pairs
-        cells = False
-    else:
-        cells = True
-        cx = np.empty(n, dtype=np.int64)
-        cy = np.empty(n, dtype=np.int64)
-        for a in range(n):
-            wx = position[a, 0] - box[0] * np.floor(position[a, 0] / box[0])
-            wy = position[a, 1] - box[1] * np.floor(position[a, 1] / box[1])
-            ix = int(wx * nx / box[0])
-            iy = int(wy * ny / box[1])
-            cx[a] = min(max(ix, 0), nx - 1)
-            cy[a] = min(max(iy, 0), ny - 1)
-        ncell = nx * ny
-        start = np.zeros(ncell + 1, dtype=np.int64)
-        for a in range(n):
-            start[cx[a] * ny + cy[a] + 1] += 1
-        for c in range(ncell):
-            start[c + 1] += start[c]
-        fill = start[:-1].copy()
-        member = np.empty(n, dtype=np.int64)
-        for a in range(n):  # particles ascend within each cell
-            c = cx[a] * ny + cy[a]
-            member[fill[c]] = a
-            fill[c] += 1
     for a in range(n):
         m = 0
         if cells:
-            for dx in range(-1, 2):
-                gx = (cx[a] + dx) % nx
-                for dy in range(-1, 2):
-                    gy = (cy[a] + dy) % ny
-                    c = gx * ny + gy
-                    for k in range(start[c], start[c + 1]):
-                        b = member[k]
-                        if b > a:
-                            # insertion sort: a dozen candidates
-                            q = m
-                            while q > 0 and cand[q - 1] > b:
-                                cand[q] = cand[q - 1]
-                                q -= 1
-                            cand[q] = b
-                            m += 1
+            for s in range(n_stencil):
+                t = s
+                q = 0
+                for c in range(d):
+                    g = (cell[a, c] + t % 3 - 1) % n_cells[c]
+                    t //= 3
+                    q = q * n_cells[c] + g
+                for k in range(start[q], start[q + 1]):
+                    b = member[k]
+                    if b > a:
+                        # insertion sort: a few dozen candidates
+                        r = m
+                        while r > 0 and cand[r - 1] > b:
+                            cand[r] = cand[r - 1]
+                            r -= 1
+                        cand[r] = b
+                        m += 1
         else:
             for b in range(a + 1, n):
                 cand[m] = b
                 m += 1
         for k in range(m):
             b = cand[k]
-            dx0 = position[b, 0] - position[a, 0]
-            dy0 = position[b, 1] - position[a, 1]
-            sx = -box[0] * np.rint(dx0 / box[0])
-            sy = -box[1] * np.rint(dy0 / box[1])
-            ddx = dx0 + sx
-            ddy = dy0 + sy
+            r2 = 0.0
+            for c in range(d):
+                d0 = position[b, c] - position[a, c]
+                dd = d0 + -box[c] * np.rint(d0 / box[c])
+                r2 += dd * dd
             cut = radius[a] + radius[b] + skin
-            if ddx * ddx + ddy * ddy < cut * cut:
+            if r2 < cut * cut:
                 if count == cap:
                     pi = _grow(pi, cap)
                     pj = _grow(pj, cap)
@@ -135,8 +155,8 @@ def build_pairs(position, radius, box, skin):
                     cap *= 2
                 pi[count] = a
                 pj[count] = b
-                ps[count, 0] = sx
-                ps[count, 1] = sy
+                for c in range(d):
+                    ps[count, c] = -box[c] * np.rint((position[b, c] - position[a, c]) / box[c])
                 count += 1
     i = pi[:count].copy()
     j = pj[:count].copy()
@@ -150,16 +170,26 @@ def build_pairs(position, radius, box, skin):
 @njit(cache=True, nogil=True)
 def _accumulate(position, i, j, sigma, shift, fplus, fminus):
     """Add each overlapping pair's force to ``fplus[j]`` and ``fminus[i]`` (in
-    pair order, as ``np.bincount`` does); return the sum of squared overlaps."""
+    pair order, as ``np.bincount`` does); return the sum of squared overlaps.
+
+    Written out for x, y and, in 3D, z rather than as a loop over components: a
+    loop whose length numba does not know made the 2D kernel 1.5 times slower.
+    """
+    three = position.shape[1] == 3
     fplus[:] = 0.0
     fminus[:] = 0.0
     e = 0.0
+    dz = 0.0
     for k in range(i.shape[0]):
         a = i[k]
         b = j[k]
         dx = position[b, 0] - position[a, 0] + shift[k, 0]
         dy = position[b, 1] - position[a, 1] + shift[k, 1]
-        dist = np.sqrt(dx * dx + dy * dy)
+        r2 = dx * dx + dy * dy
+        if three:
+            dz = position[b, 2] - position[a, 2] + shift[k, 2]
+            r2 += dz * dz
+        dist = np.sqrt(r2)
         # branch-free (the overlap sign is unpredictable); a non-overlapping
         # pair adds +-0.0, exactly as in np.bincount
         overlap = max(sigma[k] - dist, 0.0)
@@ -170,18 +200,39 @@ def _accumulate(position, i, j, sigma, shift, fplus, fminus):
         fplus[b, 1] += fy
         fminus[a, 0] += fx
         fminus[a, 1] += fy
+        if three:
+            fz = s * dz
+            fplus[b, 2] += fz
+            fminus[a, 2] += fz
         e += overlap * overlap
     return e
 
 
 @njit(cache=True, nogil=True)
 def pair_forces(position, i, j, sigma, shift):
-    """Forces (N, 2) and energy of harmonic repulsion over the pairs (see module doc)."""
-    n = position.shape[0]
-    fplus = np.empty((n, 2))
-    fminus = np.empty((n, 2))
+    """Forces (N, d) and energy of harmonic repulsion over the pairs (see module doc)."""
+    n, d = position.shape
+    fplus = np.empty((n, d))
+    fminus = np.empty((n, d))
     e = _accumulate(position, i, j, sigma, shift, fplus, fminus)
     return fplus - fminus, 0.5 * e
+
+
+@njit(cache=True, nogil=True)
+def _largest_move(pos, ref):
+    """Largest squared displacement of a particle from ``ref`` (shape (N, d))."""
+    n, d = pos.shape
+    moved = 0.0
+    for a in range(n):
+        dx = pos[a, 0] - ref[a, 0]
+        dy = pos[a, 1] - ref[a, 1]
+        d2 = dx * dx + dy * dy
+        if d == 3:
+            dz = pos[a, 2] - ref[a, 2]
+            d2 += dz * dz
+        if d2 > moved:
+            moved = d2
+    return moved
 
 
 @njit(cache=True, nogil=True)
@@ -192,11 +243,13 @@ def fire_minimize(position, radius, box, gradient, step_tol, force_tol, dt, max_
     the position is not wrapped.
     """
     pos = position.copy()
-    n = pos.shape[0]
-    v = np.zeros((n, 2))
-    force = np.empty((n, 2))
-    fplus = np.empty((n, 2))
-    fminus = np.empty((n, 2))
+    n, d = pos.shape
+    v = np.zeros((n, d))
+    force = np.empty((n, d))
+    fplus = np.empty((n, d))
+    fminus = np.empty((n, d))
+    pos_flat, v_flat, force_flat = pos.reshape(-1), v.reshape(-1), force.reshape(-1)
+    fplus_flat, fminus_flat = fplus.reshape(-1), fminus.reshape(-1)
     ref = pos.copy()
     i, j, sigma, shift = build_pairs(pos, radius, box, skin)
     half_skin2 = (0.5 * skin) ** 2
@@ -220,22 +273,23 @@ def fire_minimize(position, radius, box, gradient, step_tol, force_tol, dt, max_
         power = 0.0
         fnorm2 = 0.0
         vnorm2 = 0.0
-        for a in range(n):
-            for c in range(2):
-                f = fplus[a, c] - fminus[a, c]
-                force[a, c] = f
-                af = abs(f)
-                if af > fmax:
-                    fmax = af
-                power += f * v[a, c]
-                fnorm2 += f * f
-                vnorm2 += v[a, c] * v[a, c]
+        # the components as one flat array in memory order (particle, then
+        # component): the sums of a double loop, without an inner loop of a length
+        # numba does not know (which made the 2D loop 20 % slower)
+        for q in range(n * d):
+            f = fplus_flat[q] - fminus_flat[q]
+            force_flat[q] = f
+            af = abs(f)
+            if af > fmax:
+                fmax = af
+            power += f * v_flat[q]
+            fnorm2 += f * f
+            vnorm2 += v_flat[q] * v_flat[q]
         if fmax <= force_tol or step < step_tol:
             converged = True
             break
-        # one pass updates velocities, positions, the largest step and the
-        # displacement since the last build (the same arithmetic as separate
-        # passes: FIRE's scalars are all set before it)
+        # one pass updates velocities, positions and the largest step (FIRE's
+        # scalars are all set before it)
         mix = 0.0
         keep = 1.0 - alpha
         reset = False
@@ -253,24 +307,18 @@ def fire_minimize(position, radius, box, gradient, step_tol, force_tol, dt, max_
                 dt *= 0.5
                 reset = True
         step = 0.0
-        moved = 0.0
-        for a in range(n):
-            for c in range(2):
-                if gradient:
-                    dx = dt * force[a, c]
+        for q in range(n * d):
+            if gradient:
+                dx = dt * force_flat[q]
+            else:
+                if reset:
+                    v_flat[q] = 0.0
                 else:
-                    if reset:
-                        v[a, c] = 0.0
-                    else:
-                        v[a, c] = keep * v[a, c] + alpha_mix * force[a, c] * mix
-                    v[a, c] += dt * force[a, c]
-                    dx = dt * v[a, c]
-                pos[a, c] += dx
-                if abs(dx) > step:
-                    step = abs(dx)
-            ddx = pos[a, 0] - ref[a, 0]
-            ddy = pos[a, 1] - ref[a, 1]
-            d2 = ddx * ddx + ddy * ddy
-            if d2 > moved:
-                moved = d2
+                    v_flat[q] = keep * v_flat[q] + alpha_mix * force_flat[q] * mix
+                v_flat[q] += dt * force_flat[q]
+                dx = dt * v_flat[q]
+            pos_flat[q] += dx
+            if abs(dx) > step:
+                step = abs(dx)
+        moved = _largest_move(pos, ref)
     return pos, energy, fmax, step, k, converged

@@ -1,4 +1,4 @@
-"""Generate marginally jammed disk packings: protocols, conventions, strict retries."""
+"""Generate marginally jammed disk (2D) and sphere (3D) packings: protocols, conventions."""
 
 from __future__ import annotations
 
@@ -12,8 +12,15 @@ import scipy.sparse.linalg as spla
 from .._support.progress import progress_bar
 from ..compatibility import compatibility_matrix
 from ..contacts import ContactNetwork, find_contacts, maxwell_count
-from ..conventions import CONVENTIONS, DEFAULT_LP_SOLVER, LP_SOLVERS, PROTOCOLS
-from ..geometry import near_pairs, pair_geometry
+from ..conventions import (
+    CONVENTIONS,
+    DEFAULT_LP_SOLVER,
+    DEFAULT_RADII,
+    LP_SOLVERS,
+    PROTOCOLS,
+    RADII,
+)
+from ..geometry import near_pairs, pair_geometry, particle_volume
 from ..harmonic import minimize_harmonic
 from ..packing import Packing
 from ..provenance import provenance
@@ -33,10 +40,13 @@ __all__ = [
     "to_paper_convention",
 ]
 
-PHI_START = 0.82
-# The slp protocol relaxes its random start as soft disks at this density, just
-# above jamming (~0.84), so that the first LP starts from a nearly rigid network.
-PHI_SOFT = 0.85
+# The start density of the random placement and, for slp and soft, the density at
+# which it is relaxed as soft particles, just above jamming (2D ~0.84, 3D ~0.64),
+# so that the first LP starts from a nearly rigid network. Per dimension.
+PHI_START = {2: 0.82, 3: 0.60}
+PHI_SOFT = {2: 0.85, 3: 0.67}
+# the large-to-small radius ratio of the "bidisperse" mixture (conventions.RADII)
+BIDISPERSE_RATIO = 1.4
 # First and largest trust region of the soft protocol's LPs.
 SOFT_DELTA0 = 2e-4
 SOFT_DELTA_MAX = 4e-3
@@ -56,14 +66,36 @@ class _Start:
 
 
 def random_start(
-    n: int, aspect: float, rng: np.random.Generator, phi: float = PHI_START
+    n: int,
+    aspect: float,
+    rng: np.random.Generator,
+    phi: float | None = None,
+    *,
+    dim: int = 2,
+    radii: str | None = None,
 ) -> _Start:
-    """N disks, radii uniform in [0.5, 1], placed uniformly in a box of aspect Lx/Ly at ``phi``."""
-    radius = rng.uniform(0.5, 1.0, n)
-    area = np.pi * np.sum(radius**2) / phi
-    ly = np.sqrt(area / aspect)
-    box = np.array([aspect * ly, ly])
-    return _Start(position=rng.uniform(0.0, 1.0, (n, 2)) * box, radius=radius, box=box)
+    """N particles placed uniformly at packing fraction ``phi`` (default ``PHI_START``).
+
+    The box is ``aspect`` times longer along x (the depth) than across: ``(aspect L, L)``
+    in 2D, ``(aspect L, L, L)`` in 3D, a W x W cross-section. Radii are drawn first,
+    then positions, from ``rng``.
+    """
+    phi = PHI_START[dim] if phi is None else phi
+    radius = _draw_radii(n, rng, DEFAULT_RADII[dim] if radii is None else radii)
+    volume = particle_volume(radius, dim) / phi
+    side = (volume / aspect) ** (1.0 / dim) if dim == 3 else np.sqrt(volume / aspect)
+    box = np.array([aspect * side] + [side] * (dim - 1))
+    return _Start(position=rng.uniform(0.0, 1.0, (n, dim)) * box, radius=radius, box=box)
+
+
+def _draw_radii(n: int, rng: np.random.Generator, radii: str) -> np.ndarray:
+    if radii == "uniform":
+        return rng.uniform(0.5, 1.0, n)
+    if radii == "bidisperse":
+        # exactly half small (n odd: one more large), in random order
+        large = np.arange(n) >= n // 2
+        return np.where(rng.permutation(large), 1.0, 1.0 / BIDISPERSE_RATIO)
+    raise ValueError(f"unknown radii {radii!r}; choose from {RADII}")
 
 
 def _dilate_away_overlaps(position, radius, box):
@@ -94,23 +126,24 @@ def _open_weakest_contact(position, radius, box, net: ContactNetwork):
     A jammed network is rigid at fixed box, so the box is dilated by a strain
     ``eps`` (every gap opens by ``eps l_a``) and every contact but the weakest is
     closed again by the unique ``dr`` with ``C_-k dr = -eps l_-k`` and no
-    centre-of-mass motion (C without row k plus the two COM rows is square and
+    centre-of-mass motion (C without row k plus the d COM rows is square and
     invertible). Contracting with the self-stress gives the opened gap,
     ``eps sum_a sigma_a l_a / sigma_k`` > 0, and ``eps`` is chosen to make it
     ``OPEN_GAP``: the configuration just short of that contact forming. The
     weakest contact is the one with the smallest self-stress force whose
-    removal leaves both particles at 3 or more contacts.
+    removal leaves both particles at d + 1 or more contacts.
     """
+    d = position.shape[1]
     bb = np.flatnonzero(~net.rattler)
     C = compatibility_matrix(position, box, net.contact_i, net.contact_j, particles=bb)
-    sigma = self_stress(C)
-    k = weakest_contact(C, net.contact_i, net.contact_j, len(radius))
+    sigma = self_stress(C, dim=d)
+    k = weakest_contact(C, net.contact_i, net.contact_j, len(radius), dim=d)
     length = pair_geometry(position, radius, box, net.contact_i, net.contact_j).distance
     eps = OPEN_GAP * sigma[k] / float(sigma @ length)
-    rhs = np.concatenate([-eps * np.delete(length, k), [0.0, 0.0]])
-    lu = spla.splu(_square(C, k))
+    rhs = np.concatenate([-eps * np.delete(length, k), np.zeros(d)])
+    lu = spla.splu(_square(C, k, dim=d))
     dr = np.zeros_like(position)
-    dr[bb] = lu.solve(rhs).reshape(-1, 2)
+    dr[bb] = lu.solve(rhs).reshape(-1, d)
     box = box * (1.0 + eps)
     return np.mod(position * (1.0 + eps) + dr, box), box, k
 
@@ -125,7 +158,7 @@ def _gap_attrs(net: ContactNetwork, *, opened: bool) -> dict:
 
 
 def to_paper_convention(packing: Packing) -> Packing:
-    """The paper convention (Nc = 2M - 2) of a jammed packing: its weakest contact opened.
+    """The paper convention (Nc = d(M - 1)) of a jammed packing: its weakest contact opened.
 
     The configuration just short of the weakest contact forming (see
     :func:`_open_weakest_contact`), with the contacts found again. The same
@@ -134,7 +167,7 @@ def to_paper_convention(packing: Packing) -> Packing:
     Parameters
     ----------
     packing : Packing
-        At its jamming point (Nc = 2M - 1).
+        At its jamming point (Nc = d(M - 1) + 1), in 2D or 3D.
 
     Returns
     -------
@@ -146,13 +179,14 @@ def to_paper_convention(packing: Packing) -> Packing:
     ------
     MaxwellCountError
         If the packing is not at its jamming point, or the opened packing does
-        not count Nc = 2M - 2.
+        not count Nc = d(M - 1).
     """
-    count = maxwell_count(packing.n_contacts, packing.n_backbone)
+    dim = packing.dim
+    count = maxwell_count(packing.n_contacts, packing.n_backbone, dim=dim)
     if count != "jammed":
         raise MaxwellCountError(
             f"Nc = {packing.n_contacts} with M = {packing.n_backbone} is {count}: only a "
-            "packing at its jamming point (2M - 1) can be opened to the paper convention"
+            "packing at its jamming point (d(M - 1) + 1) can be opened to the paper convention"
         )
     net = ContactNetwork(
         contact_i=packing.contact_i,
@@ -167,7 +201,7 @@ def to_paper_convention(packing: Packing) -> Packing:
     # the opened gap is OPEN_GAP and every other contact is at roundoff: the
     # split lies below OPEN_GAP, whatever the open gaps beyond it
     net = find_contacts(position, radius, box, search=0.1 * OPEN_GAP)
-    count = maxwell_count(net.n_contacts, net.n_backbone)
+    count = maxwell_count(net.n_contacts, net.n_backbone, dim=dim)
     if count != "paper":
         raise MaxwellCountError(
             f"opening the weakest contact left Nc = {net.n_contacts} with "
@@ -186,8 +220,10 @@ def to_paper_convention(packing: Packing) -> Packing:
 
 
 def _jam(start: _Start, protocol: str, solver: str, callback, max_lps: int) -> JammingResult:
+    dim = len(start.box)
     if protocol in ("slp", "soft"):
-        scale = np.sqrt(PHI_START / PHI_SOFT)
+        ratio = PHI_START[dim] / PHI_SOFT[dim]
+        scale = np.sqrt(ratio) if dim == 2 else np.cbrt(ratio)
         box = start.box * scale
         soft = minimize_harmonic(
             start.position * scale, start.radius, box, force_tol=1e-6, step_tol=0.0
@@ -228,6 +264,8 @@ def generate_packing(
     *,
     n: int,
     aspect: float = 1.0,
+    dim: int = 2,
+    radii: str | None = None,
     rng: np.random.Generator | int | None = None,
     protocol: str = "slp",
     convention: str = "jammed",
@@ -238,14 +276,20 @@ def generate_packing(
     progress: bool | None = None,
     call: str | None = None,
 ) -> Packing:
-    """Generate a marginally jammed packing of N bidisperse-continuous disks.
+    """Generate a marginally jammed packing of N disks (2D) or spheres (3D).
 
     Parameters
     ----------
     n : int
-        Number of disks (radii uniform in [0.5, 1]).
+        Number of particles.
     aspect : float
-        Box aspect ratio Lx / Ly.
+        Box aspect ratio: depth (x) over the width of the cross-section.
+    dim : {2, 3}
+        Disks in a periodic ``(aspect L, L)`` box, or spheres in ``(aspect L, L, L)``.
+    radii : {"uniform", "bidisperse"}, optional
+        Uniform in [0.5, 1] (the paper's, the 2D default) or the 50:50 mixture of
+        radii 1 and 1/1.4 (O'Hern et al.'s, the 3D default: the standard 3D jamming
+        mixture, amorphous, with phi_J = 0.64).
     rng : numpy.random.Generator or int or None
         Randomness; an int is the seed recorded in the file (and, with
         ``strict``, the first of the seeds tried).
@@ -256,9 +300,9 @@ def generate_packing(
         the LPs most of their steps at N >= 4096. ``"paper"``: the paper's
         gradient-descent start, feasibility LPs and step-halving compression.
     convention : {"jammed", "paper"}
-        ``"jammed"``: Nc = 2M - 1 at the jamming point, one positive state of
-        self-stress. ``"paper"``: Nc = 2M - 2; from the jamming point the weakest
-        contact is opened along its single-bond mode.
+        ``"jammed"``: Nc = d(M - 1) + 1 at the jamming point (2M - 1 in 2D), one
+        positive state of self-stress. ``"paper"``: Nc = d(M - 1); from the jamming
+        point the weakest contact is opened along its single-bond mode.
     strict : bool
         Discard packings whose count does not match and retry with the next seed
         (at most ``max_tries``), as the paper does. Otherwise such a packing
@@ -286,10 +330,16 @@ def generate_packing(
     solver = DEFAULT_LP_SOLVER[protocol] if solver is None else solver
     if solver not in LP_SOLVERS:
         raise ValueError(f"unknown LP solver {solver!r}; choose from {LP_SOLVERS}")
+    if dim not in (2, 3):
+        raise ValueError(f"dim must be 2 (disks) or 3 (spheres), got {dim!r}")
+    radii = DEFAULT_RADII[dim] if radii is None else radii
+    if radii not in RADII:
+        raise ValueError(f"unknown radii {radii!r}; choose from {RADII}")
     if n < 16:
         raise ValueError(f"n = {n} is too small for a periodic packing; use n >= 16")
     if not aspect > 0:
         raise ValueError(f"aspect must be positive, got {aspect}")
+    _check_box_room(n, aspect, dim, radii)
     seed = rng if isinstance(rng, int | np.integer) else None
     gen = np.random.default_rng(rng)
     if progress is None:
@@ -302,6 +352,8 @@ def generate_packing(
             return _generate_once(
                 n=n,
                 aspect=aspect,
+                dim=dim,
+                radii=radii,
                 gen=gen,
                 seed=None if seed is None else int(seed) + attempt,
                 protocol=protocol,
@@ -320,9 +372,27 @@ def generate_packing(
     raise MaxwellCountError(f"no packing in {max_tries} tries: {last_error}")
 
 
-def _generate_once(*, n, aspect, gen, seed, protocol, convention, solver, max_lps, progress, call):
+def _check_box_room(n: int, aspect: float, dim: int, radii: str) -> None:
+    """Refuse a box that would be narrower than four largest diameters at jamming
+    (minimum images are then not unique), before any work is done."""
+    mean = {"uniform": {2: 7.0 / 12.0, 3: 15.0 / 32.0}, "bidisperse": {}}[radii].get(dim)
+    if mean is None:  # the mean of a^d over the 50:50 mixture
+        mean = 0.5 * (1.0 + BIDISPERSE_RATIO**-dim)
+    ball = np.pi if dim == 2 else 4.0 / 3.0 * np.pi
+    volume = n * ball * mean / PHI_SOFT[dim]
+    side = (volume / aspect) ** (1.0 / dim)
+    if side < 8.0:
+        raise ValueError(
+            f"n = {n} is too small for a periodic {dim}D packing at aspect {aspect:g}: its "
+            f"cross-section would be {side:.3g} wide, under four largest diameters (8)"
+        )
+
+
+def _generate_once(
+    *, n, aspect, dim, radii, gen, seed, protocol, convention, solver, max_lps, progress, call
+):
     t0 = time.perf_counter()
-    start = random_start(n, aspect, gen)
+    start = random_start(n, aspect, gen, dim=dim, radii=radii)
     bar = progress_bar(progress=progress, desc=f"jamming ({protocol})", unit="LP")
 
     def callback(entry):
@@ -353,14 +423,15 @@ def _generate_once(*, n, aspect, gen, seed, protocol, convention, solver, max_lp
             )
     position, box = _settle(result, start.radius)
     net = find_contacts(position, start.radius, box)
-    count = maxwell_count(net.n_contacts, net.n_backbone)
+    count = maxwell_count(net.n_contacts, net.n_backbone, dim=dim)
     attrs = {
         "protocol": protocol,
         "convention": count,
         "seed": -1 if seed is None else int(seed),
         "aspect": float(aspect),
-        "phi_start": PHI_START,
-        "phi_soft": PHI_SOFT if protocol != "paper" else float("nan"),
+        "radii": radii,
+        "phi_start": PHI_START[dim],
+        "phi_soft": PHI_SOFT[dim] if protocol != "paper" else float("nan"),
         "n_lp": int(n_lp),
         "lp_solver": solver,
         **_gap_attrs(net, opened=False),
@@ -377,7 +448,7 @@ def _generate_once(*, n, aspect, gen, seed, protocol, convention, solver, max_lp
     )
     if convention == "paper" and count == "jammed":
         packing = to_paper_convention(packing)
-    count = maxwell_count(packing.n_contacts, packing.n_backbone)
+    count = maxwell_count(packing.n_contacts, packing.n_backbone, dim=dim)
     if count != convention:
         raise MaxwellCountError(
             f"seed {seed}: Nc = {packing.n_contacts} with M = {packing.n_backbone} is {count}, "

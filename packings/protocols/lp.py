@@ -55,6 +55,10 @@ _STATUS = {int(v): v for v in highspy.HighsBasisStatus.__members__.values()}
 # on the machine's load.
 _WARM_ITERATION_FACTOR = 3
 _MIN_WARM_ITERATIONS = 1000
+# Model statuses after which an LP is solved again (_retry): "Unknown" (the interior
+# point stopped short of optimality) and "Solve error" (HiPO failed: seen once, on a
+# growth LP of a soft packing of W = 45, D/W = 2, which simplex then solved)
+_RETRIED = (highspy.HighsModelStatus.kUnknown, highspy.HighsModelStatus.kSolveError)
 
 
 class LPError(RuntimeError):
@@ -196,8 +200,8 @@ class LPSolver:
     def _retry(self):
         """Re-solve an LP whose status is "Unknown" (the interior-point solver
         stopped short of optimality: seen without presolve on growth LPs whose
-        bounds are ~1e-6 and right-hand sides ~1e-8), first with presolve, then
-        with dual simplex; the options are restored afterwards."""
+        bounds are ~1e-6 and right-hand sides ~1e-8) or "Solve error", first with
+        presolve, then with dual simplex; the options are restored afterwards."""
         h = self._h
         _, presolve = h.getOptionValue("presolve")
         _, solver = h.getOptionValue("solver")
@@ -208,7 +212,7 @@ class LPSolver:
                 h.clearSolver()
                 h.run()
                 status = h.getModelStatus()
-                if status != highspy.HighsModelStatus.kUnknown:
+                if status not in _RETRIED:
                     break
         finally:
             h.setOptionValue("presolve", presolve)
@@ -335,7 +339,7 @@ class LPSolver:
         t0 = time.perf_counter()
         h.run()
         model_status = h.getModelStatus()
-        if model_status == highspy.HighsModelStatus.kUnknown:
+        if model_status in _RETRIED:
             model_status = self._retry()
         seconds = time.perf_counter() - t0
         self.n_solved += 1

@@ -136,15 +136,15 @@ def _smallest_step(
     max_rounds: int = 50,
 ) -> np.ndarray:
     """Steps 1 and 2 of the module docstring: one overlap-removing displacement."""
-    n = len(position)
-    geo = near_pairs(position, radius, box, 2.0 * np.sqrt(2.0) * delta)
+    n, d = position.shape
+    geo = near_pairs(position, radius, box, 2.0 * np.sqrt(d) * delta)
     keys = geo.i * n + geo.j
     A = bond_rows(geo.unit, geo.i, geo.j, n).tocsr()
     b = -geo.gap
     in_S = np.zeros(len(b), dtype=bool)
-    col_lo = np.full(2 * n, -delta)
-    col_hi = np.full(2 * n, delta)
-    col_lo[:2] = col_hi[:2] = 0.0  # particle 0 holds the translations
+    col_lo = np.full(d * n, -delta)
+    col_hi = np.full(d * n, delta)
+    col_lo[:d] = col_hi[:d] = 0.0  # particle 0 holds the translations
     last = None
     added = np.flatnonzero(in_S)
     for round_ in range(max_rounds):
@@ -152,7 +152,7 @@ def _smallest_step(
             if round_ == 0:
                 sol = solver.solve(
                     A,
-                    cost=np.zeros(2 * n),
+                    cost=np.zeros(d * n),
                     col_lower=col_lo,
                     col_upper=col_hi,
                     row_lower=b,
@@ -173,21 +173,21 @@ def _smallest_step(
                 raise _Jammed from exc
             # the contact equalities cannot all hold: the last LP solution is the
             # (non-minimal) candidate, as in the paper
-            return last.reshape(n, 2)
+            return last.reshape(n, d)
         last = sol.x
         before = in_S.copy()
         in_S |= np.abs(sol.row_value - b) <= row_tol
         CS = A[in_S]
         dr = _min_norm_solution(CS, b[in_S], row_tol=row_tol, n=n)
-        dr[:2] = 0.0
+        dr[:d] = 0.0
         violated = (A @ dr) < b - row_tol
         if not violated.any() and np.abs(dr).max() <= delta:
             warm.keep(keys, solver)  # the basis of the LP just solved
-            return dr.reshape(n, 2)
+            return dr.reshape(n, d)
         in_S |= violated
         added = np.flatnonzero(in_S & ~before)
     warm.keep(keys, solver)  # the basis of the last LP, which was solved
-    return last.reshape(n, 2)
+    return last.reshape(n, d)
 
 
 def _remove_overlaps(
@@ -222,10 +222,10 @@ def jam_paper(
 
     Parameters
     ----------
-    position : ndarray, shape (N, 2)
+    position : ndarray, shape (N, d)
         Start (the paper's harmonic gradient-descent configuration).
     radius : ndarray, shape (N,)
-    box : ndarray, shape (2,)
+    box : ndarray, shape (d,)
     compression0 : float
         First relative (linear) compression step.
     compression_min : float
@@ -237,7 +237,7 @@ def jam_paper(
         Largest overlap accepted as "no overlap".
     delta : float
         Bound on each displacement component in one LP; it fixes which pairs are
-        near (gap below ``2 sqrt(2) delta``).
+        near (gap below ``2 sqrt(d) delta``).
     max_lps : int
     solver : LPSolver, optional
         Defaults to HiGHS dual simplex: these LPs have no objective, so simplex

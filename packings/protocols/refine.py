@@ -2,12 +2,12 @@
 
 Sequential LPs end within the HiGHS feasibility tolerance (~1e-10) of the
 jamming point, with the contact set read off the LP's row duals (the rows that
-carry force). Once that set has the isostatic count ``Nc = 2M - 1``, the
-jamming point is the root of ``Nc`` equations in ``Nc`` unknowns,
+carry force). Once that set has the isostatic count ``Nc = d(M - 1) + 1`` (d = 2
+or 3), the jamming point is the root of ``Nc`` equations in ``Nc`` unknowns,
 
     l_a(r + dr) = sigma_a (1 + eps)        for every contact a,
 
-the ``2M - 2`` backbone displacements (one particle held fixed) and the growth
+the ``d(M - 1)`` backbone displacements (one particle held fixed) and the growth
 strain ``eps``; the configuration is then rescaled by ``1 / (1 + eps)``. The
 Jacobian ``[C, -sigma]`` is square and, for a rigid network, invertible: a null
 vector ``y`` of its transpose would be a state of self-stress with
@@ -30,7 +30,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ..compatibility import bond_rows, dof_indices
-from ..contacts import backbone
+from ..contacts import backbone, isostatic_contacts
 from ..geometry import near_pairs, pair_geometry
 from .lp import INF, LPSolver
 
@@ -50,9 +50,9 @@ class RefinedPacking:
         self-stress, no backbone overlap beyond roundoff.
     reason : str
         Why not, if not converged ("" otherwise).
-    position : ndarray, shape (N, 2)
+    position : ndarray, shape (N, d)
         Refined positions (the input positions if the count was wrong).
-    box : ndarray, shape (2,)
+    box : ndarray, shape (d,)
     contact_i, contact_j : ndarray of int64, shape (Nc,)
         Backbone contacts used.
     rattler : ndarray of bool, shape (N,)
@@ -93,9 +93,9 @@ def refine_jamming_point(
 
     Parameters
     ----------
-    position : ndarray, shape (N, 2)
+    position : ndarray, shape (N, d)
     radius : ndarray, shape (N,)
-    box : ndarray, shape (2,)
+    box : ndarray, shape (d,)
     contact_i, contact_j : ndarray of int, shape (P,)
         Candidate contacts (for example the growth LP's force-bearing rows);
         rattlers are removed from them first.
@@ -107,8 +107,9 @@ def refine_jamming_point(
     """
     n = len(radius)
     position = np.asarray(position, dtype=float)
+    d = position.shape[1]
     box = np.asarray(box, dtype=float)
-    rattler, kept = backbone(n, np.asarray(contact_i), np.asarray(contact_j))
+    rattler, kept = backbone(n, np.asarray(contact_i), np.asarray(contact_j), min_contacts=d + 1)
     ci, cj = np.asarray(contact_i)[kept], np.asarray(contact_j)[kept]
     bb = np.flatnonzero(~rattler)
     m = len(bb)
@@ -119,10 +120,11 @@ def refine_jamming_point(
             converged, reason, pos, bx, ci, cj, rattler, force, float(residual), iterations
         )
 
-    if m == 0 or len(ci) != 2 * m - 1:
-        return result(False, f"{len(ci)} contacts on M = {m} is not 2M - 1", position, box)
-    # one backbone particle is held fixed: its two columns are dropped
-    cols = dof_indices(bb[1:])
+    if m == 0 or len(ci) != isostatic_contacts(m, dim=d):
+        wanted = f"{d}(M - 1) + 1 = {isostatic_contacts(m, dim=d)}" if m else "a backbone"
+        return result(False, f"{len(ci)} contacts on M = {m} is not {wanted}", position, box)
+    # one backbone particle is held fixed: its d columns are dropped
+    cols = dof_indices(bb[1:], dim=d)
     sigma = radius[ci] + radius[cj]
     floor = _roundoff_gap(box)
     pos, bx = position.copy(), box.copy()
@@ -143,11 +145,11 @@ def refine_jamming_point(
             break  # at roundoff, or no longer improving quadratically
         best = residual
         x = lu.solve(-geo.gap)
-        dr = np.zeros(2 * n)
+        dr = np.zeros(d * n)
         dr[cols] = x[:-1]
         eps = x[-1]
         bx = bx / (1.0 + eps)
-        pos = np.mod((pos + dr.reshape(n, 2)) / (1.0 + eps), bx)
+        pos = np.mod((pos + dr.reshape(n, d)) / (1.0 + eps), bx)
     residual = float(np.abs(pair_geometry(pos, radius, bx, ci, cj).gap).max())
     # the dual: C^T f = 0 on the free columns and sigma . f = 1
     rhs = np.zeros(len(ci))
@@ -208,9 +210,9 @@ def separate_rattlers(
 
     Parameters
     ----------
-    position : ndarray, shape (N, 2)
+    position : ndarray, shape (N, d)
     radius : ndarray, shape (N,)
-    box : ndarray, shape (2,)
+    box : ndarray, shape (d,)
     rattler : ndarray of bool, shape (N,)
     delta : float
         Trust region of the rattler displacements.
@@ -218,7 +220,7 @@ def separate_rattlers(
 
     Returns
     -------
-    ndarray, shape (N, 2)
+    ndarray, shape (N, d)
         Positions with the rattlers moved.
 
     Raises
@@ -230,14 +232,14 @@ def separate_rattlers(
     rattler = np.asarray(rattler, dtype=bool)
     if not rattler.any():
         return pos
-    n = len(radius)
-    geo = near_pairs(pos, radius, box, 2.0 * np.sqrt(2.0) * delta)
+    n, d = pos.shape
+    geo = near_pairs(pos, radius, box, 2.0 * np.sqrt(d) * delta)
     near = rattler[geo.i] | rattler[geo.j]
     if not near.any():
         return pos
     i, j, unit = geo.i[near], geo.j[near], geo.unit[near]
     movable = np.flatnonzero(rattler)
-    cols = dof_indices(movable)
+    cols = dof_indices(movable, dim=d)
     # rows u . (dr_j - dr_i) - t >= -gap over the rattlers' columns only
     A = bond_rows(unit, i, j, n).tocsc()[:, cols]
     A = sp.hstack([A, sp.csr_matrix(-np.ones((len(i), 1)))], format="csc")
@@ -257,5 +259,5 @@ def separate_rattlers(
         maximize=True,
         context="rattler LP",
     )
-    pos[movable] += sol.x[:-1].reshape(-1, 2)
+    pos[movable] += sol.x[:-1].reshape(-1, d)
     return np.mod(pos, box)

@@ -1,6 +1,6 @@
 """Sequential linear programming to the jamming point (Torquato & Jiao, PRE 82, 061302, 2010).
 
-Each LP has the displacements ``dr`` (2N) and a growth strain ``eps`` as
+Each LP has the displacements ``dr`` (dN, in d = 2 or 3 dimensions) and a growth strain ``eps`` as
 variables and maximises ``eps`` subject to the linearised non-overlap rows
 
     u_ij . (dr_j - dr_i) - sigma_ij eps >= sigma_ij - l_ij
@@ -10,7 +10,7 @@ Because ``|r + d| >= u . (r + d)``, a solution of these rows is free of
 overlaps in the true (non-linear) geometry: the step ``r -> (r + dr) / (1 + eps)``
 with the box shrunk by ``1 + eps`` is exact, and an LP step never creates an
 overlap. Pairs farther apart than ``2 sqrt(2) delta + sigma_max eps_max`` cannot
-touch and are left out.
+touch and are left out (``2 sqrt(d) delta`` in d dimensions).
 
 The trust region follows the backbone's last step, ``delta = 2 max|dr|`` over
 particles kept by the LP's active rows (rattlers move freely and are ignored),
@@ -28,7 +28,7 @@ strain reaches this bound is still a valid step; the next one gets ``delta``.
 
 The LPs alone end within HiGHS's feasibility tolerance (~1e-10) of the jamming
 point, where contacts and near-contacts at 1e-9 cannot be told apart. So once
-the force-bearing rows are isostatic (``Nc = 2M - 1``) the packing is handed to
+the force-bearing rows are isostatic (``Nc = d(M - 1) + 1``) the packing is handed to
 :func:`packings.protocols.refine.refine_jamming_point`, whose Newton iteration puts every
 contact at roundoff; the protocol has converged when that refinement is a
 packing (positive forces, no other overlap). Otherwise the LPs go on.
@@ -43,7 +43,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..compatibility import bond_rows
-from ..contacts import backbone
+from ..contacts import backbone, isostatic_contacts
 from ..geometry import PairGeometry, near_pairs, packing_fraction, pair_geometry
 from .lp import INF, LPSolver
 from .refine import refine_jamming_point
@@ -62,9 +62,9 @@ class JammingResult:
 
     Attributes
     ----------
-    position : ndarray, shape (N, 2)
+    position : ndarray, shape (N, d)
         Final positions wrapped into the box.
-    box : ndarray, shape (2,)
+    box : ndarray, shape (d,)
     converged : bool
     n_lp : int
         Number of LPs solved.
@@ -94,9 +94,10 @@ class JammingResult:
     rattler: np.ndarray | None = None
 
 
-def _trust_cutoff(delta: float, eps_max: float, radius_max: float) -> float:
-    """Gap beyond which a pair cannot touch after steps |dr_x|, |dr_y| <= delta."""
-    return 2.0 * np.sqrt(2.0) * delta + 2.0 * radius_max * eps_max
+def _trust_cutoff(delta: float, eps_max: float, radius_max: float, dim: int) -> float:
+    """Gap beyond which a pair cannot touch after steps with every component at most
+    ``delta`` (each disk then moves by at most ``sqrt(d) delta``)."""
+    return 2.0 * np.sqrt(dim) * delta + 2.0 * radius_max * eps_max
 
 
 @dataclass(frozen=True)
@@ -105,7 +106,7 @@ class GrowthStep:
 
     Attributes
     ----------
-    dr : ndarray, shape (N, 2)
+    dr : ndarray, shape (N, d)
         Displacements.
     eps : float
         Growth strain.
@@ -113,11 +114,11 @@ class GrowthStep:
         The pairs whose non-overlap rows the LP held.
     force : ndarray, shape (P,)
         Row duals: contact forces, normalised so that ``sum sigma_a f_a = 1``.
-    bound_force : ndarray, shape (N, 2)
+    bound_force : ndarray, shape (N, d)
         Column duals of ``dr``: non-zero where the trust region limits the step.
     active : ndarray of bool, shape (P,)
         Rows that carry force (the contacts of the step).
-    bound_active : ndarray of bool, shape (N, 2)
+    bound_active : ndarray of bool, shape (N, d)
         Displacements the trust region limits (the fixed particle excluded).
     """
 
@@ -145,9 +146,9 @@ def growth_lp_step(
 
     Parameters
     ----------
-    position : ndarray, shape (N, 2)
+    position : ndarray, shape (N, d)
     radius : ndarray, shape (N,)
-    box : ndarray, shape (2,)
+    box : ndarray, shape (d,)
     delta : float
         Trust region on every displacement component.
     solver : LPSolver
@@ -156,7 +157,7 @@ def growth_lp_step(
         enters the pair cutoff), the lower bound to ``-inf`` (the LP may dilate
         to remove overlaps, so it is always feasible).
     fixed : int
-        Particle held at rest to remove the two uniform translations.
+        Particle held at rest to remove the d uniform translations.
     scaled : bool
         Pose the LP in units of the trust region (displacements and strain
         divided by ``delta``): the same LP, with bounds of 1 instead of
@@ -171,20 +172,20 @@ def growth_lp_step(
     -------
     GrowthStep
     """
-    n = len(position)
+    n, d = position.shape
     lo_eps, hi_eps = eps_bounds if eps_bounds is not None else (-INF, delta)
-    geo = near_pairs(position, radius, box, _trust_cutoff(delta, hi_eps, radius.max()))
+    geo = near_pairs(position, radius, box, _trust_cutoff(delta, hi_eps, radius.max(), d))
     sigma = radius[geo.i] + radius[geo.j]
     A = sp.hstack(
         [bond_rows(geo.unit, geo.i, geo.j, n), sp.csr_matrix(-sigma[:, None])], format="csc"
     )
     # the row duals (forces, |sum sigma_a f_a| = 1) are the same in either units
     unit = delta if scaled else 1.0
-    col_lo = np.full(2 * n + 1, -delta / unit)
-    col_hi = np.full(2 * n + 1, delta / unit)
-    col_lo[2 * fixed : 2 * fixed + 2] = 0.0
-    col_hi[2 * fixed : 2 * fixed + 2] = 0.0
-    cost = np.zeros(2 * n + 1)
+    col_lo = np.full(d * n + 1, -delta / unit)
+    col_hi = np.full(d * n + 1, delta / unit)
+    col_lo[d * fixed : d * fixed + d] = 0.0
+    col_hi[d * fixed : d * fixed + d] = 0.0
+    cost = np.zeros(d * n + 1)
     col_lo[-1], col_hi[-1] = lo_eps / unit, hi_eps / unit
     cost[-1] = 1.0
     row_lo = -geo.gap / unit
@@ -198,7 +199,7 @@ def growth_lp_step(
         maximize=True,
         context="growth LP",
     )
-    bound_force = sol.col_dual[:-1].reshape(n, 2).copy()
+    bound_force = sol.col_dual[:-1].reshape(n, d).copy()
     bound_force[fixed] = 0.0  # the fixed particle's "bound" only removes translations
     scale = float(np.abs(sol.row_dual).max()) if len(sigma) else 1.0
     if sol.vertex:
@@ -212,12 +213,12 @@ def growth_lp_step(
         # are all among the 31075 of the vertex IPX reaches)
         slack = (sol.row_value - row_lo) * unit / delta
         active = np.abs(sol.row_dual) > scale * slack
-        x = sol.x[:-1].reshape(n, 2)
-        room = np.minimum(x - col_lo[:-1].reshape(n, 2), col_hi[:-1].reshape(n, 2) - x)
+        x = sol.x[:-1].reshape(n, d)
+        room = np.minimum(x - col_lo[:-1].reshape(n, d), col_hi[:-1].reshape(n, d) - x)
         bound_active = np.abs(bound_force) > scale * room * unit / delta
         bound_active[fixed] = False
     return GrowthStep(
-        dr=unit * sol.x[:-1].reshape(n, 2),
+        dr=unit * sol.x[:-1].reshape(n, d),
         eps=float(unit * sol.x[-1]),
         pairs=geo,
         force=sol.row_dual,
@@ -236,10 +237,11 @@ def _force_rows(geo: PairGeometry, row_dual: np.ndarray) -> np.ndarray:
 
 def _backbone_step(dr: np.ndarray, geo: PairGeometry, active: np.ndarray) -> tuple[float, int]:
     """Largest displacement among particles held by the active rows, and their
-    Maxwell excess ``Nc - (2M - 1)`` (negative: a floppy mode remains)."""
-    rattler, kept = backbone(len(dr), geo.i[active], geo.j[active])
+    Maxwell excess ``Nc - (d(M - 1) + 1)`` (negative: a floppy mode remains)."""
+    n, d = dr.shape
+    rattler, kept = backbone(n, geo.i[active], geo.j[active], min_contacts=d + 1)
     held = ~rattler
-    excess = int(np.count_nonzero(kept)) - (2 * int(np.count_nonzero(held)) - 1)
+    excess = int(np.count_nonzero(kept)) - isostatic_contacts(int(np.count_nonzero(held)), dim=d)
     step = float(np.abs(dr[held]).max()) if held.any() else float(np.abs(dr).max())
     return step, excess
 
@@ -262,10 +264,10 @@ def jam_slp(
 
     Parameters
     ----------
-    position : ndarray, shape (N, 2)
+    position : ndarray, shape (N, d)
         Start positions; overlaps are allowed (the first LP dilates them away).
     radius : ndarray, shape (N,)
-    box : ndarray, shape (2,)
+    box : ndarray, shape (d,)
     delta0, delta_max, delta_min : float
         Initial, largest and smallest trust region.
     refine_below : float

@@ -9,7 +9,7 @@ and the strain is reduced when it is not.
 Two choices make this both correct and fast:
 
 * **"Still jammed" means the energy follows the linear law** below, on an
-  overlap network whose backbone (disks with 3 or more contacts, after
+  overlap network whose backbone (particles with d + 1 or more contacts, after
   rattlers are removed) holds at least half the disks, with
   FIRE relaxed to forces 1e-5 of the overlaps the law predicts. An unjammed
   packing then collapses to a far smaller energy. The earlier test, an energy
@@ -38,7 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..contacts import backbone
+from ..contacts import backbone, isostatic_contacts
 from ..geometry import near_pairs
 from ..harmonic import minimize_harmonic
 
@@ -77,15 +77,16 @@ _SKIN = 0.1
 
 
 def _spatial_order(position: np.ndarray, radius: np.ndarray, box: np.ndarray) -> np.ndarray:
-    """Disks sorted by column of cells (one pair reach wide), then by height.
+    """Particles sorted by column of cells (one pair reach wide), then by the last
+    coordinate (in 3D, columns along x and y).
 
     FIRE's pair loop reads and writes both disks of each pair; with the disks in
     random order those are random memory accesses. In this order neighbours sit
     close in memory too (N = 16384: 10 to 15 % faster per step).
     """
     wrapped = np.mod(position, box)
-    column = np.floor(wrapped[:, 0] / (2.0 * float(radius.max()) + _SKIN)).astype(np.int64)
-    return np.lexsort((wrapped[:, 1], column))
+    column = np.floor(wrapped[:, :-1] / (2.0 * float(radius.max()) + _SKIN)).astype(np.int64)
+    return np.lexsort((wrapped[:, -1], *column.T[::-1]))
 
 
 @dataclass(frozen=True)
@@ -94,8 +95,8 @@ class SoftJammingPoint:
 
     Attributes
     ----------
-    position : ndarray, shape (N, 2)
-    box : ndarray, shape (2,)
+    position : ndarray, shape (N, d)
+    box : ndarray, shape (d,)
     energy_per_particle : float
         Of the last jammed state (0 if the start was not jammed).
     distance : float
@@ -103,7 +104,7 @@ class SoftJammingPoint:
     slope : float
         The measured ``c = -d sqrt(E / N) / d strain``.
     excess : int
-        Maxwell excess ``Nc - (2M - 1)`` of its overlap network.
+        Maxwell excess ``Nc - (d(M - 1) + 1)`` of its overlap network.
     n_minimisations, n_steps : int
         FIRE minimisations and their steps.
     converged : bool
@@ -131,7 +132,7 @@ def soft_network_excess(
     m : int
         Backbone size (0 if there is none).
     excess : int
-        Its Maxwell excess ``Nc - (2M - 1)`` (-1 without a backbone).
+        Its Maxwell excess ``Nc - (d(M - 1) + 1)`` (-1 without a backbone).
     overlap : float
         Median overlap of the overlapping pairs.
     """
@@ -143,11 +144,12 @@ def soft_network_excess(
     # its residual force of touching, on either side: count pairs that close
     # within that residual
     near = near_pairs(position, radius, box, _RESOLVED * overlap)
-    rattler, kept = backbone(len(radius), near.i, near.j)
+    d = np.shape(position)[1]
+    rattler, kept = backbone(len(radius), near.i, near.j, min_contacts=d + 1)
     m = int(np.count_nonzero(~rattler))
     if m == 0:
         return 0, -1, overlap
-    return m, int(np.count_nonzero(kept)) - (2 * m - 1), overlap
+    return m, int(np.count_nonzero(kept)) - isostatic_contacts(m, dim=d), overlap
 
 
 def soft_jamming_point(
@@ -160,14 +162,14 @@ def soft_jamming_point(
     slope: float = 1.3,
     max_minimisations: int = 60,
 ) -> SoftJammingPoint:
-    """Decompress a relaxed soft-disk packing to just above its jamming point.
+    """Decompress a relaxed soft packing to just above its jamming point.
 
     Parameters
     ----------
-    position : ndarray, shape (N, 2)
-        A relaxed (FIRE) packing of harmonic soft disks.
+    position : ndarray, shape (N, d)
+        A relaxed (FIRE) packing of harmonic soft disks (d = 2) or spheres (d = 3).
     radius : ndarray, shape (N,)
-    box : ndarray, shape (2,)
+    box : ndarray, shape (d,)
     energy_per_particle : float
         Its energy; zero means it is not jammed and is returned as it is.
     distance_tol : float

@@ -5,12 +5,13 @@ Markdown table: total seconds and their split into relaxation (FIRE, the
 initial one and the aimed decompressions), Newton refinement, LPs (HiGHS, the
 growth LPs and the rattler LP), I/O (writing and reading the file) and the
 rest; peak memory; the counts and the checks every jammed packing must pass
-(Nc = 2M - 1, contact gaps at roundoff, no overlap beyond 1e-10, positive
-self-stress, rattlers clear of every disk, contacts separated from open pairs).
+(Nc = d(M - 1) + 1, contact gaps at roundoff, no overlap beyond 1e-10, positive
+self-stress, rattlers clear of every particle, contacts separated from open pairs).
+``--dim 3`` runs sphere packings (the 3D default radii, the 50:50 mixture 1 : 1.4).
 With ``--twice`` each seed is generated a second time in the same subprocess and
 the arrays are compared exactly (the bit-identical-per-seed promise).
 
-    python tests/benchmarks/bench_scale.py [N ...] [--seeds 0 1 2] [--twice]
+    python tests/benchmarks/bench_scale.py [N ...] [--seeds 0 1 2] [--twice] [--dim 3]
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ from packings.geometry import near_pairs
 from packings.packing import read_packing, write_packing
 from packings.rigidity import self_stress
 
-n, seed, twice = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3] == "1"
+n, seed, twice, dim = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3] == "1", int(sys.argv[4])
 T = dict(relax=0.0, refine=0.0, lp=0.0, n_lp=0, fire_steps=0)
 
 def timed(mod, name, key, steps=False):
@@ -68,7 +69,9 @@ LP.LPSolver.solve = solve
 t0 = time.perf_counter()
 out = dict(ok=False)
 try:
-    p = G.generate_packing(n=n, rng=seed, protocol="soft", convention="jammed", progress=False)
+    p = G.generate_packing(
+        n=n, dim=dim, rng=seed, protocol="soft", convention="jammed", progress=False
+    )
     gen_s = time.perf_counter() - t0
     split = dict(T)  # the second generation (--twice) is not timed
     t = time.perf_counter()
@@ -88,9 +91,9 @@ try:
     C = compatibility_matrix(
         p.position, p.box_length, p.contact_i, p.contact_j, particles=p.backbone
     )
-    stress = self_stress(C)
+    stress = self_stress(C, dim=dim)
     checks = dict(
-        count=Nc == 2 * M - 1,
+        count=Nc == dim * (M - 1) + 1,
         roundoff=p.attrs["largest_contact_gap"] <= 1e-12,
         overlap=overlap <= 1e-10,
         stress=bool(np.all(stress > 0)),
@@ -100,7 +103,7 @@ try:
         file=same_file,
     )
     if twice:
-        again = G.generate_packing(n=n, rng=seed, protocol="soft", progress=False)
+        again = G.generate_packing(n=n, dim=dim, rng=seed, protocol="soft", progress=False)
         checks["identical"] = all(
             np.array_equal(getattr(p, a), getattr(again, a))
             for a in ("position", "radius", "box_length", "contact_i", "contact_j", "rattler")
@@ -120,10 +123,10 @@ print(json.dumps(out))
 """
 
 
-def run(n: int, seed: int, twice: bool, timeout: float) -> dict:
+def run(n: int, seed: int, twice: bool, timeout: float, dim: int = 2) -> dict:
     try:
         res = subprocess.run(
-            [sys.executable, "-c", _CHILD, str(n), str(seed), "1" if twice else "0"],
+            [sys.executable, "-c", _CHILD, str(n), str(seed), "1" if twice else "0", str(dim)],
             capture_output=True,
             text=True,
             timeout=timeout,
@@ -167,6 +170,7 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     ap.add_argument("--twice", action="store_true", help="check that a seed repeats exactly")
     ap.add_argument("--timeout", type=float, default=7200.0)
+    ap.add_argument("--dim", type=int, choices=(2, 3), default=2, help="disks or spheres")
     args = ap.parse_args()
     print(
         "| N | seed | total s | relax s (FIRE steps) | refine s | LP s (LPs) | I/O s | other s "
@@ -176,7 +180,7 @@ def main() -> None:
     for n in args.sizes:
         rows = []
         for s in args.seeds:
-            r = run(n, s, args.twice, args.timeout)
+            r = run(n, s, args.twice, args.timeout, args.dim)
             rows.append(r)
             print(_row(n, s, r), flush=True)
         if len(rows) > 1:

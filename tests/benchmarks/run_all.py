@@ -57,6 +57,14 @@ BENCHMARKS = {
         ["bench_scale.py", "65536", "--seeds", "0", "1", "2"],
         "the soft protocol at N = 65536 (half an hour to an hour and a half per seed)",
     ),
+    "scale 3d": (
+        ["bench_scale.py", "1024", "4096", "16384", "--seeds", "0", "1", "2", "--dim", "3"],
+        "the soft protocol for sphere packings: time split, memory, checks",
+    ),
+    "reproduce": (
+        ["bench_reproduce.py", "--old-code", "3eab2ba"],
+        "the protocol code makes the shipped packings' code's packings bit for bit",
+    ),
     "startup": (["bench_startup.py"], "whole-process times of the command line, imports"),
     "inspect": (["bench_inspect.py"], "inspect and diagnose on the command line against N"),
     "modes": (["bench_modes.py"], "the direct method against N, sparse against dense"),

@@ -276,10 +276,10 @@ class StudyInterrupted(KeyboardInterrupt):
 def _require_same_protocol(out: Path, attrs: dict) -> None:
     """Refuse to resume a store whose packings other protocol code made: its realisations
     would mix two codes' packings (a store from before fingerprints is resumed)."""
-    from packings.provenance import protocol_fingerprint
+    from packings.provenance import protocol_fingerprint, same_packings
 
     made_by = attrs.get("protocol_fingerprint")
-    if made_by is not None and made_by != protocol_fingerprint():
+    if made_by is not None and not same_packings(made_by):
         raise ValueError(
             f"{out} was started by other protocol code (fingerprint {made_by}, here "
             f"{protocol_fingerprint()}): resuming would mix two codes' packings; write to "
