@@ -29,7 +29,6 @@ import scipy.linalg as la
 import scipy.sparse as sp
 
 from ._support.progress import progress_bar
-from ._support.validation import require_2d
 from .compatibility import compatibility_matrix
 from .contacts import backbone, maxwell_count
 from .geometry import near_pairs
@@ -53,7 +52,7 @@ __all__ = [
     "single_bond_ipr",
 ]
 
-# Largest 2M of mode_frequencies: a dense 2M x 2M float matrix of 2 GB.
+# Largest dM of mode_frequencies: a dense dM x dM float matrix of 2 GB.
 MAX_DENSE_DOF = 16_000
 # Compression strains of `compression_scaling`: three decades above jamming,
 # from where a few contacts have formed (N ~ 128) to phi ~ 1.04.
@@ -78,7 +77,7 @@ def _backbone_matrix(
     *,
     com_rows: bool = False,
 ) -> sp.csr_matrix:
-    """C of the backbone particles (columns ``2 m + dim`` over backbone order)."""
+    """C of the backbone particles (columns ``d m + component`` over backbone order)."""
     ci = packing.contact_i if contact_i is None else contact_i
     cj = packing.contact_j if contact_j is None else contact_j
     return compatibility_matrix(
@@ -92,11 +91,11 @@ def _backbone_matrix(
 
 
 def _floppy_message(packing: Packing, what: str) -> str:
-    nc, m = packing.n_contacts, packing.n_backbone
+    nc, m, d = packing.n_contacts, packing.n_backbone, packing.dim
     return (
         f"{what}: Nc = {nc} contacts on M = {m} backbone particles is "
-        f"{maxwell_count(nc, m)}; needs Nc = 2M - 1 (jammed) or 2M - 2 (paper)"
-        + (" and the network has floppy modes" if nc < 2 * m - 2 else "")
+        f"{maxwell_count(nc, m, dim=d)}; needs Nc = {d}(M - 1) + 1 (jammed) or {d}(M - 1) "
+        "(paper)" + (" and the network has floppy modes" if nc < d * (m - 1) else "")
     )
 
 
@@ -109,16 +108,16 @@ def mode_frequencies(packing: Packing) -> np.ndarray:
     The dynamical matrix of harmonic springs of unit stiffness is ``C^T C``, so
     its frequencies are the singular values of C. Up to ``DENSE_LIMIT`` degrees
     of freedom they come from a dense SVD of C (accurate to ``eps ||C||``; the
-    ``2M - min(Nc, 2M)`` values the SVD does not give are exact zeros, padded
+    ``dM - min(Nc, dM)`` values the SVD does not give are exact zeros, padded
     in). Above it, from the eigenvalues of the dense ``C^T C``, about three
     times cheaper: frequencies accurate to ``sqrt(eps) ||C||``, far below the
-    smallest non-zero one of a rigid packing (about ``||C|| / 2M``), which is
-    ample for their density. Both are O((2M)^3) in time and hold a dense
-    2M x 2M matrix (0.5 GB at N = 4096), and are refused beyond ``MAX_DENSE_DOF``
-    (2 GB). A rigid periodic network has exactly two zero
-    modes, the uniform translations; they are dropped after checking that
-    exactly two values lie below the roundoff floor (``eps max(Nc, 2M) s_max``
-    for the SVD, ``sqrt`` of ``eps 2M s_max^2`` for the eigenvalues).
+    smallest non-zero one of a rigid packing (about ``||C|| / dM``), which is
+    ample for their density. Both are O((dM)^3) in time and hold a dense
+    dM x dM matrix (0.5 GB at N = 4096 in 2D), and are refused beyond
+    ``MAX_DENSE_DOF`` (2 GB). A rigid periodic network in d dimensions has exactly d
+    zero modes, the uniform translations; they are dropped after checking that
+    exactly d values lie below the roundoff floor (``eps max(Nc, dM) s_max``
+    for the SVD, ``sqrt`` of ``eps dM s_max^2`` for the eigenvalues).
 
     Parameters
     ----------
@@ -127,46 +126,46 @@ def mode_frequencies(packing: Packing) -> np.ndarray:
 
     Returns
     -------
-    omega : ndarray, shape (2M - 2,)
+    omega : ndarray, shape (dM - d,)
         Frequencies in ascending order, all above the roundoff floor.
 
     Raises
     ------
     ValueError
-        If 2M exceeds ``MAX_DENSE_DOF``, or there is no network.
+        If dM exceeds ``MAX_DENSE_DOF``, or there is no network.
     SingularNetworkError
-        If the network has floppy modes beyond the two translations.
+        If the network has floppy modes beyond the d translations.
     """
-    require_2d(packing.dim, "mode_frequencies")
-    m, nc = packing.n_backbone, packing.n_contacts
-    if 2 * m > MAX_DENSE_DOF:
+    m, nc, d = packing.n_backbone, packing.n_contacts, packing.dim
+    dof = d * m
+    if dof > MAX_DENSE_DOF:
         raise ValueError(
-            f"mode_frequencies: 2M = {2 * m} degrees of freedom need a dense "
-            f"{2 * m} x {2 * m} matrix ({8 * (2 * m) ** 2 / 1e9:.1f} GB); the limit is "
-            f"{MAX_DENSE_DOF} (N of about {MAX_DENSE_DOF // 2})"
+            f"mode_frequencies: dM = {dof} degrees of freedom need a dense "
+            f"{dof} x {dof} matrix ({8 * dof**2 / 1e9:.1f} GB); the limit is "
+            f"{MAX_DENSE_DOF} (N of about {MAX_DENSE_DOF // d})"
         )
     if m < 2 or nc == 0:
         raise ValueError(f"mode_frequencies: no network (M = {m}, Nc = {nc})")
     C = _backbone_matrix(packing)
     eps = np.finfo(float).eps
-    full = np.zeros(2 * m)
-    if 2 * m <= DENSE_LIMIT:
+    full = np.zeros(dof)
+    if dof <= DENSE_LIMIT:
         s = la.svdvals(C.toarray())
         full[: len(s)] = s
         full.sort()
-        floor = eps * max(nc, 2 * m) * full[-1]
+        floor = eps * max(nc, dof) * full[-1]
     else:
         lam = la.eigvalsh((C.T @ C).toarray(), overwrite_a=True, check_finite=False)
         full = np.sqrt(np.clip(lam, 0.0, None))
-        floor = np.sqrt(eps * 2 * m) * full[-1]
+        floor = np.sqrt(eps * dof) * full[-1]
     n_zero = int(np.count_nonzero(full <= floor))
-    if n_zero != 2:
+    if n_zero != d:
         raise SingularNetworkError(
             f"mode_frequencies: {n_zero} frequencies are below the roundoff floor "
-            f"{floor:.2g}, {n_zero - 2} more than the two uniform translations: the network "
-            f"(Nc = {nc}, M = {m}, {maxwell_count(nc, m)}) has floppy modes"
+            f"{floor:.2g}, {n_zero - d} more than the {d} uniform translations: the network "
+            f"(Nc = {nc}, M = {m}, {maxwell_count(nc, m, dim=d)}) has floppy modes"
         )
-    return full[2:]
+    return full[d:]
 
 
 def frequency_density(
@@ -207,9 +206,9 @@ class SingleBondIPR:
 
     Attributes
     ----------
-    ipr : ndarray, shape (2M - 2,)
+    ipr : ndarray, shape (d(M - 1),)
         IPR of the mode stretching bond ``contact[b]`` by one and no other.
-    contact : ndarray of int64, shape (2M - 2,)
+    contact : ndarray of int64, shape (d(M - 1),)
         Indices of the bonds into the packing's contact list.
     n_backbone : int
         M; extended modes have ``ipr * M`` of order one.
@@ -233,7 +232,7 @@ class SingleBondIPR:
 
     @property
     def scaled(self) -> np.ndarray:
-        """``ipr * M``, shape (2M - 2,): 1 for a uniform-amplitude field, M for one particle."""
+        """``ipr * M``, shape (d(M - 1),): 1 for a uniform-amplitude field, M for one particle."""
         return self.ipr * self.n_backbone
 
 
@@ -242,8 +241,8 @@ def inverse_participation_ratio(u: np.ndarray) -> np.ndarray:
 
     Parameters
     ----------
-    u : ndarray, shape (..., M, 2)
-        Displacement of each of M particles.
+    u : ndarray, shape (..., M, d)
+        Displacement of each of M particles (d = 2 or 3).
 
     Returns
     -------
@@ -251,8 +250,8 @@ def inverse_participation_ratio(u: np.ndarray) -> np.ndarray:
         In ``[1/M, 1]``: 1/M for equal amplitudes, 1 for a single particle.
     """
     u = np.asarray(u, dtype=float)
-    if u.ndim < 2 or u.shape[-1] != 2:
-        raise ValueError(f"displacements must have shape (..., M, 2), got {u.shape}")
+    if u.ndim < 2 or u.shape[-1] not in (2, 3):
+        raise ValueError(f"displacements must have shape (..., M, 2 or 3), got {u.shape}")
     a = np.einsum("...k,...k->...", u, u)  # |u_i|^2, shape (..., M)
     total = a.sum(axis=-1)
     if np.any(total == 0):
@@ -269,12 +268,12 @@ def single_bond_ipr(
 ) -> SingleBondIPR:
     """IPRs of the single-bond modes, the columns of ``C^-1`` (paper convention).
 
-    With ``Nc = 2M - 2`` contacts, C plus the two centre-of-mass rows is square
+    With ``Nc = d(M - 1)`` contacts, C plus the d centre-of-mass rows is square
     and invertible; column b of its inverse (b a contact row) stretches bond b by
     one, leaves every other bond unchanged and does not move the centre of mass.
-    A jammed packing (``Nc = 2M - 1``) first loses one contact, chosen by
+    A jammed packing (``Nc = d(M - 1) + 1``) first loses one contact, chosen by
     ``drop``. One sparse LU serves all columns, solved in slabs of ``chunk``
-    identity columns to bound memory at ``2M * chunk`` floats.
+    identity columns to bound memory at ``dM * chunk`` floats.
 
     Which contact is dropped matters. With sigma the unit self-stress of the
     jammed network, ``C'^T sigma' = -sigma_k c_k`` after dropping contact k, so
@@ -311,8 +310,8 @@ def single_bond_ipr(
     SingularNetworkError
         If the square matrix is singular.
     """
-    require_2d(packing.dim, "single_bond_ipr")
-    count = maxwell_count(packing.n_contacts, packing.n_backbone)
+    d = packing.dim
+    count = maxwell_count(packing.n_contacts, packing.n_backbone, dim=d)
     if count not in ("jammed", "paper"):
         raise ValueError(_floppy_message(packing, "single_bond_ipr"))
     if chunk < 1:
@@ -324,32 +323,34 @@ def single_bond_ipr(
     if count == "jammed":
         C = _backbone_matrix(packing)
         if drop == "weakest":
-            dropped = weakest_contact(C, packing.contact_i, packing.contact_j, packing.n_particles)
+            dropped = weakest_contact(
+                C, packing.contact_i, packing.contact_j, packing.n_particles, dim=d
+            )
         else:
-            dropped = int(np.argmax(self_stress(C)))
+            dropped = int(np.argmax(self_stress(C, dim=d)))
         contact = np.delete(contact, dropped)
     m = packing.n_backbone
-    # compatibility_matrix(com_rows=True) appends the two COM rows after the
+    # compatibility_matrix(com_rows=True) appends the d COM rows after the
     # contact rows, so rows 0 .. Nc'-1 are the bonds in `contact` order
     A = _backbone_matrix(
         packing, packing.contact_i[contact], packing.contact_j[contact], com_rows=True
     )
     lu = _splu(A, "C plus the centre-of-mass rows")
-    soft = _softest_mode(lu, 2 * m)
+    soft = _softest_mode(lu, d * m)
     nb = len(contact)
     ipr = np.empty(nb)
     overlap = np.empty(nb)
     bar = progress_bar(progress=progress, total=nb, desc="single-bond modes", unit="bond")
     for start in range(0, nb, chunk):
         k = min(chunk, nb - start)
-        rhs = np.zeros((2 * m, k))
+        rhs = np.zeros((d * m, k))
         rhs[start + np.arange(k), np.arange(k)] = 1.0
-        cols = lu.solve(rhs)  # shape (2M, k)
+        cols = lu.solve(rhs)  # shape (dM, k)
         if not np.all(np.isfinite(cols)):
             raise SingularNetworkError(
                 "single_bond_ipr: C plus the centre-of-mass rows is numerically singular"
             )
-        ipr[start : start + k] = inverse_participation_ratio(cols.T.reshape(k, m, 2))
+        ipr[start : start + k] = inverse_participation_ratio(cols.T.reshape(k, m, d))
         overlap[start : start + k] = np.abs(soft @ cols) / np.linalg.norm(cols, axis=0)
         bar.update(k)
     bar.close()
@@ -391,9 +392,9 @@ class CompressionScaling:
     delta_phi : ndarray, shape (K,)
         ``phi - phi_c``.
     delta_z : ndarray, shape (K,)
-        ``z - z_c(M)`` with ``z = 2 Nc / M`` and ``z_c(M) = 2 (2M - 1) / M`` (at
-        jamming a periodic 2D backbone has ``Nc = 2M - 1``), on the backbone of
-        the relaxed configuration.
+        ``z - z_c(M)`` with ``z = 2 Nc / M`` and ``z_c(M) = 2 (d(M - 1) + 1) / M`` (at
+        jamming a periodic backbone has ``Nc = d(M - 1) + 1``: z_c is 4 in 2D and 6 in
+        3D for large M), on the backbone of the relaxed configuration.
     n_backbone, n_contacts : ndarray of int, shape (K,)
         M and Nc of that backbone.
     energy_per_particle : ndarray, shape (K,)
@@ -478,8 +479,8 @@ def compression_scaling(
     RuntimeError
         If a minimisation does not converge.
     """
-    require_2d(packing.dim, "compression_scaling")
-    count = maxwell_count(packing.n_contacts, packing.n_backbone)
+    d = packing.dim
+    count = maxwell_count(packing.n_contacts, packing.n_backbone, dim=d)
     if count not in ("jammed", "paper"):
         raise ValueError(_floppy_message(packing, "compression_scaling"))
     strain = np.asarray(strains, dtype=float)
@@ -515,7 +516,7 @@ def compression_scaling(
             )
         geo = near_pairs(res.position, packing.radius, box, _GAP_REACH)
         touching = geo.gap < 0
-        rattler, kept = backbone(n, geo.i[touching], geo.j[touching])
+        rattler, kept = backbone(n, geo.i[touching], geo.j[touching], min_contacts=d + 1)
         nbb[k] = np.count_nonzero(~rattler)
         ncon[k] = np.count_nonzero(kept)
         steps[k] = res.n_steps
@@ -525,9 +526,9 @@ def compression_scaling(
         open_gap[k] = open_gaps.min() if len(open_gaps) else np.inf
         bar.update()
     bar.close()
-    delta_phi = phi_c / (1.0 - strain) ** 2 - phi_c  # radii fixed, area scales (1 - s)^2
+    delta_phi = phi_c / (1.0 - strain) ** d - phi_c  # radii fixed, volume scales (1 - s)^d
     m = np.maximum(nbb, 1)
-    delta_z = 2.0 * ncon / m - 2.0 * (2 * nbb - 1) / m
+    delta_z = 2.0 * ncon / m - 2.0 * (d * (nbb - 1) + 1) / m
     fitted = delta_z > 0
     if np.count_nonzero(fitted) < 3:
         raise ValueError(
@@ -608,7 +609,6 @@ def diagnose_packing(packing: Packing, *, progress: bool | None = None) -> Diagn
     -------
     Diagnosis
     """
-    require_2d(packing.dim, "diagnose")
     checks = progress_bar(progress=progress, total=3, desc="diagnose", unit="check")
     checks.set_postfix_str("frequencies (dense SVD)")
     omega = mode_frequencies(packing)
@@ -640,7 +640,7 @@ def plot_frequency_density(frequencies: np.ndarray, *, bins: int = 30, ax=None):
 
     Parameters
     ----------
-    frequencies : ndarray, shape (2M - 2,)
+    frequencies : ndarray, shape (d(M - 1),)
         From :func:`mode_frequencies`.
     bins : int
         Equal bins on ``[0, max(omega)]``.

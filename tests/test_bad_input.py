@@ -392,7 +392,7 @@ def test_a_figure_directory_is_created_and_announced(tmp_path, capsys, command):
     assert any(figures.iterdir())
 
 
-@pytest.mark.parametrize("command", ["modes", "spectrum", "diagnose"])
+@pytest.mark.parametrize("command", ["modes", "spectrum"])
 def test_a_3d_packing_where_2d_is_required_is_one_line(
     tmp_path, capsys, packings_by_kind, command
 ):
@@ -400,8 +400,7 @@ def test_a_3d_packing_where_2d_is_required_is_one_line(
     from packings import write_packing
 
     path = write_packing(packings_by_kind("soft", "jammed", dim=3), tmp_path / "spheres.nc")
-    extra = [] if command == "diagnose" else ["--out", str(tmp_path / "out.nc")]
     capsys.readouterr()
-    code = main([command, str(path), *extra])
+    code = main([command, str(path), "--out", str(tmp_path / "out.nc")])
     _one_line_error(capsys, code, "2D packings and networks only; this one is 3D")
     assert not (tmp_path / "out.nc").exists()

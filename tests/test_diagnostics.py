@@ -46,21 +46,22 @@ def compressed(packings_by_kind):
 # ---------------------------------------------------------------- frequencies
 
 
+@pytest.mark.parametrize("dim", [2, 3])
 @pytest.mark.parametrize("convention", ["jammed", "paper"])
-def test_mode_frequencies_drop_exactly_the_translations(packings_by_kind, convention):
-    p = packings_by_kind("slp", convention)
+def test_mode_frequencies_drop_exactly_the_translations(packings_by_kind, convention, dim):
+    p = packings_by_kind("slp", convention, dim=dim)
     m = p.n_backbone
     omega = mode_frequencies(p)
-    assert omega.shape == (2 * m - 2,)
+    assert omega.shape == (dim * m - dim,)
     assert np.all(omega >= 0) and np.all(np.diff(omega) >= 0)
-    # independent SVD, padded to the 2M eigenvalues of C^T C with exact zeros
-    s = np.zeros(2 * m)
+    # independent SVD, padded to the dM eigenvalues of C^T C with exact zeros
+    s = np.zeros(dim * m)
     sv = la.svdvals(_C(p).toarray())
     s[: len(sv)] = sv
     s.sort()
-    floor = np.finfo(float).eps * 2 * m * s[-1]
-    assert np.all(s[:2] <= floor)
-    np.testing.assert_allclose(omega, s[2:], rtol=1e-12)
+    floor = np.finfo(float).eps * dim * m * s[-1]
+    assert np.all(s[:dim] <= floor)
+    np.testing.assert_allclose(omega, s[dim:], rtol=1e-12)
     # the lowest kept frequency is a real mode, not roundoff: measured 2e-2
     # (jammed) and 6e-4 (paper, one contact opened) against a floor of 1e-13 at
     # N = 128; a floppy mode would sit at the floor (ratio ~1)
@@ -102,21 +103,23 @@ def test_ipr_of_synthetic_fields():
     assert np.all((ipr >= 1 / m) & (ipr <= 1))
     with pytest.raises(ValueError, match="zero displacement"):
         inverse_participation_ratio(np.zeros((m, 2)))
-    with pytest.raises(ValueError, match=r"shape \(\.\.\., M, 2\)"):
-        inverse_participation_ratio(np.zeros((m, 3)))
+    with pytest.raises(ValueError, match=r"shape \(\.\.\., M, 2 or 3\)"):
+        inverse_participation_ratio(np.zeros((m, 4)))
 
 
-def test_single_bond_modes_are_extended(packings_by_kind):
-    p = packings_by_kind("slp", "jammed")
+@pytest.mark.parametrize("dim", [2, 3])
+def test_single_bond_modes_are_extended(packings_by_kind, dim):
+    p = packings_by_kind("slp", "jammed", dim=dim)
     res = single_bond_ipr(p)
     m = p.n_backbone
     assert res.n_backbone == m and res.convention == "jammed"
-    assert res.ipr.shape == res.contact.shape == (2 * m - 2,)
+    assert res.ipr.shape == res.contact.shape == (dim * m - dim,)
     assert np.all((res.ipr > 1 / m) & (res.ipr <= 1))
     # Extended modes have IPR * M of order one (2 for a Gaussian random field).
     # Measured medians 2.4-8.8 over slp packings at N = 256 and 1024 with the
-    # strongest contact dropped; a mode on a handful of particles k would give
-    # M / k ~ 20-60 at M ~ 121. The bound 10 keeps a margin over the data.
+    # strongest contact dropped (3D: 3.1 and 6.3, soft N = 256, seeds 0 and 1); a mode on
+    # a handful of particles k would give M / k ~ 20-60 at M ~ 121. The bound 10 keeps a
+    # margin over the data.
     assert np.median(res.scaled) < 10
     # and they are many different modes, not one soft mode seen M times:
     # median |cos| with the softest mode 0.33-0.84 over 20 slp packings at
@@ -200,6 +203,20 @@ def test_compression_scaling_at_n256(packings_by_kind):
     assert abs(c.exponent - 0.5) < 0.15  # measured 0.585 for seed 0
 
 
+def test_compression_scaling_of_spheres_follows_ohern(packings_by_kind):
+    """3D: z_c = 6 for large M (d(M - 1) + 1 contacts), the same exponent 1/2; measured
+    0.61 +- 0.02 and 0.58 +- 0.01 at N = 256 (seeds 0, 1), above 1/2 for the finite-size
+    reason of 2D."""
+    p = packings_by_kind("soft", "jammed", dim=3)
+    c = compression_scaling(p)
+    assert np.all(c.delta_z > 0) and np.all(np.diff(c.delta_z) > 0)
+    excess = c.delta_z * c.n_backbone / 2  # an integer number of excess contacts
+    np.testing.assert_allclose(excess, c.n_contacts - 3 * (c.n_backbone - 1) - 1, atol=1e-9)
+    # the volume fraction grows as (1 - strain)^-3
+    np.testing.assert_allclose(c.delta_phi, c.phi_c * ((1 - c.strain) ** -3 - 1), rtol=1e-12)
+    assert abs(c.exponent - 0.5) < 0.15
+
+
 def test_compression_scaling_with_random_starts(packings_by_kind):
     p = packings_by_kind("slp", "jammed")
     c = compression_scaling(p, strains=(1e-3, 1e-2, 1e-1), rng=1)
@@ -267,7 +284,7 @@ def test_dense_limit_names_the_size():
         contact_i=np.zeros(0, dtype=np.int64),
         contact_j=np.zeros(0, dtype=np.int64),
     )
-    with pytest.raises(ValueError, match="2M = 16200 degrees of freedom"):
+    with pytest.raises(ValueError, match="dM = 16200 degrees of freedom"):
         mode_frequencies(big)
 
 

@@ -1,7 +1,8 @@
 """Benchmark: the soft protocol at scale, with the time split and the jamming checks.
 
 Each run is a fresh subprocess (its peak resident memory is its own). Prints a
-Markdown table: total seconds and their split into relaxation (FIRE, the
+Markdown table: total (wall) seconds, the CPU seconds of the run (its one-core cost,
+which a busy machine barely changes), and the split into relaxation (FIRE, the
 initial one and the aimed decompressions), Newton refinement, LPs (HiGHS, the
 growth LPs and the rattler LP), I/O (writing and reading the file) and the
 rest; peak memory; the counts and the checks every jammed packing must pass
@@ -118,7 +119,11 @@ except Exception as exc:
     out = dict(ok=False, error=f"{type(exc).__name__}: {exc}")
     out.update(T)
 out["seconds"] = out.get("gen_s", time.perf_counter() - t0)
-out["peak_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+usage = resource.getrusage(resource.RUSAGE_SELF)
+out["peak_mb"] = usage.ru_maxrss / 1024
+# CPU seconds of the whole child (generation, checks, I/O): the one-core cost, which a
+# busy machine stretches in wall time but hardly changes
+out["cpu_s"] = usage.ru_utime + usage.ru_stime
 print(json.dumps(out))
 """
 
@@ -149,7 +154,7 @@ def run(n: int, seed: int, twice: bool, timeout: float, dim: int = 2) -> dict:
 
 def _row(n: int, seed, r: dict) -> str:
     if "Nc" not in r:
-        blank = "| | | | | "
+        blank = "| | | | | | "
         return (
             f"| {n} | {seed} | {r['seconds']:.1f} {blank}| {r['peak_mb']:.0f} | | | | "
             f"| no: {r.get('error', '')} |"
@@ -157,7 +162,8 @@ def _row(n: int, seed, r: dict) -> str:
     other = r["seconds"] - r["relax"] - r["refine"] - r["lp"]
     ok = "yes" if r["ok"] else "no: " + " ".join(r["failed"])
     return (
-        f"| {n} | {seed} | {r['seconds']:.1f} | {r['relax']:.1f} ({r['fire_steps']}) "
+        f"| {n} | {seed} | {r['seconds']:.1f} | {r.get('cpu_s', float('nan')):.1f} "
+        f"| {r['relax']:.1f} ({r['fire_steps']}) "
         f"| {r['refine']:.2f} | {r['lp']:.1f} ({r['n_lp']}) | {r.get('io', 0.0):.2f} "
         f"| {other:.1f} | {r['peak_mb']:.0f} | {r['Nc']} | {r['M']} | {r['phi']:.6f} "
         f"| {r['largest_gap']:.1e} | {ok} |"
@@ -173,10 +179,10 @@ def main() -> None:
     ap.add_argument("--dim", type=int, choices=(2, 3), default=2, help="disks or spheres")
     args = ap.parse_args()
     print(
-        "| N | seed | total s | relax s (FIRE steps) | refine s | LP s (LPs) | I/O s | other s "
-        "| peak MB | Nc | M | phi | max contact gap | checks ok |"
+        "| N | seed | total s | CPU s | relax s (FIRE steps) | refine s | LP s (LPs) | I/O s "
+        "| other s | peak MB | Nc | M | phi | max contact gap | checks ok |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for n in args.sizes:
         rows = []
         for s in args.seeds:
@@ -185,10 +191,11 @@ def main() -> None:
             print(_row(n, s, r), flush=True)
         if len(rows) > 1:
             med = statistics.median(r["seconds"] for r in rows)
+            cpu = statistics.median(r.get("cpu_s", float("nan")) for r in rows)
             peak = max(r["peak_mb"] for r in rows)
             good = sum(bool(r["ok"]) for r in rows)
             print(
-                f"| {n} | median | {med:.1f} | | | | | | {peak:.0f} (max) | | | | "
+                f"| {n} | median | {med:.1f} | {cpu:.1f} | | | | | | {peak:.0f} (max) | | | | "
                 f"| {good}/{len(rows)} |",
                 flush=True,
             )
