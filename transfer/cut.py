@@ -501,7 +501,7 @@ def cut_system(packing: Packing | Network, geometry: Geometry | None = None) -> 
             f"geometry must be a Strip, Hole or CutBonds, got {type(geometry).__name__}"
         )
     net = as_network(packing)
-    require_2d(net.position.shape[1], "cutting", CutError)
+    require_2d(net.dim, "cutting", CutError)
     parts = _strip(net, geometry) if isinstance(geometry, Strip) else _local(net, geometry)
     return CutSystem(network=net, source=packing, geometry=geometry, **parts)
 
